@@ -1,1 +1,17 @@
+//! The idealised agent-based model of the paper: disc agents with a one-dimensional retina moving by
+//! the Bastien & Romanczuk vision model, on a torus or between reflective walls.
+//!
+//! No bodies, no physics, no sensors but the retina: this is the "simulation" side of sim-to-real
+//! studies. The vision maths (integrals and edge sums) is the onboard controller's own, from
+//! [`vswarm_controller::vision`]; this crate adds the retina, the boundaries and the Euler update.
+//! Lengths are in pixels and time in steps, as in the paper.
 
+mod boundary;
+mod config;
+mod model;
+mod retina;
+
+pub use boundary::Boundary;
+pub use config::{AbmConfig, ConfigError, UpdateOrder};
+pub use model::{Abm, Agent};
+pub use retina::Retina;

@@ -1,0 +1,174 @@
+//! Settings of one idealised-model run, with their validation.
+
+use std::fmt;
+
+use serde::{Deserialize, Serialize};
+use vswarm_controller::VisionParams;
+
+use crate::boundary::Boundary;
+
+/// The order in which agents are updated within a step.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum UpdateOrder {
+    /// Every agent decides from the same snapshot, then all move (the default: independent of ids).
+    #[default]
+    Simultaneous,
+    /// Agents decide and move one after another in id order, each seeing the already-moved earlier
+    /// agents (the reference implementation's order).
+    Sequential,
+}
+
+/// Everything that defines a run of the idealised model.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct AbmConfig {
+    /// Number of agents.
+    pub agents: usize,
+    /// Agent radius, px (the paper's R = 5.5; the reference truncates it to 5).
+    pub radius: f64,
+    /// Side of the square arena, px.
+    pub arena_size: f64,
+    /// Field of view as a fraction of the full circle, in (0, 1].
+    pub fov: f64,
+    /// Retina pixels inside the field of view; the full circle has `int(visible_px / fov)`.
+    pub visible_px: usize,
+    pub boundary: Boundary,
+    pub update_order: UpdateOrder,
+    /// Vision-model parameters; speeds in px/step, `ALP0 = alpha0 * V0` with `V0 = 1`.
+    pub params: VisionParams,
+    /// Agents start uniformly in a disc of this radius around the arena centre, px.
+    pub init_radius: f64,
+    /// Seed of the initial positions and headings.
+    pub seed: u64,
+}
+
+impl Default for AbmConfig {
+    fn default() -> Self {
+        Self {
+            agents: 10,
+            radius: 5.5,
+            arena_size: 900.0,
+            fov: 1.0,
+            visible_px: 320,
+            boundary: Boundary::Torus,
+            update_order: UpdateOrder::Simultaneous,
+            params: VisionParams::paper_with_speed(1.0, 0.1, 1.0),
+            init_radius: 100.0,
+            seed: 0,
+        }
+    }
+}
+
+impl AbmConfig {
+    /// Sets alpha0 and beta0 in the paper's convention.
+    pub fn with_gains(mut self, alpha0: f64, beta0: f64) -> Self {
+        self.params.set_alpha0(alpha0);
+        self.params.bet0 = beta0;
+        self
+    }
+
+    /// Checks every setting; the error names the setting, its value and what is allowed.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        let fail = |key: &'static str, value: String, allowed: &'static str| {
+            Err(ConfigError {
+                key,
+                value,
+                allowed,
+            })
+        };
+        if self.agents == 0 {
+            return fail("agents", self.agents.to_string(), "a whole number >= 1");
+        }
+        if !(self.fov > 0.0 && self.fov <= 1.0) {
+            return fail("fov", self.fov.to_string(), "a fraction in (0, 1]");
+        }
+        if self.visible_px < 2 {
+            return fail("visible_px", self.visible_px.to_string(), "a whole number >= 2");
+        }
+        if !(self.radius > 0.0 && self.radius.is_finite()) {
+            return fail("radius", self.radius.to_string(), "a finite number > 0");
+        }
+        if !(self.arena_size > 2.0 * self.radius && self.arena_size.is_finite()) {
+            return fail(
+                "arena_size",
+                self.arena_size.to_string(),
+                "a finite number > 2 * radius",
+            );
+        }
+        if !(self.init_radius >= 0.0 && self.init_radius < self.arena_size / 2.0 - self.radius) {
+            return fail(
+                "init_radius",
+                self.init_radius.to_string(),
+                "a number >= 0 and < arena_size / 2 - radius",
+            );
+        }
+        self.params.validate().map_err(|e| ConfigError {
+            key: "params",
+            value: e.to_string(),
+            allowed: "finite numbers",
+        })
+    }
+}
+
+/// A setting outside its allowed range.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ConfigError {
+    pub key: &'static str,
+    pub value: String,
+    pub allowed: &'static str,
+}
+
+impl fmt::Display for ConfigError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "{} = {} is not allowed: expected {}",
+            self.key, self.value, self.allowed
+        )
+    }
+}
+
+impl std::error::Error for ConfigError {}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn default_is_valid_and_out_of_range_values_are_named() {
+        assert_eq!(AbmConfig::default().validate(), Ok(()));
+        for (config, key) in [
+            (
+                AbmConfig {
+                    fov: 0.0,
+                    ..AbmConfig::default()
+                },
+                "fov",
+            ),
+            (
+                AbmConfig {
+                    fov: 1.5,
+                    ..AbmConfig::default()
+                },
+                "fov",
+            ),
+            (
+                AbmConfig {
+                    agents: 0,
+                    ..AbmConfig::default()
+                },
+                "agents",
+            ),
+            (
+                AbmConfig {
+                    init_radius: 500.0,
+                    ..AbmConfig::default()
+                },
+                "init_radius",
+            ),
+        ] {
+            assert_eq!(config.validate().unwrap_err().key, key);
+        }
+    }
+}
