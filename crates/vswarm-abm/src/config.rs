@@ -84,7 +84,11 @@ impl AbmConfig {
             return fail("fov", self.fov.to_string(), "a fraction in (0, 1]");
         }
         if self.visible_px < 2 {
-            return fail("visible_px", self.visible_px.to_string(), "a whole number >= 2");
+            return fail(
+                "visible_px",
+                self.visible_px.to_string(),
+                "a whole number >= 2",
+            );
         }
         if !(self.radius > 0.0 && self.radius.is_finite()) {
             return fail("radius", self.radius.to_string(), "a finite number > 0");

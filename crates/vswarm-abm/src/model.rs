@@ -126,6 +126,7 @@ impl Abm {
 
     fn perceive(&mut self, i: usize) {
         let me = self.agents[i];
+        let range = self.retina.vision_range(self.config.radius);
         self.field.fill(false);
         for (j, other) in self.agents.iter().enumerate() {
             if j == i {
@@ -137,6 +138,9 @@ impl Abm {
                 other.position(),
             );
             let distance = dx.hypot(dy);
+            if distance > range {
+                continue;
+            }
             let bearing = dy.atan2(dx) - me.heading;
             self.retina
                 .draw_blob(&mut self.field, bearing, distance, self.config.radius);

@@ -40,6 +40,11 @@ impl Retina {
         &self.axis
     }
 
+    /// The distance beyond which a disc of `radius` covers less than 2 samples and is not drawn.
+    pub fn vision_range(&self, radius: f64) -> f64 {
+        radius / (2.0 * PI / self.len() as f64).tan()
+    }
+
     /// Draws (ORs) the blob of a disc of `radius` at `distance` and relative `bearing` into `field`.
     ///
     /// The disc spans `2 atan(R / d)`, i.e. `w = n atan(R/d) / pi` samples; as in the reference,
@@ -105,6 +110,10 @@ mod tests {
         let mut g = vec![false; 320];
         assert!(!r.draw_blob(&mut g, 0.3, 290.0, 5.5));
         assert!(set(&g).is_empty());
+        let range = r.vision_range(5.5);
+        assert!((range - 280.0).abs() < 1.0, "{range}");
+        assert!(r.draw_blob(&mut g, 0.3, range * (1.0 - 1e-9), 5.5));
+        assert!(!r.draw_blob(&mut g, 0.3, range * (1.0 + 1e-9), 5.5));
     }
 
     #[test]
@@ -113,7 +122,10 @@ mod tests {
         let mut f = vec![false; 320];
         r.draw_blob(&mut f, PI - 0.01, 20.0, 5.5);
         // Centre sample round((2 pi - 0.01) / (2 pi / 319)) = 318, 13 samples each side.
-        assert_eq!(set(&f), [(0..11).collect::<Vec<_>>(), (305..320).collect()].concat());
+        assert_eq!(
+            set(&f),
+            [(0..11).collect::<Vec<_>>(), (305..320).collect()].concat()
+        );
         let mut left = vec![false; 320];
         r.draw_blob(&mut left, 1.0, 50.0, 5.5);
         assert!(set(&left).iter().all(|&i| r.axis().angles()[i] > 0.0));

@@ -1,1 +1,17 @@
+//! The paper's swarm metrics, per time step and summarised over a window.
+//!
+//! Instantaneous metrics of one snapshot of the swarm (positions and headings) in a [`Space`]:
+//! polarization, mean inter-individual distance, overlap, circularity of the convex hull and the
+//! largest polarised cluster by Ward linkage. [`MetricSeries`] collects them step by step and
+//! summarises a window after the transient. Both the idealised model and the physics twin feed it;
+//! this crate knows neither.
 
+mod cluster;
+mod space;
+mod summary;
+mod swarm;
+
+pub use cluster::{ClusterConfig, Dissimilarity, WardInput, largest_cluster};
+pub use space::Space;
+pub use summary::{MetricSeries, Stat, SwarmSummary};
+pub use swarm::{circularity, mean_distance, overlap_fraction, polarization};

@@ -1,0 +1,198 @@
+//! The largest polarised cluster: Ward linkage on a dissimilarity of heading and distance.
+
+use kodama::{Method, linkage};
+use serde::{Deserialize, Serialize};
+
+use crate::space::Space;
+
+/// How two agents' dissimilarity combines their headings `n_i`, `n_j` and distance `d_ij`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub enum Dissimilarity {
+    /// The simulation analysis: `((1 - |n_i + n_j| / 2) + d_ij / d_max) / 2` with `d_max` the
+    /// largest possible distance of the space.
+    Simulation,
+    /// The robot analysis: `1 - sqrt((1 - d_ij / r_max) (n_i . n_j + 1) / 2)` with `r_max` the
+    /// largest extent of the arena seen in the data.
+    Robot { r_max: f64 },
+}
+
+/// What Ward's method is given.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum WardInput {
+    /// The N x N dissimilarity matrix's rows as N observation vectors, clustered by the Euclidean
+    /// distance between rows: what the paper's reference analysis does (the default, so that
+    /// results compare).
+    #[default]
+    RowsAsObservations,
+    /// The dissimilarities themselves, as a precomputed condensed matrix.
+    Precomputed,
+}
+
+/// Settings of the cluster metric.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ClusterConfig {
+    pub dissimilarity: Dissimilarity,
+    /// Cut height of the dendrogram: agents merged at or below it form one cluster.
+    pub threshold: f64,
+    pub input: WardInput,
+}
+
+impl ClusterConfig {
+    /// The simulation figures' metric: threshold 0.275.
+    pub fn simulation() -> Self {
+        Self {
+            dissimilarity: Dissimilarity::Simulation,
+            threshold: 0.275,
+            input: WardInput::default(),
+        }
+    }
+
+    /// The robot figures' metric: threshold 0.1653.
+    pub fn robot(r_max: f64) -> Self {
+        Self {
+            dissimilarity: Dissimilarity::Robot { r_max },
+            threshold: 0.1653,
+            input: WardInput::default(),
+        }
+    }
+}
+
+/// Size of the largest cluster when the Ward dendrogram is cut at the configured threshold.
+pub fn largest_cluster(
+    positions: &[[f64; 2]],
+    headings: &[f64],
+    space: &Space,
+    config: &ClusterConfig,
+) -> usize {
+    let n = positions.len();
+    if n < 2 {
+        return n;
+    }
+    let matrix = dissimilarity_matrix(positions, headings, space, config.dissimilarity);
+    let mut condensed = Vec::with_capacity(n * (n - 1) / 2);
+    for i in 0..n {
+        for j in i + 1..n {
+            condensed.push(match config.input {
+                WardInput::Precomputed => matrix[i * n + j],
+                WardInput::RowsAsObservations => (0..n)
+                    .map(|k| (matrix[i * n + k] - matrix[j * n + k]).powi(2))
+                    .sum::<f64>()
+                    .sqrt(),
+            });
+        }
+    }
+    largest_ward_cluster(&mut condensed, n, config.threshold)
+}
+
+fn dissimilarity_matrix(
+    positions: &[[f64; 2]],
+    headings: &[f64],
+    space: &Space,
+    kind: Dissimilarity,
+) -> Vec<f64> {
+    let n = positions.len();
+    let units: Vec<[f64; 2]> = headings.iter().map(|h| [h.cos(), h.sin()]).collect();
+    let mut m = vec![0.0; n * n];
+    for i in 0..n {
+        for j in i + 1..n {
+            let d = space.distance(positions[i], positions[j]);
+            let (a, b) = (units[i], units[j]);
+            let value = match kind {
+                Dissimilarity::Simulation => {
+                    let pair_polarization = (a[0] + b[0]).hypot(a[1] + b[1]) / 2.0;
+                    ((1.0 - pair_polarization) + d / space.max_distance()) / 2.0
+                }
+                Dissimilarity::Robot { r_max } => {
+                    let dot = a[0] * b[0] + a[1] * b[1];
+                    let closeness = (1.0 - d / r_max).max(0.0);
+                    1.0 - (closeness * (dot + 1.0) / 2.0).max(0.0).sqrt()
+                }
+            };
+            m[i * n + j] = value;
+            m[j * n + i] = value;
+        }
+    }
+    m
+}
+
+/// Largest flat cluster of a Ward dendrogram cut at `threshold` (scipy's `fcluster` with the
+/// `distance` criterion).
+fn largest_ward_cluster(condensed: &mut [f64], n: usize, threshold: f64) -> usize {
+    let dendrogram = linkage(condensed, n, Method::Ward);
+    let mut sizes = vec![1usize; n];
+    let mut largest = 1;
+    // Ward is monotone: a step at or below the threshold only merges clusters formed at or below it.
+    for step in dendrogram.steps() {
+        let size = sizes[step.cluster1] + sizes[step.cluster2];
+        sizes.push(size);
+        if step.dissimilarity <= threshold {
+            largest = largest.max(size);
+        }
+    }
+    largest
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::f64::consts::PI;
+
+    const TORUS: Space = Space::Torus {
+        width: 900.0,
+        height: 900.0,
+    };
+
+    #[test]
+    fn ward_heights_match_the_lance_williams_hand_computation() {
+        // Points 0, 1, 5, 6 on a line: pairs merge at 1; the two pairs, centroids 0.5 and 5.5, at
+        // sqrt(2 * 2 * 2 / 4) * 5 = 7.071.
+        let pos = [0.0, 1.0, 5.0, 6.0];
+        let condensed: Vec<f64> = (0..4)
+            .flat_map(|i| (i + 1..4).map(move |j| (pos[j] - pos[i]) as f64))
+            .collect();
+        let d = linkage(&mut condensed.clone(), 4, Method::Ward);
+        let top = d.steps().last().unwrap().dissimilarity;
+        assert!((top - 2f64.sqrt() * 5.0).abs() < 1e-9, "{top}");
+        assert_eq!(largest_ward_cluster(&mut condensed.clone(), 4, 2.0), 2);
+        assert_eq!(largest_ward_cluster(&mut condensed.clone(), 4, 7.0), 2);
+        assert_eq!(largest_ward_cluster(&mut condensed.clone(), 4, 7.1), 4);
+        assert_eq!(largest_ward_cluster(&mut condensed.clone(), 4, 0.5), 1);
+    }
+
+    #[test]
+    fn an_aligned_compact_group_is_one_cluster_and_opposed_groups_split() {
+        let positions: Vec<[f64; 2]> = (0..10)
+            .map(|i| [400.0 + 20.0 * (i % 5) as f64, 400.0 + 20.0 * (i / 5) as f64])
+            .collect();
+        let aligned = vec![0.5; 10];
+        for input in [WardInput::RowsAsObservations, WardInput::Precomputed] {
+            let cfg = ClusterConfig {
+                input,
+                ..ClusterConfig::simulation()
+            };
+            assert_eq!(largest_cluster(&positions, &aligned, &TORUS, &cfg), 10);
+            let opposed: Vec<f64> = (0..10).map(|i| if i < 5 { 0.0 } else { PI }).collect();
+            assert_eq!(largest_cluster(&positions, &opposed, &TORUS, &cfg), 5);
+        }
+    }
+
+    #[test]
+    fn robot_variant_separates_distant_aligned_groups() {
+        let arena = Space::Bounded {
+            width: 9.0,
+            height: 6.0,
+        };
+        let mut positions: Vec<[f64; 2]> = (0..5).map(|i| [1.0 + 0.1 * i as f64, 1.0]).collect();
+        positions.extend((0..5).map(|i| [6.0 + 0.1 * i as f64, 5.0]));
+        let headings = vec![1.0; 10];
+        for input in [WardInput::RowsAsObservations, WardInput::Precomputed] {
+            let cfg = ClusterConfig {
+                input,
+                ..ClusterConfig::robot(9.0)
+            };
+            assert_eq!(largest_cluster(&positions, &headings, &arena, &cfg), 5);
+            let together: Vec<[f64; 2]> = (0..10).map(|i| [1.0 + 0.05 * i as f64, 1.0]).collect();
+            assert_eq!(largest_cluster(&together, &headings, &arena, &cfg), 10);
+        }
+    }
+}

@@ -1,0 +1,91 @@
+//! The plane the agents live in: bounded or periodic.
+
+use serde::{Deserialize, Serialize};
+
+/// A rectangular arena, either bounded (distances are Euclidean) or a torus (distances through the
+/// closest periodic copy).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub enum Space {
+    Bounded { width: f64, height: f64 },
+    Torus { width: f64, height: f64 },
+}
+
+impl Space {
+    /// The displacement from `a` to `b` (the minimum image on the torus).
+    pub fn displacement(&self, a: [f64; 2], b: [f64; 2]) -> [f64; 2] {
+        let d = [b[0] - a[0], b[1] - a[1]];
+        match *self {
+            Space::Bounded { .. } => d,
+            Space::Torus { width, height } => [
+                d[0] - width * (d[0] / width).round(),
+                d[1] - height * (d[1] / height).round(),
+            ],
+        }
+    }
+
+    /// The distance between `a` and `b`.
+    pub fn distance(&self, a: [f64; 2], b: [f64; 2]) -> f64 {
+        let [dx, dy] = self.displacement(a, b);
+        dx.hypot(dy)
+    }
+
+    /// The largest possible distance: the diagonal, or half of it on the torus.
+    pub fn max_distance(&self) -> f64 {
+        match *self {
+            Space::Bounded { width, height } => width.hypot(height),
+            Space::Torus { width, height } => width.hypot(height) / 2.0,
+        }
+    }
+
+    /// Positions unwrapped into one plane: on the torus each point becomes its periodic copy closest
+    /// to the swarm's circular-mean centre; bounded positions are returned unchanged.
+    pub fn unwrapped(&self, positions: &[[f64; 2]]) -> Vec<[f64; 2]> {
+        match *self {
+            Space::Bounded { .. } => positions.to_vec(),
+            Space::Torus { width, height } => {
+                let centre = [
+                    circular_mean(positions.iter().map(|p| p[0]), width),
+                    circular_mean(positions.iter().map(|p| p[1]), height),
+                ];
+                positions
+                    .iter()
+                    .map(|&p| {
+                        let [dx, dy] = self.displacement(centre, p);
+                        [centre[0] + dx, centre[1] + dy]
+                    })
+                    .collect()
+            }
+        }
+    }
+}
+
+/// The mean of periodic coordinates in [0, period), as the angle of the mean unit vector.
+fn circular_mean(values: impl Iterator<Item = f64>, period: f64) -> f64 {
+    let (mut s, mut c) = (0.0, 0.0);
+    for v in values {
+        let angle = v / period * std::f64::consts::TAU;
+        s += angle.sin();
+        c += angle.cos();
+    }
+    (s.atan2(c) / std::f64::consts::TAU * period).rem_euclid(period)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn torus_unwrap_joins_a_group_split_by_the_seam() {
+        let torus = Space::Torus {
+            width: 900.0,
+            height: 900.0,
+        };
+        let split = [[890.0, 450.0], [10.0, 450.0], [30.0, 460.0]];
+        let u = torus.unwrapped(&split);
+        let span = u.iter().map(|p| p[0]).fold(f64::MIN, f64::max)
+            - u.iter().map(|p| p[0]).fold(f64::MAX, f64::min);
+        assert!((span - 40.0).abs() < 1e-9, "{u:?}");
+        assert!((torus.distance(split[0], split[1]) - 20.0).abs() < 1e-9);
+        assert!((torus.max_distance() - 900.0 * 2f64.sqrt() / 2.0).abs() < 1e-9);
+    }
+}

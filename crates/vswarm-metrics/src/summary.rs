@@ -1,0 +1,172 @@
+//! Per-step metric series and their summaries over a window.
+
+use serde::{Deserialize, Serialize};
+
+use crate::cluster::{ClusterConfig, largest_cluster};
+use crate::space::Space;
+use crate::swarm::{circularity, mean_distance, overlap_fraction, polarization};
+
+/// Mean and (population) standard deviation of a metric over a window.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Stat {
+    pub mean: f64,
+    pub std: f64,
+}
+
+impl Stat {
+    /// The statistic of `values`; NaN for an empty window.
+    pub fn of(values: impl IntoIterator<Item = f64>) -> Self {
+        let (mut n, mut sum, mut sum_sq) = (0usize, 0.0, 0.0);
+        for v in values {
+            n += 1;
+            sum += v;
+            sum_sq += v * v;
+        }
+        if n == 0 {
+            return Stat {
+                mean: f64::NAN,
+                std: f64::NAN,
+            };
+        }
+        let mean = sum / n as f64;
+        let var = (sum_sq / n as f64 - mean * mean).max(0.0);
+        Stat {
+            mean,
+            std: var.sqrt(),
+        }
+    }
+}
+
+/// The summary of a run: one [`Stat`] per metric.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SwarmSummary {
+    pub polarization: Stat,
+    pub mean_distance: Stat,
+    /// Percent of agents overlapping another (R_o^sim).
+    pub overlap_percent: Stat,
+    pub circularity: Stat,
+    pub largest_cluster: Stat,
+    /// Percent of robots in collision avoidance caused by other robots (R_o^exp), when recorded.
+    #[serde(skip_serializing_if = "Option::is_none", default)]
+    pub avoidance_percent: Option<Stat>,
+}
+
+/// Metrics recorded step by step.
+#[derive(Clone, Debug)]
+pub struct MetricSeries {
+    space: Space,
+    radius: f64,
+    cluster: ClusterConfig,
+    pub polarization: Vec<f64>,
+    pub mean_distance: Vec<f64>,
+    pub overlap_percent: Vec<f64>,
+    pub circularity: Vec<f64>,
+    pub largest_cluster: Vec<f64>,
+    pub avoidance_percent: Vec<f64>,
+}
+
+impl MetricSeries {
+    /// An empty series for agents of `radius` in `space`.
+    pub fn new(space: Space, radius: f64, cluster: ClusterConfig) -> Self {
+        Self {
+            space,
+            radius,
+            cluster,
+            polarization: Vec::new(),
+            mean_distance: Vec::new(),
+            overlap_percent: Vec::new(),
+            circularity: Vec::new(),
+            largest_cluster: Vec::new(),
+            avoidance_percent: Vec::new(),
+        }
+    }
+
+    /// Number of recorded steps.
+    pub fn len(&self) -> usize {
+        self.polarization.len()
+    }
+
+    /// Whether nothing was recorded.
+    pub fn is_empty(&self) -> bool {
+        self.polarization.is_empty()
+    }
+
+    /// Records the metrics of one snapshot.
+    pub fn record(&mut self, positions: &[[f64; 2]], headings: &[f64]) {
+        self.polarization.push(polarization(headings));
+        self.mean_distance
+            .push(mean_distance(positions, &self.space));
+        self.overlap_percent
+            .push(100.0 * overlap_fraction(positions, &self.space, self.radius));
+        self.circularity.push(circularity(positions, &self.space));
+        self.largest_cluster
+            .push(largest_cluster(positions, headings, &self.space, &self.cluster) as f64);
+    }
+
+    /// Records one snapshot together with which robots are avoiding other robots.
+    pub fn record_with_avoidance(
+        &mut self,
+        positions: &[[f64; 2]],
+        headings: &[f64],
+        avoiding_robots: &[bool],
+    ) {
+        self.record(positions, headings);
+        let n = avoiding_robots.len().max(1) as f64;
+        let avoiding = avoiding_robots.iter().filter(|&&a| a).count() as f64;
+        self.avoidance_percent.push(100.0 * avoiding / n);
+    }
+
+    /// The summary over the steps from `transient` to the end.
+    pub fn summary_after(&self, transient: usize) -> SwarmSummary {
+        self.summary_of(transient..self.len())
+    }
+
+    /// The summary over the given steps.
+    pub fn summary_of(&self, steps: impl Iterator<Item = usize> + Clone) -> SwarmSummary {
+        let stat = |series: &[f64]| Stat::of(steps.clone().filter_map(|i| series.get(i).copied()));
+        SwarmSummary {
+            polarization: stat(&self.polarization),
+            mean_distance: stat(&self.mean_distance),
+            overlap_percent: stat(&self.overlap_percent),
+            circularity: stat(&self.circularity),
+            largest_cluster: stat(&self.largest_cluster),
+            avoidance_percent: (!self.avoidance_percent.is_empty())
+                .then(|| stat(&self.avoidance_percent)),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn stat_is_the_population_mean_and_std() {
+        let s = Stat::of([1.0, 2.0, 3.0, 4.0]);
+        assert_eq!(s.mean, 2.5);
+        assert!((s.std - 1.25f64.sqrt()).abs() < 1e-12);
+        assert!(Stat::of([]).mean.is_nan());
+    }
+
+    #[test]
+    fn summary_covers_only_the_window_after_the_transient() {
+        let space = Space::Torus {
+            width: 900.0,
+            height: 900.0,
+        };
+        let mut series = MetricSeries::new(space, 5.5, ClusterConfig::simulation());
+        let positions = [[100.0, 100.0], [160.0, 100.0], [130.0, 150.0]];
+        series.record(&positions, &[0.0, std::f64::consts::PI, 1.0]);
+        for _ in 0..3 {
+            series.record_with_avoidance(&positions, &[0.2; 3], &[true, false, false]);
+        }
+        let s = series.summary_after(1);
+        assert!((s.polarization.mean - 1.0).abs() < 1e-12);
+        assert!(s.polarization.std < 1e-12);
+        assert_eq!(s.largest_cluster.mean, 3.0);
+        let avoidance = s.avoidance_percent.unwrap();
+        assert!((avoidance.mean - 100.0 / 3.0).abs() < 1e-9);
+        let whole = series.summary_after(0);
+        assert!(whole.polarization.mean < 1.0);
+    }
+}
