@@ -35,7 +35,8 @@ pub struct AbmConfig {
     pub visible_px: usize,
     pub boundary: Boundary,
     pub update_order: UpdateOrder,
-    /// Vision-model parameters; speeds in px/step, `ALP0 = alpha0 * V0` with `V0 = 1`.
+    /// Vision-model parameters; speeds in px/step, `ALP0 = alpha0 * V0` with `V0 = 1`. The default
+    /// gains (alpha0 = 0.5, beta0 = 0.01) are a flocking point of the paper's grid (see README).
     pub params: VisionParams,
     /// Agents start uniformly in a disc of this radius around the arena centre, px.
     pub init_radius: f64,
@@ -53,7 +54,7 @@ impl Default for AbmConfig {
             visible_px: 320,
             boundary: Boundary::Torus,
             update_order: UpdateOrder::Simultaneous,
-            params: VisionParams::paper_with_speed(1.0, 0.1, 1.0),
+            params: VisionParams::paper_with_speed(0.5, 0.01, 1.0),
             init_radius: 100.0,
             seed: 0,
         }

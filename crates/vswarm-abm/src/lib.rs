@@ -10,8 +10,10 @@ mod boundary;
 mod config;
 mod model;
 mod retina;
+mod run;
 
 pub use boundary::Boundary;
 pub use config::{AbmConfig, ConfigError, UpdateOrder};
 pub use model::{Abm, Agent};
 pub use retina::Retina;
+pub use run::{metric_space, run_recorded, run_summary};

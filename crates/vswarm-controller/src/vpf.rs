@@ -79,11 +79,13 @@ impl VpfConfig {
         let mask_width = self.mask_width() as i64;
         let last_row = self.image_height as i64 - 1;
         for b in boxes {
-            if b.class != self.target_class || !(b.score > self.score_threshold) {
+            let scored = b.score > self.score_threshold;
+            if b.class != self.target_class || !scored {
                 continue;
             }
             let (xmin, xmax) = self.recover_edges(b);
-            if !(xmax - xmin > self.min_width_px) {
+            let wide_enough = xmax - xmin > self.min_width_px;
+            if !wide_enough {
                 continue;
             }
             // Rows [ymin, ymax) must reach inside the cropped rows 1..=height-2.

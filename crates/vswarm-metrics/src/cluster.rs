@@ -148,7 +148,7 @@ mod tests {
         // sqrt(2 * 2 * 2 / 4) * 5 = 7.071.
         let pos = [0.0, 1.0, 5.0, 6.0];
         let condensed: Vec<f64> = (0..4)
-            .flat_map(|i| (i + 1..4).map(move |j| (pos[j] - pos[i]) as f64))
+            .flat_map(|i| (i + 1..4).map(move |j| pos[j] - pos[i]))
             .collect();
         let d = linkage(&mut condensed.clone(), 4, Method::Ward);
         let top = d.steps().last().unwrap().dissimilarity;

@@ -1,0 +1,134 @@
+//! Command-line definitions of every subcommand.
+
+use std::path::PathBuf;
+
+use clap::{Args, Parser, Subcommand, ValueEnum};
+
+/// A physics-based digital twin of a purely vision-based swarm of Thymio II robots, with the
+/// idealised agent-based model of the paper beside it.
+#[derive(Debug, Parser)]
+#[command(name = "vswarm-twin", version, propagate_version = true)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Run the idealised agent-based model (disc agents, 1D retina, torus or reflective walls) and
+    /// summarise the paper's metrics over the second half of the run.
+    Abm(AbmArgs),
+}
+
+/// The arena's boundary in the idealised model.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum BoundaryArg {
+    /// Periodic in both axes.
+    Torus,
+    /// Reflective walls: agents reaching one turn by +-90 degrees back inside.
+    Walls,
+}
+
+/// The order in which agents are updated within a step.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum UpdateOrderArg {
+    /// All agents decide from the same snapshot, then move.
+    Simultaneous,
+    /// Agents decide and move one by one in id order (the reference implementation).
+    Sequential,
+}
+
+/// What Ward's method clusters in the cluster metric.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum ClusterInputArg {
+    /// Rows of the dissimilarity matrix as observation vectors (the reference analysis).
+    Rows,
+    /// The dissimilarities themselves.
+    Precomputed,
+}
+
+#[derive(Debug, Args)]
+pub struct AbmArgs {
+    /// Boundary of the square arena.
+    #[arg(long, value_enum, default_value = "torus")]
+    pub boundary: BoundaryArg,
+
+    /// Field of view as a fraction of the full circle, in (0, 1].
+    #[arg(long, default_value = "1.0", value_parser = parse_fov, allow_negative_numbers = true)]
+    pub fov: f64,
+
+    /// Speed-response gain alpha0 (paper convention; ALP0 = alpha0 * V0). Overrides --params.
+    #[arg(long, allow_negative_numbers = true)]
+    pub alpha0: Option<f64>,
+
+    /// Turning gain beta0 (BET0). Overrides --params.
+    #[arg(long, allow_negative_numbers = true)]
+    pub beta0: Option<f64>,
+
+    /// Number of agents, at least 1.
+    #[arg(long, default_value = "10", value_parser = parse_count, allow_negative_numbers = true)]
+    pub agents: u64,
+
+    /// Number of time steps, at least 1.
+    #[arg(long, default_value = "20000", value_parser = parse_count, allow_negative_numbers = true)]
+    pub steps: u64,
+
+    /// Seed of the initial placement.
+    #[arg(long, default_value = "0")]
+    pub seed: u64,
+
+    /// Steps discarded before the metric summary; default: the first half of the run.
+    #[arg(long)]
+    pub transient: Option<u64>,
+
+    /// Parameter file: a JSON object with any of the onboard keys GAM, V0, ALP0, ALP1, BET0, BET1,
+    /// KAP (speeds in px/step here; V0 defaults to 1).
+    #[arg(long, value_name = "JSON")]
+    pub params: Option<PathBuf>,
+
+    /// Write per-step positions, headings and speeds of every agent to this CSV file.
+    #[arg(long, value_name = "CSV")]
+    pub out: Option<PathBuf>,
+
+    /// Print the summary as one JSON object instead of a table.
+    #[arg(long)]
+    pub json: bool,
+
+    /// Agent radius in px.
+    #[arg(long, default_value = "5.5")]
+    pub radius: f64,
+
+    /// Side of the square arena in px.
+    #[arg(long, default_value = "900")]
+    pub arena_size: f64,
+
+    /// Agents start uniformly in a disc of this radius around the centre, px.
+    #[arg(long, default_value = "100")]
+    pub init_radius: f64,
+
+    /// Order of the agents' updates within a step.
+    #[arg(long, value_enum, default_value = "simultaneous")]
+    pub update_order: UpdateOrderArg,
+
+    /// Input of Ward's method in the largest-cluster metric.
+    #[arg(long, value_enum, default_value = "rows")]
+    pub cluster_input: ClusterInputArg,
+}
+
+fn parse_fov(text: &str) -> Result<f64, String> {
+    let fov: f64 = text
+        .parse()
+        .map_err(|_| "expected a number in (0, 1]".to_string())?;
+    if fov > 0.0 && fov <= 1.0 {
+        Ok(fov)
+    } else {
+        Err("the field of view must be a fraction in (0, 1]".into())
+    }
+}
+
+fn parse_count(text: &str) -> Result<u64, String> {
+    match text.parse::<i128>() {
+        Ok(n) if n >= 1 && n <= u64::MAX as i128 => Ok(n as u64),
+        _ => Err("expected a whole number >= 1".into()),
+    }
+}

@@ -1,0 +1,205 @@
+//! `vswarm-twin abm`: one run of the idealised model with the paper's metrics.
+
+use std::io::Write;
+
+use indicatif::{ProgressBar, ProgressStyle};
+use serde::Serialize;
+use vswarm_abm::{Abm, AbmConfig, Boundary, UpdateOrder, run_recorded};
+use vswarm_controller::VisionParams;
+use vswarm_metrics::{ClusterConfig, SwarmSummary, WardInput};
+
+use crate::cli::{AbmArgs, BoundaryArg, ClusterInputArg, UpdateOrderArg};
+use crate::error::CliError;
+use crate::output_file::OutputFile;
+
+/// The `--json` output: the summary metrics plus what identifies the run.
+#[derive(Serialize)]
+struct AbmReport {
+    #[serde(flatten)]
+    summary: SwarmSummary,
+    steps: u64,
+    seed: u64,
+    transient: u64,
+    agents: usize,
+    boundary: Boundary,
+    fov: f64,
+    alpha0: f64,
+    beta0: f64,
+}
+
+pub fn run(args: &AbmArgs) -> Result<(), CliError> {
+    let config = config_from_args(args)?;
+    let transient = args.transient.unwrap_or(args.steps / 2);
+    if transient >= args.steps {
+        return Err(CliError::bad_input(format!(
+            "--transient {transient}: must be smaller than --steps {}",
+            args.steps
+        )));
+    }
+    let mut csv = match &args.out {
+        Some(path) => Some(csv::Writer::from_writer(OutputFile::create(path)?)),
+        None => None,
+    };
+    let cluster = ClusterConfig {
+        input: match args.cluster_input {
+            ClusterInputArg::Rows => WardInput::RowsAsObservations,
+            ClusterInputArg::Precomputed => WardInput::Precomputed,
+        },
+        ..ClusterConfig::simulation()
+    };
+    if let Some(w) = csv.as_mut() {
+        let start = Abm::new(config.clone()).map_err(|e| CliError::bad_input(e.to_string()))?;
+        write_csv_header(w)?;
+        write_csv_step(w, 0, &start)?;
+    }
+
+    let progress = progress_bar(args.steps);
+    let mut csv_result = Ok(());
+    let series = run_recorded(&config, args.steps, cluster, |step, abm| {
+        if let (Some(w), Ok(())) = (csv.as_mut(), &csv_result) {
+            csv_result = write_csv_step(w, step, abm);
+        }
+        if step % 256 == 0 {
+            progress.set_position(step);
+        }
+    })
+    .map_err(|e| CliError::bad_input(e.to_string()))?;
+    progress.finish_and_clear();
+    csv_result?;
+    if let Some(w) = csv {
+        let file = w
+            .into_inner()
+            .map_err(|e| CliError::failed(format!("writing CSV: {e}")))?;
+        file.finish()?;
+    }
+
+    let report = AbmReport {
+        summary: series.summary_after(transient as usize),
+        steps: args.steps,
+        seed: args.seed,
+        transient,
+        agents: config.agents,
+        boundary: config.boundary,
+        fov: config.fov,
+        alpha0: config.params.alpha0(),
+        beta0: config.params.bet0,
+    };
+    print_report(&report, args.json)
+}
+
+fn config_from_args(args: &AbmArgs) -> Result<AbmConfig, CliError> {
+    let defaults = AbmConfig::default();
+    let mut params: VisionParams = defaults.params;
+    if let Some(path) = &args.params {
+        let text = std::fs::read_to_string(path).map_err(|e| {
+            CliError::bad_input(format!(
+                "parameter file {}: cannot read: {e}",
+                path.display()
+            ))
+        })?;
+        params = params
+            .merged_with_json(&text)
+            .map_err(|e| CliError::bad_input(format!("parameter file {}: {e}", path.display())))?;
+    }
+    if let Some(alpha0) = args.alpha0 {
+        params.set_alpha0(alpha0);
+    }
+    if let Some(beta0) = args.beta0 {
+        params.bet0 = beta0;
+    }
+    let config = AbmConfig {
+        agents: usize::try_from(args.agents)
+            .map_err(|_| CliError::bad_input(format!("--agents {}: too large", args.agents)))?,
+        radius: args.radius,
+        arena_size: args.arena_size,
+        fov: args.fov,
+        boundary: match args.boundary {
+            BoundaryArg::Torus => Boundary::Torus,
+            BoundaryArg::Walls => Boundary::Walls,
+        },
+        update_order: match args.update_order {
+            UpdateOrderArg::Simultaneous => UpdateOrder::Simultaneous,
+            UpdateOrderArg::Sequential => UpdateOrder::Sequential,
+        },
+        params,
+        init_radius: args.init_radius,
+        seed: args.seed,
+        ..defaults
+    };
+    config.validate().map_err(|e| {
+        let flag = format!("--{}", e.key.replace('_', "-"));
+        CliError::bad_input(format!("{flag} {}: expected {}", e.value, e.allowed))
+    })?;
+    Ok(config)
+}
+
+fn progress_bar(steps: u64) -> ProgressBar {
+    let bar = ProgressBar::new(steps);
+    if let Ok(style) =
+        ProgressStyle::with_template("{bar:40} {pos}/{len} steps {per_sec} eta {eta}")
+    {
+        bar.set_style(style);
+    }
+    bar
+}
+
+fn write_csv_header(w: &mut csv::Writer<OutputFile>) -> Result<(), CliError> {
+    w.write_record(["step", "agent", "x", "y", "heading", "speed"])
+        .map_err(csv_error)
+}
+
+fn write_csv_step(w: &mut csv::Writer<OutputFile>, step: u64, abm: &Abm) -> Result<(), CliError> {
+    for (i, a) in abm.agents().iter().enumerate() {
+        w.write_record(&[
+            step.to_string(),
+            i.to_string(),
+            a.x.to_string(),
+            a.y.to_string(),
+            a.heading.to_string(),
+            a.speed.to_string(),
+        ])
+        .map_err(csv_error)?;
+    }
+    Ok(())
+}
+
+fn csv_error(e: csv::Error) -> CliError {
+    CliError::failed(format!("writing CSV: {e}"))
+}
+
+fn print_report(report: &AbmReport, json: bool) -> Result<(), CliError> {
+    let mut out = std::io::stdout().lock();
+    let result = if json {
+        serde_json::to_writer(&mut out, report)
+            .map_err(std::io::Error::other)
+            .and_then(|()| writeln!(out))
+    } else {
+        let s = &report.summary;
+        writeln!(
+            out,
+            "abm: {} agents, {:?}, fov {}, alpha0 {}, beta0 {}, {} steps (seed {}), metrics over steps {}..{}",
+            report.agents,
+            report.boundary,
+            report.fov,
+            report.alpha0,
+            report.beta0,
+            report.steps,
+            report.seed,
+            report.transient,
+            report.steps
+        )
+        .and_then(|()| {
+            for (name, stat) in [
+                ("polarization", s.polarization),
+                ("mean distance (px)", s.mean_distance),
+                ("overlap (%)", s.overlap_percent),
+                ("circularity", s.circularity),
+                ("largest cluster", s.largest_cluster),
+            ] {
+                writeln!(out, "  {name:<20} {:>10.4} +- {:.4}", stat.mean, stat.std)?;
+            }
+            Ok(())
+        })
+    };
+    result.map_err(|e| CliError::failed(format!("writing the summary: {e}")))
+}
