@@ -1,0 +1,19 @@
+//! Descriptions of the things the twin simulates: the swarm robot (`robot_models/*.toml`) and the
+//! arena (`arenas/*.toml`).
+//!
+//! Plain data, read from TOML with every key required and unknown keys refused, then validated for
+//! physical sense; an error names the file, the key and what is allowed. Units are SI (metres,
+//! kilograms, seconds, radians) unless a key's name says otherwise.
+
+mod arena;
+mod error;
+mod load;
+mod robot;
+
+pub use arena::{Arena, Floor, Wall};
+pub use error::SpecError;
+pub use load::{load_arena, load_robot_model, parse_arena, parse_robot_model};
+pub use robot::{
+    Body, CameraMount, CameraSpec, ContactSpec, DetectorErrorSpec, DetectorSpec, IrResponse,
+    IrSensorPose, IrSpec, MotorSpec, RobotModel, WheelSpec,
+};

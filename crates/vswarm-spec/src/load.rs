@@ -1,0 +1,58 @@
+//! Reading descriptions from TOML text and files.
+
+use std::path::Path;
+
+use serde::de::DeserializeOwned;
+
+use crate::arena::Arena;
+use crate::error::SpecError;
+use crate::robot::RobotModel;
+
+fn parse<T: DeserializeOwned>(text: &str) -> Result<T, SpecError> {
+    toml::from_str(text).map_err(|e| {
+        let message = e.message().to_string();
+        SpecError {
+            file: None,
+            key: None,
+            message: match e.span() {
+                Some(span) => {
+                    let line = text[..span.start].lines().count().max(1);
+                    format!("line {line}: {message}")
+                }
+                None => message,
+            },
+        }
+    })
+}
+
+fn read(path: &Path) -> Result<String, SpecError> {
+    std::fs::read_to_string(path).map_err(|e| SpecError {
+        file: Some(path.to_path_buf()),
+        key: None,
+        message: format!("cannot read: {e}"),
+    })
+}
+
+/// Parses and validates a robot model.
+pub fn parse_robot_model(text: &str) -> Result<RobotModel, SpecError> {
+    let model: RobotModel = parse(text)?;
+    model.validate()?;
+    Ok(model)
+}
+
+/// Parses and validates an arena.
+pub fn parse_arena(text: &str) -> Result<Arena, SpecError> {
+    let arena: Arena = parse(text)?;
+    arena.validate()?;
+    Ok(arena)
+}
+
+/// Reads, parses and validates a robot model file.
+pub fn load_robot_model(path: &Path) -> Result<RobotModel, SpecError> {
+    parse_robot_model(&read(path)?).map_err(|e| e.in_file(path))
+}
+
+/// Reads, parses and validates an arena file.
+pub fn load_arena(path: &Path) -> Result<Arena, SpecError> {
+    parse_arena(&read(path)?).map_err(|e| e.in_file(path))
+}
