@@ -1,0 +1,260 @@
+//! The rapier world: walls, robot bodies, substeps and sensing.
+
+use rapier2d_f64::prelude::*;
+use vswarm_spec::{Arena, RobotModel};
+
+use crate::drive::{self, MotorState, WheelState};
+use crate::ir::{IrHit, IrModel, IrReading, IrTarget};
+use crate::pose::Pose2;
+
+/// Index of a robot in the world, stable for the robot's lifetime.
+pub type RobotId = usize;
+
+/// `user_data` of wall colliders; robot colliders carry their id + 1.
+const WALL_USER_DATA: u128 = 0;
+
+struct RobotBody {
+    body: RigidBodyHandle,
+    motors: MotorState,
+}
+
+/// The physical world of one run.
+pub struct World {
+    physics: PhysicsWorld,
+    model: RobotModel,
+    ir: IrModel,
+    wall_reflectivity: Vec<(ColliderHandle, f64)>,
+    robots: Vec<Option<RobotBody>>,
+    dt: f64,
+}
+
+impl World {
+    /// An empty arena stepped at `substep_hz` (at least 200 Hz is advised).
+    pub fn new(arena: &Arena, model: &RobotModel, substep_hz: f64) -> Self {
+        let mut physics = PhysicsWorld::new();
+        physics.gravity = Vector::ZERO;
+        physics.integration_parameters.dt = 1.0 / substep_hz;
+        let mut world = Self {
+            physics,
+            model: model.clone(),
+            ir: IrModel::new(&model.ir),
+            wall_reflectivity: Vec::new(),
+            robots: Vec::new(),
+            dt: 1.0 / substep_hz,
+        };
+        world.add_walls(arena);
+        world
+    }
+
+    fn add_walls(&mut self, arena: &Arena) {
+        let (w, d) = (arena.floor.width_m, arena.floor.depth_m);
+        for wall in arena.walls() {
+            let t = wall.thickness_m;
+            let g = wall.gap_m;
+            // Four slabs whose inner faces are `gap` outside the floor's border.
+            let slabs = [
+                ((w / 2.0, -g - t / 2.0), (w / 2.0 + g + t, t / 2.0)),
+                ((w / 2.0, d + g + t / 2.0), (w / 2.0 + g + t, t / 2.0)),
+                ((-g - t / 2.0, d / 2.0), (t / 2.0, d / 2.0 + g + t)),
+                ((w + g + t / 2.0, d / 2.0), (t / 2.0, d / 2.0 + g + t)),
+            ];
+            for ((cx, cy), (hx, hy)) in slabs {
+                let collider = ColliderBuilder::cuboid(hx, hy)
+                    .translation(Vector::new(cx, cy))
+                    .friction(self.model.contact.friction)
+                    .restitution(self.model.contact.restitution)
+                    .user_data(WALL_USER_DATA)
+                    .build();
+                let handle = self.physics.colliders.insert(collider);
+                self.wall_reflectivity.push((handle, wall.ir_reflectivity));
+            }
+        }
+    }
+
+    /// Adds a robot at `pose` with speed gain `gain` (1 = the model's calibration).
+    pub fn add_robot(&mut self, pose: Pose2, gain: f64) -> RobotId {
+        let id = self.robots.len();
+        let b = &self.model.body;
+        let com = Vector::new(b.centre_of_mass[0], b.centre_of_mass[1]);
+        let body = RigidBodyBuilder::dynamic()
+            .translation(Vector::new(pose.x, pose.y))
+            .rotation(pose.theta)
+            .additional_mass_properties(MassProperties::new(com, b.mass_kg, b.inertia_kg_m2))
+            .can_sleep(false)
+            .build();
+        let points: Vec<Vector> = b
+            .footprint
+            .iter()
+            .map(|p| Vector::new(p[0], p[1]))
+            .collect();
+        let collider = ColliderBuilder::convex_hull(&points)
+            .expect("validated footprint is a polygon")
+            .density(0.0)
+            .friction(self.model.contact.friction)
+            .restitution(self.model.contact.restitution)
+            .user_data(id as u128 + 1);
+        let (handle, _) = self.physics.insert(body, collider);
+        self.robots.push(Some(RobotBody {
+            body: handle,
+            motors: MotorState::new(gain),
+        }));
+        self.refresh_queries();
+        id
+    }
+
+    /// Takes a robot out of the arena.
+    pub fn remove_robot(&mut self, id: RobotId) {
+        if let Some(robot) = self.robots.get_mut(id).and_then(Option::take) {
+            self.physics.remove_body_with_colliders(robot.body, true);
+            self.refresh_queries();
+        }
+    }
+
+    /// Brings the scene queries (IR ray casts) up to date after bodies were added or removed.
+    fn refresh_queries(&mut self) {
+        self.physics.detect_collisions(&(), &());
+    }
+
+    /// Whether `id` is in the arena.
+    pub fn has_robot(&self, id: RobotId) -> bool {
+        self.robots.get(id).is_some_and(Option::is_some)
+    }
+
+    /// Ids of the robots in the arena, in order.
+    pub fn robot_ids(&self) -> impl Iterator<Item = RobotId> + '_ {
+        (0..self.robots.len()).filter(|&i| self.has_robot(i))
+    }
+
+    /// Number of ids handed out (present and removed robots).
+    pub fn id_count(&self) -> usize {
+        self.robots.len()
+    }
+
+    fn robot(&self, id: RobotId) -> &RobotBody {
+        self.robots[id].as_ref().expect("robot is in the arena")
+    }
+
+    /// The robot model every robot follows.
+    pub fn model(&self) -> &RobotModel {
+        &self.model
+    }
+
+    /// The IR response model.
+    pub fn ir_model(&self) -> &IrModel {
+        &self.ir
+    }
+
+    /// The substep length, s.
+    pub fn dt(&self) -> f64 {
+        self.dt
+    }
+
+    /// Sets a robot's motor targets (left, right), Thymio units.
+    pub fn set_motor_targets(&mut self, id: RobotId, left: i32, right: i32) {
+        if let Some(Some(robot)) = self.robots.get_mut(id) {
+            robot.motors.targets = [left, right];
+        }
+    }
+
+    /// A robot's motor state.
+    pub fn motors(&self, id: RobotId) -> &MotorState {
+        &self.robot(id).motors
+    }
+
+    /// Advances the world by one substep.
+    pub fn step(&mut self) {
+        let dt = self.dt;
+        for robot in self.robots.iter_mut().flatten() {
+            robot.motors.regulate(&self.model, dt);
+            let Some(body) = self.physics.bodies.get_mut(robot.body) else {
+                continue;
+            };
+            drive::apply_floor_friction(body, &self.model, &robot.motors, dt);
+        }
+        self.physics.step();
+    }
+
+    /// A robot's pose (the wheel axle's middle and heading).
+    pub fn pose(&self, id: RobotId) -> Pose2 {
+        let body = &self.physics.bodies[self.robot(id).body];
+        let t = body.translation();
+        Pose2::new(t.x, t.y, body.rotation().angle())
+    }
+
+    /// A robot's linear speed along its heading, m/s, and turn rate, rad/s.
+    pub fn velocity(&self, id: RobotId) -> (f64, f64) {
+        let body = &self.physics.bodies[self.robot(id).body];
+        let angle = body.rotation().angle();
+        let v = body.linvel();
+        (v.x * angle.cos() + v.y * angle.sin(), body.angvel())
+    }
+
+    /// A robot's regulated and ground wheel speeds.
+    pub fn wheels(&self, id: RobotId) -> WheelState {
+        let robot = self.robot(id);
+        let body = &self.physics.bodies[robot.body];
+        WheelState {
+            regulated: robot.motors.regulated,
+            ground: drive::ground_speeds(body, &self.model),
+        }
+    }
+
+    /// Casts the three rays of each of a robot's IR sensors and returns the noise-free readings.
+    pub fn ir_readings(&self, id: RobotId) -> Vec<IrReading> {
+        let robot = self.robot(id);
+        let pose = self.pose(id);
+        let filter = QueryFilter::default().exclude_rigid_body(robot.body);
+        let query = self.physics.broad_phase.as_query_pipeline(
+            self.physics.narrow_phase.query_dispatcher(),
+            &self.physics.bodies,
+            &self.physics.colliders,
+            filter,
+        );
+        let range = self.ir.spec().range_m;
+        let angles = self.ir.ray_angles();
+        self.ir
+            .spec()
+            .sensors
+            .iter()
+            .map(|sensor| {
+                let origin = pose.transform_point([sensor.x_m, sensor.y_m]);
+                let rays = angles.map(|a| {
+                    let dir = pose.direction(sensor.heading_rad + a);
+                    let ray = Ray::new(
+                        Vector::new(origin[0], origin[1]),
+                        Vector::new(dir[0], dir[1]),
+                    );
+                    query
+                        .cast_ray(&ray, range, true)
+                        .map(|(handle, toi)| self.hit(handle, toi))
+                });
+                IrReading {
+                    value: self.ir.value(&rays),
+                    rays,
+                }
+            })
+            .collect()
+    }
+
+    fn hit(&self, handle: ColliderHandle, distance_m: f64) -> IrHit {
+        let data = self.physics.colliders[handle].user_data;
+        if data == WALL_USER_DATA {
+            let reflectivity = self
+                .wall_reflectivity
+                .iter()
+                .find(|(h, _)| *h == handle)
+                .map_or(1.0, |(_, r)| *r);
+            IrHit {
+                distance_m,
+                target: IrTarget::Wall,
+                reflectivity,
+            }
+        } else {
+            IrHit {
+                distance_m,
+                target: IrTarget::Robot(data as usize - 1),
+                reflectivity: self.model.body.ir_reflectivity,
+            }
+        }
+    }
+}
