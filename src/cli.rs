@@ -18,6 +18,116 @@ pub enum Command {
     /// Run the idealised agent-based model (disc agents, 1D retina, torus or reflective walls) and
     /// summarise the paper's metrics over the second half of the run.
     Abm(AbmArgs),
+    /// Run the physics twin: ten Thymios in the 9 x 6 m arena driven by the onboard controller,
+    /// recorded as MCAP (the main job).
+    Run(RunArgs),
+    /// Compute the paper's robot metrics from a recording.
+    Analyze(AnalyzeArgs),
+}
+
+/// Where the controller's boxes come from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum VisionArg {
+    /// Boxes from geometry through the camera model (fast).
+    Oracle,
+}
+
+#[derive(Debug, Args)]
+pub struct RunArgs {
+    /// Arena description (TOML).
+    #[arg(long, value_name = "FILE", default_value = "arenas/vswarm_9x6.toml")]
+    pub arena: PathBuf,
+
+    /// Robot model (TOML).
+    #[arg(long, value_name = "FILE", default_value = "robot_models/thymio2.toml")]
+    pub robot_model: PathBuf,
+
+    /// Number of robots, at least 1.
+    #[arg(long, default_value = "10", value_parser = parse_count, allow_negative_numbers = true)]
+    pub robots: u64,
+
+    /// Simulated duration in seconds.
+    #[arg(long, default_value = "600", value_parser = parse_seconds, allow_negative_numbers = true)]
+    pub duration: f64,
+
+    /// Seed of the start placement, calibration spread and sensor noise.
+    #[arg(long, default_value = "0")]
+    pub seed: u64,
+
+    /// Speed-response gain alpha0 (paper convention, ALP0 = alpha0 * V0). Overrides --params.
+    #[arg(long, allow_negative_numbers = true)]
+    pub alpha0: Option<f64>,
+
+    /// Turning gain beta0 (BET0). Overrides --params.
+    #[arg(long, allow_negative_numbers = true)]
+    pub beta0: Option<f64>,
+
+    /// Onboard parameter file: a JSON object with any of GAM, V0, ALP0, ALP1, BET0, BET1, KAP (motor
+    /// units; V0 defaults to 90).
+    #[arg(long, value_name = "JSON")]
+    pub params: Option<PathBuf>,
+
+    /// Source of the controller's boxes.
+    #[arg(long, value_enum, default_value = "oracle")]
+    pub vision: VisionArg,
+
+    /// Turn on the robot model's detector-error model (misses, jitter, false positives).
+    #[arg(long)]
+    pub detector_errors: bool,
+
+    /// Recording path (MCAP).
+    #[arg(long, value_name = "PATH", default_value = "run.mcap")]
+    pub out: PathBuf,
+
+    /// Do not write a recording.
+    #[arg(long)]
+    pub no_record: bool,
+
+    /// Print the end-of-run summary as one JSON object (the `abm --json` shape).
+    #[arg(long)]
+    pub json: bool,
+
+    /// Seconds discarded before the metric summary; default: the first half of the run.
+    #[arg(long, value_parser = parse_seconds_or_zero)]
+    pub transient: Option<f64>,
+
+    /// Capture-to-command latency of the vision loop, s (rounded to controller ticks).
+    #[arg(long, default_value = "0", value_parser = parse_seconds_or_zero)]
+    pub latency: f64,
+
+    /// Physics substeps per second (at least 200).
+    #[arg(long, default_value = "250")]
+    pub substep_hz: f64,
+
+    /// Controller ticks per second.
+    #[arg(long, default_value = "50")]
+    pub control_hz: f64,
+
+    /// Camera frames per second (default: the robot model's).
+    #[arg(long)]
+    pub camera_hz: Option<f64>,
+
+    /// Pose and status samples per second in the recording and the metrics.
+    #[arg(long, default_value = "30")]
+    pub record_hz: f64,
+}
+
+#[derive(Debug, Args)]
+pub struct AnalyzeArgs {
+    /// The recording (MCAP) of a `run`.
+    pub recording: PathBuf,
+
+    /// Print the summary as one JSON object (the `abm --json` shape).
+    #[arg(long)]
+    pub json: bool,
+
+    /// Use only time points at which no robot is in wall avoidance, as the paper's analysis did.
+    #[arg(long)]
+    pub exclude_wall_avoidance: bool,
+
+    /// Seconds discarded from the start of the recording.
+    #[arg(long, default_value = "0", value_parser = parse_seconds_or_zero)]
+    pub transient: f64,
 }
 
 /// The arena's boundary in the idealised model.
@@ -123,6 +233,20 @@ fn parse_fov(text: &str) -> Result<f64, String> {
         Ok(fov)
     } else {
         Err("the field of view must be a fraction in (0, 1]".into())
+    }
+}
+
+fn parse_seconds(text: &str) -> Result<f64, String> {
+    match text.parse::<f64>() {
+        Ok(s) if s > 0.0 && s.is_finite() => Ok(s),
+        _ => Err("expected a positive number of seconds".into()),
+    }
+}
+
+fn parse_seconds_or_zero(text: &str) -> Result<f64, String> {
+    match text.parse::<f64>() {
+        Ok(s) if s >= 0.0 && s.is_finite() => Ok(s),
+        _ => Err("expected a number of seconds >= 0".into()),
     }
 }
 

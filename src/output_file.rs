@@ -52,9 +52,21 @@ impl OutputFile {
         let fail = |e: io::Error| CliError::failed(format!("writing {}: {e}", path.display()));
         let file = self.writer.into_inner().map_err(|e| fail(e.into_error()))?;
         file.as_file().sync_all().map_err(fail)?;
-        file.persist(&path).map_err(|e| fail(e.error))?;
-        Ok(())
+        let file = file.persist(&path).map_err(|e| fail(e.error))?;
+        set_readable(&file).map_err(fail)
     }
+}
+
+/// Temporary files are created private; a finished output gets the usual permissions.
+#[cfg(unix)]
+fn set_readable(file: &std::fs::File) -> io::Result<()> {
+    use std::os::unix::fs::PermissionsExt;
+    file.set_permissions(std::fs::Permissions::from_mode(0o644))
+}
+
+#[cfg(not(unix))]
+fn set_readable(_file: &std::fs::File) -> io::Result<()> {
+    Ok(())
 }
 
 impl Write for OutputFile {

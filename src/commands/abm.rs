@@ -8,6 +8,7 @@ use vswarm_abm::{Abm, AbmConfig, Boundary, UpdateOrder, run_recorded};
 use vswarm_controller::VisionParams;
 use vswarm_metrics::{ClusterConfig, SwarmSummary, WardInput};
 
+use super::summary_table::write_table;
 use crate::cli::{AbmArgs, BoundaryArg, ClusterInputArg, UpdateOrderArg};
 use crate::error::CliError;
 use crate::output_file::OutputFile;
@@ -174,10 +175,9 @@ fn print_report(report: &AbmReport, json: bool) -> Result<(), CliError> {
             .map_err(std::io::Error::other)
             .and_then(|()| writeln!(out))
     } else {
-        let s = &report.summary;
         writeln!(
             out,
-            "abm: {} agents, {:?}, fov {}, alpha0 {}, beta0 {}, {} steps (seed {}), metrics over steps {}..{}",
+            "abm: {} agents, {:?}, fov {}, alpha0 {}, beta0 {}, {} steps (seed {}), metrics over steps {}..{} (distances in px)",
             report.agents,
             report.boundary,
             report.fov,
@@ -188,18 +188,7 @@ fn print_report(report: &AbmReport, json: bool) -> Result<(), CliError> {
             report.transient,
             report.steps
         )
-        .and_then(|()| {
-            for (name, stat) in [
-                ("polarization", s.polarization),
-                ("mean distance (px)", s.mean_distance),
-                ("overlap (%)", s.overlap_percent),
-                ("circularity", s.circularity),
-                ("largest cluster", s.largest_cluster),
-            ] {
-                writeln!(out, "  {name:<20} {:>10.4} +- {:.4}", stat.mean, stat.std)?;
-            }
-            Ok(())
-        })
+        .and_then(|()| write_table(&mut out, &report.summary, "overlap (%)"))
     };
     result.map_err(|e| CliError::failed(format!("writing the summary: {e}")))
 }

@@ -1,6 +1,10 @@
 //! One module per subcommand.
 
 mod abm;
+mod analyze;
+mod project_files;
+mod run;
+mod summary_table;
 
 use crate::cli::{Cli, Command};
 use crate::error::CliError;
@@ -9,5 +13,7 @@ use crate::error::CliError;
 pub fn run(cli: Cli) -> Result<(), CliError> {
     match cli.command {
         Command::Abm(args) => abm::run(&args),
+        Command::Run(args) => run::run(&args),
+        Command::Analyze(args) => analyze::run(&args),
     }
 }

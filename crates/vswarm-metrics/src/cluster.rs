@@ -47,12 +47,16 @@ impl ClusterConfig {
         }
     }
 
-    /// The robot figures' metric: threshold 0.1653.
+    /// The robot figures' metric: threshold 0.1653 on the dissimilarities themselves.
+    ///
+    /// How the robot analysis fed Ward's method is not published; cut at 0.1653, the rows form splits
+    /// even an aligned 2 x 5 group 0.4 m apart (the rows' Euclidean distances are several times the
+    /// entries), so the robot variant defaults to the precomputed form.
     pub fn robot(r_max: f64) -> Self {
         Self {
             dissimilarity: Dissimilarity::Robot { r_max },
             threshold: 0.1653,
-            input: WardInput::default(),
+            input: WardInput::Precomputed,
         }
     }
 }
@@ -194,5 +198,23 @@ mod tests {
             let together: Vec<[f64; 2]> = (0..10).map(|i| [1.0 + 0.05 * i as f64, 1.0]).collect();
             assert_eq!(largest_cluster(&together, &headings, &arena, &cfg), 10);
         }
+        // An aligned 2 x 5 flock 0.4 m apart: one cluster with the default (precomputed) input; the
+        // rows form cut at the same height splits it.
+        let flock: Vec<[f64; 2]> = (0..10)
+            .map(|i| [1.0 + 0.4 * (i % 5) as f64, 2.0 + 0.4 * (i / 5) as f64])
+            .collect();
+        let robot = ClusterConfig::robot(9.0f64.hypot(6.0));
+        let rows = ClusterConfig {
+            input: WardInput::RowsAsObservations,
+            ..robot
+        };
+        let (pre, by_rows) = (
+            largest_cluster(&flock, &headings, &arena, &robot),
+            largest_cluster(&flock, &headings, &arena, &rows),
+        );
+        assert!(
+            pre == 10 && by_rows < 10,
+            "precomputed {pre}, rows {by_rows}"
+        );
     }
 }

@@ -42,13 +42,11 @@ impl Stat {
 pub struct SwarmSummary {
     pub polarization: Stat,
     pub mean_distance: Stat,
-    /// Percent of agents overlapping another (R_o^sim).
+    /// Percent of agent-time overlapping another (R_o^sim, idealised model), or of robot-time in
+    /// collision avoidance caused by another robot (R_o^exp, robots).
     pub overlap_percent: Stat,
     pub circularity: Stat,
     pub largest_cluster: Stat,
-    /// Percent of robots in collision avoidance caused by other robots (R_o^exp), when recorded.
-    #[serde(skip_serializing_if = "Option::is_none", default)]
-    pub avoidance_percent: Option<Stat>,
 }
 
 /// Metrics recorded step by step.
@@ -62,7 +60,6 @@ pub struct MetricSeries {
     pub overlap_percent: Vec<f64>,
     pub circularity: Vec<f64>,
     pub largest_cluster: Vec<f64>,
-    pub avoidance_percent: Vec<f64>,
 }
 
 impl MetricSeries {
@@ -77,7 +74,6 @@ impl MetricSeries {
             overlap_percent: Vec::new(),
             circularity: Vec::new(),
             largest_cluster: Vec::new(),
-            avoidance_percent: Vec::new(),
         }
     }
 
@@ -91,29 +87,34 @@ impl MetricSeries {
         self.polarization.is_empty()
     }
 
-    /// Records the metrics of one snapshot.
+    /// Records the metrics of one snapshot of agents; overlap is R_o^sim (discs closer than
+    /// `2 radius`).
     pub fn record(&mut self, positions: &[[f64; 2]], headings: &[f64]) {
-        self.polarization.push(polarization(headings));
-        self.mean_distance
-            .push(mean_distance(positions, &self.space));
-        self.overlap_percent
-            .push(100.0 * overlap_fraction(positions, &self.space, self.radius));
-        self.circularity.push(circularity(positions, &self.space));
-        self.largest_cluster
-            .push(largest_cluster(positions, headings, &self.space, &self.cluster) as f64);
+        let overlap = 100.0 * overlap_fraction(positions, &self.space, self.radius);
+        self.record_with_overlap(positions, headings, overlap);
     }
 
-    /// Records one snapshot together with which robots are avoiding other robots.
-    pub fn record_with_avoidance(
+    /// Records one snapshot of robots; overlap is R_o^exp, the percent of robots in collision
+    /// avoidance caused by another robot.
+    pub fn record_robots(
         &mut self,
         positions: &[[f64; 2]],
         headings: &[f64],
         avoiding_robots: &[bool],
     ) {
-        self.record(positions, headings);
         let n = avoiding_robots.len().max(1) as f64;
         let avoiding = avoiding_robots.iter().filter(|&&a| a).count() as f64;
-        self.avoidance_percent.push(100.0 * avoiding / n);
+        self.record_with_overlap(positions, headings, 100.0 * avoiding / n);
+    }
+
+    fn record_with_overlap(&mut self, positions: &[[f64; 2]], headings: &[f64], overlap: f64) {
+        self.polarization.push(polarization(headings));
+        self.mean_distance
+            .push(mean_distance(positions, &self.space));
+        self.overlap_percent.push(overlap);
+        self.circularity.push(circularity(positions, &self.space));
+        self.largest_cluster
+            .push(largest_cluster(positions, headings, &self.space, &self.cluster) as f64);
     }
 
     /// The summary over the steps from `transient` to the end.
@@ -130,8 +131,6 @@ impl MetricSeries {
             overlap_percent: stat(&self.overlap_percent),
             circularity: stat(&self.circularity),
             largest_cluster: stat(&self.largest_cluster),
-            avoidance_percent: (!self.avoidance_percent.is_empty())
-                .then(|| stat(&self.avoidance_percent)),
         }
     }
 }
@@ -158,14 +157,13 @@ mod tests {
         let positions = [[100.0, 100.0], [160.0, 100.0], [130.0, 150.0]];
         series.record(&positions, &[0.0, std::f64::consts::PI, 1.0]);
         for _ in 0..3 {
-            series.record_with_avoidance(&positions, &[0.2; 3], &[true, false, false]);
+            series.record_robots(&positions, &[0.2; 3], &[true, false, false]);
         }
         let s = series.summary_after(1);
         assert!((s.polarization.mean - 1.0).abs() < 1e-12);
         assert!(s.polarization.std < 1e-12);
         assert_eq!(s.largest_cluster.mean, 3.0);
-        let avoidance = s.avoidance_percent.unwrap();
-        assert!((avoidance.mean - 100.0 / 3.0).abs() < 1e-9);
+        assert!((s.overlap_percent.mean - 100.0 / 3.0).abs() < 1e-9);
         let whole = series.summary_after(0);
         assert!(whole.polarization.mean < 1.0);
     }

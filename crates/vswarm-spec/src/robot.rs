@@ -262,7 +262,10 @@ impl RobotModel {
                         "expected at least 2 distances and as many values",
                     ));
                 }
-                if distances_cm.windows(2).any(|w| !(w[1] > w[0])) {
+                if distances_cm
+                    .windows(2)
+                    .any(|w| w[1].partial_cmp(&w[0]) != Some(std::cmp::Ordering::Greater))
+                {
                     return Err(SpecError::invalid(
                         "ir.response.distances_cm",
                         "distances must increase strictly",

@@ -1,0 +1,41 @@
+//! Recordings of twin runs as MCAP files, and reading them back.
+//!
+//! A recording holds the ground-truth poses of every robot (Foxglove `FrameTransforms` and
+//! `PosesInFrame`, the twin's motion capture), a `SceneUpdate` with the arena and robot shapes for
+//! Foxglove's 3D panel, and per robot its sensors, actuators and controller state (`/robotN/status`)
+//! and each camera cycle's boxes and visual field (`/robotN/vision`) as JSON with a JSON schema.
+//! The run's configuration, seed and program version are MCAP metadata. Files appear only when
+//! complete: they are written beside their final path and renamed at the end.
+
+mod messages;
+mod reader;
+mod scene;
+mod writer;
+
+pub use messages::{BoxMessage, StatusMessage, VisionMessage};
+pub use reader::{PoseFrame, ReadError, Recording};
+pub use writer::{McapRecorder, RecordError, RunMetadata};
+
+/// Topic of the robots' ground-truth transforms.
+pub const TF_TOPIC: &str = "/tf";
+/// Topic of the robots' ground-truth poses.
+pub const POSES_TOPIC: &str = "/robots/poses";
+/// Topic of the arena and robot shapes.
+pub const SCENE_TOPIC: &str = "/scene";
+/// Name of the MCAP metadata record describing the run.
+pub const RUN_METADATA: &str = "vswarm-run";
+
+/// Topic of robot `id`'s status messages.
+pub fn status_topic(id: usize) -> String {
+    format!("/robot{id}/status")
+}
+
+/// Topic of robot `id`'s vision messages.
+pub fn vision_topic(id: usize) -> String {
+    format!("/robot{id}/vision")
+}
+
+/// The frame id of robot `id` in transforms and the scene.
+pub fn robot_frame(id: usize) -> String {
+    format!("robot{id}")
+}

@@ -1,0 +1,130 @@
+//! The project's own message types, stored as JSON with a JSON schema.
+
+use serde::{Deserialize, Serialize};
+
+/// A robot's sensors, actuators and controller state at one instant.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct StatusMessage {
+    /// Simulated time, s.
+    pub time: f64,
+    /// The seven IR proximity values handed to the controller.
+    pub prox: [i32; 7],
+    /// Motor targets (left, right), Thymio units.
+    pub targets: [i32; 2],
+    /// Regulated wheel surface speeds (left, right), mm/s.
+    pub wheel_speed_mm_s: [f64; 2],
+    /// Wheel contact speeds over the floor (left, right), mm/s.
+    pub ground_speed_mm_s: [f64; 2],
+    /// `vision`, or the avoidance manoeuvre: `back-stop`, `blind-turn-right`, `turn-right`,
+    /// `turn-left`, `forward`.
+    pub mode: String,
+    /// While avoiding: `robot` or `wall`.
+    pub avoidance_cause: Option<String>,
+    /// The vision model's speed (motor units) and latest dv, dpsi.
+    pub v: f64,
+    pub dv: f64,
+    pub dpsi: f64,
+}
+
+/// A box in pixels of the unwarped 320 x 200 frame.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct BoxMessage {
+    pub xmin: f64,
+    pub ymin: f64,
+    pub xmax: f64,
+    pub ymax: f64,
+    pub score: f64,
+    pub class: u32,
+}
+
+/// One camera cycle of a robot.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct VisionMessage {
+    /// When the frame was captured and when its boxes reached the controller, s.
+    pub capture_time: f64,
+    pub time: f64,
+    /// The boxes the controller got.
+    pub detections: Vec<BoxMessage>,
+    /// Ground-truth boxes.
+    pub truth: Vec<BoxMessage>,
+    /// The visual projection field as half-open runs `[start, end)` of set samples.
+    pub field_runs: Vec<[usize; 2]>,
+    /// Samples in the field.
+    pub field_len: usize,
+    pub dv: f64,
+    pub dpsi: f64,
+}
+
+/// Runs of set samples of a binary field.
+pub(crate) fn runs_of(field: &[bool]) -> Vec<[usize; 2]> {
+    let mut runs = Vec::new();
+    let mut start = None;
+    for (i, &set) in field.iter().enumerate() {
+        match (set, start) {
+            (true, None) => start = Some(i),
+            (false, Some(s)) => {
+                runs.push([s, i]);
+                start = None;
+            }
+            _ => {}
+        }
+    }
+    if let Some(s) = start {
+        runs.push([s, field.len()]);
+    }
+    runs
+}
+
+pub(crate) const STATUS_SCHEMA: &str = r#"{
+  "type": "object",
+  "title": "vswarm.RobotStatus",
+  "properties": {
+    "time": {"type": "number", "description": "simulated time, s"},
+    "prox": {"type": "array", "items": {"type": "integer"}, "description": "IR proximity values 0-6"},
+    "targets": {"type": "array", "items": {"type": "integer"}, "description": "motor targets left, right"},
+    "wheel_speed_mm_s": {"type": "array", "items": {"type": "number"}},
+    "ground_speed_mm_s": {"type": "array", "items": {"type": "number"}},
+    "mode": {"type": "string"},
+    "avoidance_cause": {"type": ["string", "null"]},
+    "v": {"type": "number"},
+    "dv": {"type": "number"},
+    "dpsi": {"type": "number"}
+  }
+}"#;
+
+pub(crate) const VISION_SCHEMA: &str = r##"{
+  "type": "object",
+  "title": "vswarm.VisionCycle",
+  "properties": {
+    "capture_time": {"type": "number"},
+    "time": {"type": "number"},
+    "detections": {"type": "array", "items": {"$ref": "#/$defs/box"}},
+    "truth": {"type": "array", "items": {"$ref": "#/$defs/box"}},
+    "field_runs": {"type": "array", "items": {"type": "array", "items": {"type": "integer"}}},
+    "field_len": {"type": "integer"},
+    "dv": {"type": "number"},
+    "dpsi": {"type": "number"}
+  },
+  "$defs": {
+    "box": {
+      "type": "object",
+      "properties": {
+        "xmin": {"type": "number"}, "ymin": {"type": "number"},
+        "xmax": {"type": "number"}, "ymax": {"type": "number"},
+        "score": {"type": "number"}, "class": {"type": "integer"}
+      }
+    }
+  }
+}"##;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn runs_cover_exactly_the_set_samples() {
+        let f = [true, true, false, false, true, false, true];
+        assert_eq!(runs_of(&f), vec![[0, 2], [4, 5], [6, 7]]);
+        assert!(runs_of(&[false; 4]).is_empty());
+    }
+}

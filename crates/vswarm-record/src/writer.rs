@@ -1,0 +1,294 @@
+//! Writing a run as it goes: an [`Observer`] of the simulation.
+
+use std::collections::BTreeMap;
+use std::fmt;
+use std::io::BufWriter;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use foxglove::messages::{FrameTransforms, PosesInFrame, SceneUpdate};
+use foxglove::{
+    Channel, ChannelBuilder, Context, McapCompression, McapWriteOptions, McapWriter,
+    McapWriterHandle, PartialMetadata, RawChannel, Schema,
+};
+use tempfile::NamedTempFile;
+use vswarm_controller::{Mode, avoidance::Manoeuvre};
+use vswarm_sim::{AvoidanceCause, Observer, PoseSample, RobotStatus, Simulation, VisionSample};
+
+use crate::messages::{
+    BoxMessage, STATUS_SCHEMA, StatusMessage, VISION_SCHEMA, VisionMessage, runs_of,
+};
+use crate::scene;
+use crate::{POSES_TOPIC, RUN_METADATA, SCENE_TOPIC, TF_TOPIC, status_topic, vision_topic};
+
+/// What the recording's metadata says about the run.
+#[derive(Clone, Debug, Default)]
+pub struct RunMetadata {
+    /// Key-value pairs; the recorder adds `program_version` and the run's configuration.
+    pub entries: BTreeMap<String, String>,
+}
+
+/// A recording that could not be written.
+#[derive(Debug)]
+pub struct RecordError(pub String);
+
+impl fmt::Display for RecordError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for RecordError {}
+
+struct RobotChannels {
+    status: Arc<RawChannel>,
+    vision: Arc<RawChannel>,
+}
+
+/// Writes a run to an MCAP file; finish with [`McapRecorder::finish`] or nothing is left.
+pub struct McapRecorder {
+    path: PathBuf,
+    context: Arc<Context>,
+    writer: Option<McapWriterHandle<BufWriter<NamedTempFile>>>,
+    tf: Channel<FrameTransforms>,
+    poses: Channel<PosesInFrame>,
+    scene: Channel<SceneUpdate>,
+    robots: Vec<RobotChannels>,
+    metadata: RunMetadata,
+    error: Option<String>,
+    messages: u64,
+    frame_size: (f64, f64),
+}
+
+fn nanos(time: f64) -> u64 {
+    (time * 1e9).round().max(0.0) as u64
+}
+
+impl McapRecorder {
+    /// Opens the temporary file beside `path`; the directory must exist.
+    pub fn create(path: &Path, metadata: RunMetadata) -> Result<Self, RecordError> {
+        let parent = match path.parent() {
+            Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+            _ => PathBuf::from("."),
+        };
+        if !parent.is_dir() {
+            return Err(RecordError(format!(
+                "output {}: directory {} does not exist",
+                path.display(),
+                parent.display()
+            )));
+        }
+        let file = tempfile::Builder::new()
+            .prefix(".vswarm-partial-")
+            .suffix(".mcap")
+            .tempfile_in(&parent)
+            .map_err(|e| RecordError(format!("output {}: cannot write: {e}", path.display())))?;
+        let context = Context::new();
+        let options = McapWriteOptions::default().compression(Some(McapCompression::Zstd));
+        let writer = McapWriter::with_options(options)
+            .context(&context)
+            .create(BufWriter::new(file))
+            .map_err(|e| RecordError(format!("output {}: {e}", path.display())))?;
+        Ok(Self {
+            path: path.to_path_buf(),
+            tf: ChannelBuilder::new(TF_TOPIC).context(&context).build(),
+            poses: ChannelBuilder::new(POSES_TOPIC).context(&context).build(),
+            scene: ChannelBuilder::new(SCENE_TOPIC).context(&context).build(),
+            context,
+            writer: Some(writer),
+            robots: Vec::new(),
+            metadata,
+            error: None,
+            messages: 0,
+            frame_size: (1.0, 1.0),
+        })
+    }
+
+    fn json_channel(&self, topic: String, name: &str, schema: &'static str) -> Arc<RawChannel> {
+        ChannelBuilder::new(topic)
+            .context(&self.context)
+            .message_encoding("json")
+            .schema(Schema::new(name, "jsonschema", schema.as_bytes()))
+            .build_raw()
+            .expect("message encoding is set")
+    }
+
+    fn robot(&mut self, id: usize) -> &RobotChannels {
+        while self.robots.len() <= id {
+            let k = self.robots.len();
+            let channels = RobotChannels {
+                status: self.json_channel(status_topic(k), "vswarm.RobotStatus", STATUS_SCHEMA),
+                vision: self.json_channel(vision_topic(k), "vswarm.VisionCycle", VISION_SCHEMA),
+            };
+            self.robots.push(channels);
+        }
+        &self.robots[id]
+    }
+
+    fn log_json<T: serde::Serialize>(&mut self, channel: &RawChannel, time: f64, msg: &T) {
+        match serde_json::to_vec(msg) {
+            Ok(bytes) => {
+                channel.log_with_meta(
+                    &bytes,
+                    PartialMetadata {
+                        log_time: Some(nanos(time)),
+                    },
+                );
+                self.messages += 1;
+            }
+            Err(e) => {
+                self.error.get_or_insert(format!("encoding a message: {e}"));
+            }
+        }
+    }
+
+    /// Messages written so far.
+    pub fn message_count(&self) -> u64 {
+        self.messages
+    }
+
+    /// Closes the file and renames it into place.
+    pub fn finish(mut self) -> Result<PathBuf, RecordError> {
+        if let Some(e) = self.error.take() {
+            return Err(RecordError(e));
+        }
+        let writer = self.writer.take().expect("finish is called once");
+        let fail = |e: String| RecordError(format!("writing {}: {e}", self.path.display()));
+        let buffered = writer.close().map_err(|e| fail(e.to_string()))?;
+        let file = buffered.into_inner().map_err(|e| fail(e.to_string()))?;
+        file.as_file().sync_all().map_err(|e| fail(e.to_string()))?;
+        let file = file.persist(&self.path).map_err(|e| fail(e.to_string()))?;
+        set_readable(&file).map_err(|e| fail(e.to_string()))?;
+        Ok(self.path.clone())
+    }
+}
+
+/// Temporary files are created private; a finished recording gets the usual permissions.
+#[cfg(unix)]
+fn set_readable(file: &std::fs::File) -> std::io::Result<()> {
+    use std::os::unix::fs::PermissionsExt;
+    file.set_permissions(std::fs::Permissions::from_mode(0o644))
+}
+
+#[cfg(not(unix))]
+fn set_readable(_file: &std::fs::File) -> std::io::Result<()> {
+    Ok(())
+}
+
+fn mode_name(mode: Mode) -> &'static str {
+    match mode {
+        Mode::Vision => "vision",
+        Mode::Avoiding(Manoeuvre::BackStop) => "back-stop",
+        Mode::Avoiding(Manoeuvre::BlindTurnRight) => "blind-turn-right",
+        Mode::Avoiding(Manoeuvre::TurnRight) => "turn-right",
+        Mode::Avoiding(Manoeuvre::TurnLeft) => "turn-left",
+        Mode::Avoiding(Manoeuvre::Forward) => "forward",
+    }
+}
+
+fn cause_name(cause: AvoidanceCause) -> &'static str {
+    match cause {
+        AvoidanceCause::Robot => "robot",
+        AvoidanceCause::Wall => "wall",
+    }
+}
+
+impl Observer for McapRecorder {
+    fn start(&mut self, sim: &Simulation) {
+        let mut entries = self.metadata.entries.clone();
+        entries.insert("program_version".into(), env!("CARGO_PKG_VERSION").into());
+        entries.insert("seed".into(), sim.config().seed.to_string());
+        match serde_json::to_string(sim.config()) {
+            Ok(c) => {
+                entries.insert("sim_config".into(), c);
+            }
+            Err(e) => {
+                self.error
+                    .get_or_insert(format!("encoding the config: {e}"));
+            }
+        }
+        entries.insert("arena".into(), sim.arena().name.clone());
+        entries.insert("robot_model".into(), sim.model().name.clone());
+        if let Some(w) = &self.writer
+            && let Err(e) = w.write_metadata(RUN_METADATA, entries)
+        {
+            self.error.get_or_insert(format!("writing metadata: {e}"));
+        }
+        let camera = &sim.model().camera;
+        self.frame_size = (camera.width_px as f64, camera.height_px as f64);
+        let ids: Vec<usize> = sim.poses().iter().map(|(id, _)| *id).collect();
+        for &id in &ids {
+            self.robot(id);
+        }
+        let update = scene::scene(sim.arena(), sim.model(), &ids, 0);
+        self.scene.log_with_time(&update, 0u64);
+        self.messages += 1;
+    }
+
+    fn poses(&mut self, sample: &PoseSample) {
+        let t = nanos(sample.time);
+        self.tf.log_with_time(
+            &FrameTransforms {
+                transforms: scene::transforms(sample.robots, t),
+            },
+            t,
+        );
+        self.poses.log_with_time(&scene::poses(sample.robots, t), t);
+        self.messages += 2;
+    }
+
+    fn status(&mut self, s: &RobotStatus) {
+        let msg = StatusMessage {
+            time: s.time,
+            prox: s.prox,
+            targets: [s.targets.left, s.targets.right],
+            wheel_speed_mm_s: s.wheels.regulated.map(|v| v * 1000.0),
+            ground_speed_mm_s: s.wheels.ground.map(|v| v * 1000.0),
+            mode: mode_name(s.mode).into(),
+            avoidance_cause: s.avoidance_cause.map(|c| cause_name(c).into()),
+            v: s.v,
+            dv: s.dv,
+            dpsi: s.dpsi,
+        };
+        let channel = self.robot(s.robot).status.clone();
+        self.log_json(&channel, s.time, &msg);
+    }
+
+    fn vision(&mut self, v: &VisionSample) {
+        let (w, h) = self.frame_size;
+        let msg = VisionMessage {
+            capture_time: v.capture_time,
+            time: v.time,
+            detections: v
+                .detections
+                .iter()
+                .map(|d| BoxMessage {
+                    xmin: d.xmin * w,
+                    ymin: d.ymin * h,
+                    xmax: d.xmax * w,
+                    ymax: d.ymax * h,
+                    score: d.score,
+                    class: d.class,
+                })
+                .collect(),
+            truth: v
+                .truth
+                .iter()
+                .map(|b| BoxMessage {
+                    xmin: b[0],
+                    ymin: b[1],
+                    xmax: b[2],
+                    ymax: b[3],
+                    score: 1.0,
+                    class: 0,
+                })
+                .collect(),
+            field_runs: runs_of(v.field),
+            field_len: v.field.len(),
+            dv: v.dv,
+            dpsi: v.dpsi,
+        };
+        let channel = self.robot(v.robot).vision.clone();
+        self.log_json(&channel, v.time, &msg);
+    }
+}

@@ -1,0 +1,75 @@
+//! Settings of a twin run.
+
+use serde::{Deserialize, Serialize};
+use vswarm_controller::ControllerConfig;
+
+/// Where the controller's boxes come from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum VisionSource {
+    /// Boxes computed from geometry through the camera model, with the robot model's optional
+    /// detector-error model.
+    Oracle,
+}
+
+/// The initial condition: a polarised group near a random point close to a wall (the paper's).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct StartConfig {
+    /// Distance from the chosen wall to the group's centre, m.
+    pub wall_distance_m: f64,
+    /// Spacing of the robots' grid, m.
+    pub spacing_m: f64,
+    /// Standard deviation of each robot's heading around the group's, degrees.
+    pub heading_noise_deg: f64,
+}
+
+impl Default for StartConfig {
+    fn default() -> Self {
+        Self {
+            wall_distance_m: 1.0,
+            spacing_m: 0.4,
+            heading_noise_deg: 10.0,
+        }
+    }
+}
+
+/// Everything about a run besides the arena and robot descriptions.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SimConfig {
+    pub robots: usize,
+    pub duration_s: f64,
+    pub seed: u64,
+    /// Physics substeps per second (at least 200).
+    pub substep_hz: f64,
+    /// Controller ticks per second (the onboard loop's resolution for avoidance timing).
+    pub control_hz: f64,
+    /// Camera frames per second; `None` takes the robot model's rate.
+    pub camera_hz: Option<f64>,
+    /// Time from a frame's capture to its boxes reaching the controller, s.
+    pub latency_s: f64,
+    /// Pose and status samples per second for recordings and metrics.
+    pub record_hz: f64,
+    pub vision: VisionSource,
+    pub start: StartConfig,
+    pub controller: ControllerConfig,
+}
+
+impl Default for SimConfig {
+    fn default() -> Self {
+        Self {
+            robots: 10,
+            duration_s: 600.0,
+            seed: 0,
+            substep_hz: 250.0,
+            control_hz: 50.0,
+            camera_hz: None,
+            latency_s: 0.0,
+            record_hz: 30.0,
+            vision: VisionSource::Oracle,
+            start: StartConfig::default(),
+            controller: ControllerConfig::default(),
+        }
+    }
+}

@@ -1,0 +1,65 @@
+//! What a run reports as it goes, for recordings and live views.
+
+use vswarm_controller::{Detection, Mode, Prox, motors::MotorTargets};
+use vswarm_physics::{Pose2, WheelState};
+
+use crate::simulation::{AvoidanceCause, Simulation};
+
+/// Ground-truth poses of every robot in the arena at one instant (the twin's motion capture).
+#[derive(Clone, Copy, Debug)]
+pub struct PoseSample<'a> {
+    pub time: f64,
+    /// (robot id, pose) of each robot present.
+    pub robots: &'a [(usize, Pose2)],
+}
+
+/// One robot's sensors, actuators and controller state at one instant.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RobotStatus {
+    pub robot: usize,
+    pub time: f64,
+    /// The latest IR reading handed to the controller.
+    pub prox: Prox,
+    pub targets: MotorTargets,
+    pub wheels: WheelState,
+    pub mode: Mode,
+    /// Why the robot is avoiding, while it is.
+    pub avoidance_cause: Option<AvoidanceCause>,
+    /// The vision model's speed and its latest dv, dpsi.
+    pub v: f64,
+    pub dv: f64,
+    pub dpsi: f64,
+}
+
+/// One robot's camera cycle: the boxes it got and the field it drew from them.
+#[derive(Clone, Copy, Debug)]
+pub struct VisionSample<'a> {
+    pub robot: usize,
+    /// When the frame was captured, s.
+    pub capture_time: f64,
+    /// When the boxes reached the controller, s.
+    pub time: f64,
+    pub detections: &'a [Detection],
+    /// Ground-truth boxes (without detector errors) in pixels: xmin, ymin, xmax, ymax.
+    pub truth: &'a [[f64; 4]],
+    pub field: &'a [bool],
+    pub dv: f64,
+    pub dpsi: f64,
+}
+
+/// Receives a run's samples; every method has a do-nothing default.
+pub trait Observer {
+    /// Called once before the first step.
+    fn start(&mut self, _sim: &Simulation) {}
+    /// Called at the recording rate.
+    fn poses(&mut self, _sample: &PoseSample) {}
+    /// Called at the recording rate for each robot.
+    fn status(&mut self, _status: &RobotStatus) {}
+    /// Called when a robot's controller processes a frame's boxes.
+    fn vision(&mut self, _sample: &VisionSample) {}
+}
+
+/// An observer that ignores everything.
+pub struct NoObserver;
+
+impl Observer for NoObserver {}

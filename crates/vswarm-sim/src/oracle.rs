@@ -1,0 +1,255 @@
+//! The oracle vision source: the boxes a perfect detector would report in the unwarped frame,
+//! computed from geometry, and an optional imitation of the real detector's errors.
+
+use rand::Rng;
+use rand_distr::{Distribution, Normal, Poisson};
+use vswarm_controller::Detection;
+use vswarm_physics::Pose2;
+use vswarm_spec::{CameraSpec, DetectorErrorSpec, RobotModel};
+
+/// Points closer than this in front of the camera are treated as behind it, m.
+const NEAR_PLANE_M: f64 = 0.01;
+
+/// A ground-truth box of one robot as seen from another, in pixels of the unwarped frame.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct OracleBox {
+    pub robot: usize,
+    pub xmin: f64,
+    pub ymin: f64,
+    pub xmax: f64,
+    pub ymax: f64,
+    /// Distance from the camera to the robot's axle, m.
+    pub distance_m: f64,
+}
+
+/// Projects robots into a robot's camera.
+///
+/// Robots are prisms of their footprint and full height; the unwarped frame is modelled as a
+/// pinhole camera (`camera.unwarped_*`). Occlusion is by image columns: a nearer robot hides the
+/// columns it covers of every farther one (robots are taller than the camera is high, so a nearer
+/// robot always covers a farther one's full height). A robot partly hidden yields one box per
+/// visible stretch of columns. All robots stand inside the walls, so walls never hide them.
+#[derive(Clone, Debug)]
+pub struct Oracle {
+    camera: CameraSpec,
+    footprint: Vec<[f64; 2]>,
+    height: f64,
+    errors: DetectorErrorSpec,
+}
+
+impl Oracle {
+    pub fn new(model: &RobotModel) -> Self {
+        Self {
+            camera: model.camera.clone(),
+            footprint: model.body.footprint.clone(),
+            height: model.body.height_m,
+            errors: model.detector.errors.clone(),
+        }
+    }
+
+    /// Projects a world point seen from `viewer`'s camera to (u, v) pixels, with the forward depth.
+    fn project(&self, viewer: &Pose2, point: [f64; 3]) -> (f64, f64, f64) {
+        let m = &self.camera.mount;
+        let origin = viewer.transform_point([m.x_m, m.y_m]);
+        let (dx, dy, dz) = (
+            point[0] - origin[0],
+            point[1] - origin[1],
+            point[2] - m.height_m,
+        );
+        let (s, c) = viewer.theta.sin_cos();
+        let forward = c * dx + s * dy;
+        let left = -s * dx + c * dy;
+        let (sp, cp) = m.pitch_deg.to_radians().sin_cos();
+        let depth = forward * cp + dz * sp;
+        let up = -forward * sp + dz * cp;
+        let cam = &self.camera;
+        if depth < NEAR_PLANE_M {
+            // Behind the camera: far off to the side it lies on.
+            let u = if left > 0.0 {
+                f64::NEG_INFINITY
+            } else {
+                f64::INFINITY
+            };
+            let v = if up > 0.0 {
+                f64::NEG_INFINITY
+            } else {
+                f64::INFINITY
+            };
+            return (u, v, depth);
+        }
+        (
+            cam.unwarped_cx - cam.unwarped_fx * left / depth,
+            cam.unwarped_cy - cam.unwarped_fy * up / depth,
+            depth,
+        )
+    }
+
+    /// The unoccluded, image-clipped box of `target` seen from `viewer`, if any of it is in view.
+    fn raw_box(&self, viewer: &Pose2, target: &Pose2) -> Option<[f64; 4]> {
+        let (mut u0, mut v0, mut u1, mut v1) = (f64::MAX, f64::MAX, f64::MIN, f64::MIN);
+        let mut in_front = false;
+        for corner in &self.footprint {
+            let p = target.transform_point(*corner);
+            for z in [0.0, self.height] {
+                let (u, v, depth) = self.project(viewer, [p[0], p[1], z]);
+                in_front |= depth >= NEAR_PLANE_M;
+                u0 = u0.min(u);
+                u1 = u1.max(u);
+                v0 = v0.min(v);
+                v1 = v1.max(v);
+            }
+        }
+        if !in_front {
+            return None;
+        }
+        let (w, h) = (self.camera.width_px as f64, self.camera.height_px as f64);
+        let b = [u0.max(0.0), v0.max(0.0), u1.min(w), v1.min(h)];
+        (b[2] > b[0] && b[3] > b[1]).then_some(b)
+    }
+
+    /// Ground-truth boxes of every other robot seen by `viewer`, nearest first.
+    pub fn truth(&self, viewer: usize, robots: &[(usize, Pose2)]) -> Vec<OracleBox> {
+        let Some(&(_, eye)) = robots.iter().find(|(id, _)| *id == viewer) else {
+            return Vec::new();
+        };
+        let mut candidates: Vec<(f64, usize, [f64; 4])> = robots
+            .iter()
+            .filter(|(id, _)| *id != viewer)
+            .filter_map(|(id, pose)| {
+                let distance = (pose.x - eye.x).hypot(pose.y - eye.y);
+                self.raw_box(&eye, pose).map(|b| (distance, *id, b))
+            })
+            .collect();
+        candidates.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+
+        let mut covered: Vec<(f64, f64)> = Vec::new();
+        let mut out = Vec::new();
+        for (distance, id, b) in candidates {
+            for (from, to) in visible_stretches((b[0], b[2]), &covered) {
+                out.push(OracleBox {
+                    robot: id,
+                    xmin: from,
+                    ymin: b[1],
+                    xmax: to,
+                    ymax: b[3],
+                    distance_m: distance,
+                });
+            }
+            covered.push((b[0], b[2]));
+        }
+        out
+    }
+
+    /// The detector's output for ground truth `truth`: every box as a class-0 detection, or, with
+    /// the error model on, with misses, jitter and false positives drawn from `rng`.
+    pub fn detections(&self, truth: &[OracleBox], rng: &mut impl Rng) -> Vec<Detection> {
+        let (w, h) = (self.camera.width_px as f64, self.camera.height_px as f64);
+        let e = &self.errors;
+        let detection = |b: [f64; 4]| Detection {
+            xmin: b[0] / w,
+            ymin: b[1] / h,
+            xmax: b[2] / w,
+            ymax: b[3] / h,
+            score: e.score,
+            class: 0,
+        };
+        if !e.enabled {
+            return truth
+                .iter()
+                .map(|b| detection([b.xmin, b.ymin, b.xmax, b.ymax]))
+                .collect();
+        }
+        let jitter = Normal::new(0.0, e.jitter_px.max(1e-12)).expect("finite jitter");
+        let mut out = Vec::new();
+        for b in truth {
+            let width = b.xmax - b.xmin;
+            let size_miss = if width >= e.reference_width_px {
+                e.miss_probability
+            } else if width <= e.min_width_px {
+                1.0
+            } else {
+                let t = (e.reference_width_px - width) / (e.reference_width_px - e.min_width_px);
+                e.miss_probability + (1.0 - e.miss_probability) * t
+            };
+            let at_edge = b.xmin <= 2.0 || b.xmax >= w - 2.0;
+            let miss = 1.0
+                - (1.0 - size_miss)
+                    * (1.0
+                        - if at_edge {
+                            e.edge_miss_probability
+                        } else {
+                            0.0
+                        });
+            if rng.random::<f64>() < miss {
+                continue;
+            }
+            let mut j = || jitter.sample(rng);
+            let (x0, x1) = (b.xmin + j(), b.xmax + j());
+            let (y0, y1) = (b.ymin + j(), b.ymax + j());
+            out.push(detection([
+                x0.min(x1).clamp(0.0, w),
+                y0.min(y1).clamp(0.0, h),
+                x0.max(x1).clamp(0.0, w),
+                y0.max(y1).clamp(0.0, h),
+            ]));
+        }
+        if e.false_positives_per_frame > 0.0 {
+            let count = Poisson::new(e.false_positives_per_frame)
+                .map(|p| p.sample(rng) as usize)
+                .unwrap_or(0);
+            for _ in 0..count {
+                // Objects beyond the walls appear near the horizon.
+                let width = 5.0 + 25.0 * rng.random::<f64>();
+                let x0 = rng.random::<f64>() * (w - width);
+                let y0 = self.camera.unwarped_cy - 10.0 * rng.random::<f64>();
+                out.push(detection([x0, y0, x0 + width, (y0 + width).min(h)]));
+            }
+        }
+        out
+    }
+}
+
+/// The parts of `[from, to]` not covered by any of `covered`, each at least a pixel wide.
+fn visible_stretches(span: (f64, f64), covered: &[(f64, f64)]) -> Vec<(f64, f64)> {
+    let mut parts = vec![span];
+    for &(c0, c1) in covered {
+        parts = parts
+            .into_iter()
+            .flat_map(|(a, b)| {
+                let mut keep = Vec::with_capacity(2);
+                if c1 <= a || c0 >= b {
+                    keep.push((a, b));
+                } else {
+                    if c0 > a {
+                        keep.push((a, c0));
+                    }
+                    if c1 < b {
+                        keep.push((c1, b));
+                    }
+                }
+                keep
+            })
+            .collect();
+    }
+    parts.retain(|(a, b)| b - a >= 1.0);
+    parts
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn stretches_subtract_covered_columns() {
+        assert_eq!(visible_stretches((10.0, 50.0), &[]), vec![(10.0, 50.0)]);
+        assert_eq!(
+            visible_stretches((10.0, 50.0), &[(20.0, 30.0)]),
+            vec![(10.0, 20.0), (30.0, 50.0)]
+        );
+        assert!(visible_stretches((10.0, 50.0), &[(0.0, 60.0)]).is_empty());
+        assert_eq!(
+            visible_stretches((10.0, 50.0), &[(0.0, 20.0), (49.5, 60.0)]),
+            vec![(20.0, 49.5)]
+        );
+    }
+}

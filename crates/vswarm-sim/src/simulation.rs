@@ -1,0 +1,421 @@
+//! The run loop.
+
+use std::collections::VecDeque;
+use std::fmt;
+
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rand_distr::StandardNormal;
+use serde::{Deserialize, Serialize};
+use vswarm_controller::{
+    Controller, ControllerConfig, Detection, Mode, PROX_COUNT, Prox, StepOutput,
+};
+use vswarm_metrics::{ClusterConfig, MetricSeries, Space, SwarmSummary};
+use vswarm_physics::{IrReading, IrTarget, Pose2, World};
+use vswarm_spec::{Arena, RobotModel};
+
+use crate::config::{SimConfig, VisionSource};
+use crate::observer::{Observer, PoseSample, RobotStatus, VisionSample};
+use crate::oracle::Oracle;
+use crate::rates::Rates;
+use crate::start::place_robots;
+
+/// Random stream of the start placement and calibration spread; robots use their id's stream.
+const SETUP_STREAM: u64 = u64::MAX;
+
+/// What made a robot start avoiding.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum AvoidanceCause {
+    Robot,
+    Wall,
+}
+
+/// A run that cannot be set up, with the reason.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SetupError(pub String);
+
+impl fmt::Display for SetupError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for SetupError {}
+
+/// The end-of-run metrics.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct RunSummary {
+    /// Over the samples after the transient.
+    pub all: SwarmSummary,
+    /// Over the samples after the transient at which no robot was avoiding a wall (the paper's
+    /// robot analysis); `None` if there were none.
+    pub without_wall_avoidance: Option<SwarmSummary>,
+    pub samples: usize,
+    pub samples_without_wall_avoidance: usize,
+}
+
+struct Pending {
+    deliver_tick: u64,
+    capture_time: f64,
+    detections: Vec<Detection>,
+    truth: Vec<[f64; 4]>,
+}
+
+struct SimRobot {
+    controller: Controller,
+    prox: Prox,
+    readings: Vec<IrReading>,
+    pending: VecDeque<Pending>,
+    rng: ChaCha8Rng,
+    cause: Option<AvoidanceCause>,
+    last: Option<StepOutput>,
+}
+
+/// A twin run: the physics world with one onboard controller per robot on a common clock.
+pub struct Simulation {
+    config: SimConfig,
+    arena: Arena,
+    model: RobotModel,
+    rates: Rates,
+    world: World,
+    oracle: Oracle,
+    robots: Vec<Option<SimRobot>>,
+    substep: u64,
+    control_tick: u64,
+    end_substep: u64,
+    next_record: u64,
+    metrics: MetricSeries,
+    wall_avoidance: Vec<bool>,
+}
+
+impl Simulation {
+    /// Sets up the arena, places the robots and starts their controllers.
+    pub fn new(arena: &Arena, model: &RobotModel, config: &SimConfig) -> Result<Self, SetupError> {
+        let camera_hz = config.camera_hz.unwrap_or(model.camera.rate_hz);
+        let rates = Rates::new(
+            config.substep_hz,
+            config.control_hz,
+            model.ir.update_hz,
+            camera_hz,
+            config.latency_s,
+        )
+        .map_err(|e| SetupError(e.to_string()))?;
+        if !(config.duration_s > 0.0 && config.duration_s.is_finite()) {
+            return Err(SetupError(format!(
+                "duration {} s: expected a positive number of seconds",
+                config.duration_s
+            )));
+        }
+        if !(config.record_hz > 0.0 && config.record_hz <= config.substep_hz) {
+            return Err(SetupError(format!(
+                "record rate {} Hz: expected more than 0 and at most the substep rate",
+                config.record_hz
+            )));
+        }
+        match config.vision {
+            VisionSource::Oracle => {}
+        }
+
+        let mut setup_rng = ChaCha8Rng::seed_from_u64(config.seed);
+        setup_rng.set_stream(SETUP_STREAM);
+        let poses = place_robots(arena, model, config.robots, &config.start, &mut setup_rng)
+            .map_err(SetupError)?;
+
+        let mut world = World::new(arena, model, config.substep_hz);
+        let controller_config = onboard_config(&config.controller, model);
+        let mut robots = Vec::with_capacity(poses.len());
+        for (id, pose) in poses.iter().enumerate() {
+            let spread = model.motors.calibration_spread;
+            let gain = 1.0 + spread * (2.0 * setup_rng.random::<f64>() - 1.0);
+            world.add_robot(*pose, gain);
+            let mut rng = ChaCha8Rng::seed_from_u64(config.seed);
+            rng.set_stream(id as u64);
+            robots.push(Some(SimRobot {
+                controller: Controller::new(controller_config.clone()),
+                prox: [0; PROX_COUNT],
+                readings: Vec::new(),
+                pending: VecDeque::new(),
+                rng,
+                cause: None,
+                last: None,
+            }));
+        }
+        let space = Space::Bounded {
+            width: arena.floor.width_m,
+            height: arena.floor.depth_m,
+        };
+        let r_max = arena.floor.width_m.hypot(arena.floor.depth_m);
+        let metrics =
+            MetricSeries::new(space, model.bounding_radius(), ClusterConfig::robot(r_max));
+        Ok(Self {
+            end_substep: (config.duration_s * rates.substep_hz as f64).round() as u64,
+            config: config.clone(),
+            arena: arena.clone(),
+            model: model.clone(),
+            rates,
+            world,
+            oracle: Oracle::new(model),
+            robots,
+            substep: 0,
+            control_tick: 0,
+            next_record: 0,
+            metrics,
+            wall_avoidance: Vec::new(),
+        })
+    }
+
+    pub fn config(&self) -> &SimConfig {
+        &self.config
+    }
+
+    pub fn arena(&self) -> &Arena {
+        &self.arena
+    }
+
+    pub fn model(&self) -> &RobotModel {
+        &self.model
+    }
+
+    pub fn rates(&self) -> &Rates {
+        &self.rates
+    }
+
+    /// The simulated time, s.
+    pub fn time(&self) -> f64 {
+        self.rates.time_of(self.substep)
+    }
+
+    /// Whether the run has reached its duration.
+    pub fn finished(&self) -> bool {
+        self.substep >= self.end_substep
+    }
+
+    /// Fraction of the duration simulated, 0 to 1.
+    pub fn progress(&self) -> f64 {
+        self.substep as f64 / self.end_substep.max(1) as f64
+    }
+
+    /// (id, pose) of every robot present.
+    pub fn poses(&self) -> Vec<(usize, Pose2)> {
+        self.world
+            .robot_ids()
+            .map(|id| (id, self.world.pose(id)))
+            .collect()
+    }
+
+    /// The physics world.
+    pub fn world(&self) -> &World {
+        &self.world
+    }
+
+    /// The metrics recorded so far.
+    pub fn metrics(&self) -> &MetricSeries {
+        &self.metrics
+    }
+
+    /// Runs to the end (or until `stop` answers true, checked every controller tick).
+    pub fn run(&mut self, observer: &mut dyn Observer, mut stop: impl FnMut(&Self) -> bool) {
+        if self.substep == 0 {
+            observer.start(self);
+        }
+        while !self.finished() && !stop(self) {
+            self.control_step(observer);
+        }
+    }
+
+    /// Advances by one controller tick: sensing, vision, controllers, then the physics substeps.
+    pub fn control_step(&mut self, observer: &mut dyn Observer) {
+        let tick = self.control_tick;
+        let time = self.time();
+        if tick.is_multiple_of(self.rates.controls_per_ir as u64) {
+            self.sense_ir();
+        }
+        if tick.is_multiple_of(self.rates.controls_per_frame as u64) {
+            self.capture_frames(tick, time);
+        }
+        self.run_controllers(tick, time, observer);
+        for _ in 0..self.rates.substeps_per_control {
+            if self.finished() {
+                break;
+            }
+            if self.time() * self.config.record_hz >= self.next_record as f64 - 1e-9 {
+                self.record(observer);
+                self.next_record += 1;
+            }
+            self.world.step();
+            self.substep += 1;
+        }
+        self.control_tick += 1;
+    }
+
+    fn sense_ir(&mut self) {
+        for id in 0..self.robots.len() {
+            if !self.world.has_robot(id) {
+                continue;
+            }
+            let readings = self.world.ir_readings(id);
+            let model = self.world.ir_model();
+            let Some(robot) = self.robots[id].as_mut() else {
+                continue;
+            };
+            for (k, reading) in readings.iter().enumerate() {
+                let noise: f64 = robot.rng.sample(StandardNormal);
+                robot.prox[k] = model.measured(reading.value, noise);
+            }
+            robot.readings = readings;
+        }
+    }
+
+    fn capture_frames(&mut self, tick: u64, time: f64) {
+        let poses = self.poses();
+        for &(id, _) in &poses {
+            let truth = self.oracle.truth(id, &poses);
+            let Some(robot) = self.robots[id].as_mut() else {
+                continue;
+            };
+            let detections = self.oracle.detections(&truth, &mut robot.rng);
+            robot.pending.push_back(Pending {
+                deliver_tick: tick + self.rates.latency_controls as u64,
+                capture_time: time,
+                detections,
+                truth: truth
+                    .iter()
+                    .map(|b| [b.xmin, b.ymin, b.xmax, b.ymax])
+                    .collect(),
+            });
+        }
+    }
+
+    fn run_controllers(&mut self, tick: u64, time: f64, observer: &mut dyn Observer) {
+        let threshold = self.config.controller.sentinel.threshold;
+        for id in 0..self.robots.len() {
+            let Some(robot) = self.robots[id].as_mut() else {
+                continue;
+            };
+            let mut ready = None;
+            while robot
+                .pending
+                .front()
+                .is_some_and(|p| p.deliver_tick <= tick)
+            {
+                ready = robot.pending.pop_front();
+            }
+            let out = robot.controller.step(
+                time,
+                &robot.prox,
+                ready.as_ref().map(|p| p.detections.as_slice()),
+            );
+            let was_avoiding = matches!(robot.last.map(|o| o.mode), Some(Mode::Avoiding(_)));
+            robot.cause = match out.mode {
+                Mode::Vision => None,
+                Mode::Avoiding(_) if !was_avoiding || out.diagnostics.trigger.is_some() => Some(
+                    cause_of(&robot.prox, &robot.readings, threshold)
+                        .unwrap_or(robot.cause.unwrap_or(AvoidanceCause::Wall)),
+                ),
+                Mode::Avoiding(_) => robot.cause,
+            };
+            robot.last = Some(out);
+            self.world
+                .set_motor_targets(id, out.targets.left, out.targets.right);
+            if let (Some(p), true) = (&ready, out.diagnostics.vision_cycle) {
+                observer.vision(&VisionSample {
+                    robot: id,
+                    capture_time: p.capture_time,
+                    time,
+                    detections: &p.detections,
+                    truth: &p.truth,
+                    field: robot.controller.field(),
+                    dv: out.diagnostics.vision.dv,
+                    dpsi: out.diagnostics.vision.dpsi,
+                });
+            }
+        }
+    }
+
+    fn record(&mut self, observer: &mut dyn Observer) {
+        let time = self.time();
+        let poses = self.poses();
+        observer.poses(&PoseSample {
+            time,
+            robots: &poses,
+        });
+        let mut positions = Vec::with_capacity(poses.len());
+        let mut headings = Vec::with_capacity(poses.len());
+        let mut robot_avoiding = Vec::with_capacity(poses.len());
+        let mut wall_avoiding = false;
+        for &(id, pose) in &poses {
+            positions.push([pose.x, pose.y]);
+            headings.push(pose.theta);
+            let Some(robot) = self.robots[id].as_ref() else {
+                continue;
+            };
+            robot_avoiding.push(robot.cause == Some(AvoidanceCause::Robot));
+            wall_avoiding |= robot.cause == Some(AvoidanceCause::Wall);
+            let out = robot.last;
+            let diag = out.map(|o| o.diagnostics.vision).unwrap_or_default();
+            observer.status(&RobotStatus {
+                robot: id,
+                time,
+                prox: robot.prox,
+                targets: out.map(|o| o.targets).unwrap_or_default(),
+                wheels: self.world.wheels(id),
+                mode: out.map_or(Mode::Vision, |o| o.mode),
+                avoidance_cause: robot.cause,
+                v: diag.v,
+                dv: diag.dv,
+                dpsi: diag.dpsi,
+            });
+        }
+        self.metrics
+            .record_robots(&positions, &headings, &robot_avoiding);
+        self.wall_avoidance.push(wall_avoiding);
+    }
+
+    /// The metrics over the samples after `transient_s` seconds.
+    pub fn summary(&self, transient_s: f64) -> RunSummary {
+        let first = ((transient_s * self.config.record_hz).ceil() as usize).min(self.metrics.len());
+        let kept: Vec<usize> = (first..self.metrics.len())
+            .filter(|&i| !self.wall_avoidance[i])
+            .collect();
+        RunSummary {
+            all: self.metrics.summary_after(first),
+            without_wall_avoidance: (!kept.is_empty())
+                .then(|| self.metrics.summary_of(kept.iter().copied())),
+            samples: self.metrics.len() - first,
+            samples_without_wall_avoidance: kept.len(),
+        }
+    }
+}
+
+/// The controller settings a robot of `model` runs with: `base`, with the robot's measured motor
+/// calibration and detector settings.
+fn onboard_config(base: &ControllerConfig, model: &RobotModel) -> ControllerConfig {
+    let mut c = base.clone();
+    c.motors.forward_mm_s_per_unit = model.motors.forward_mm_s_per_unit;
+    c.motors.backward_mm_s_per_unit = model.motors.backward_mm_s_per_unit;
+    c.motors.spin_deg_s_per_unit = model.motors.spin_deg_s_per_unit;
+    c.detection.score_threshold = model.detector.score_threshold;
+    c.detection.max_detections = model.detector.max_detections;
+    c.detection.frame_width = model.camera.width_px as f64;
+    c.detection.frame_height = model.camera.height_px as f64;
+    c.vpf.score_threshold = model.detector.score_threshold;
+    c.vpf.image_width = model.camera.width_px as usize;
+    c.vpf.image_height = model.camera.height_px as usize;
+    c
+}
+
+/// What the sensors over the sentinel's threshold see: a robot if any of them sees one nearest.
+fn cause_of(prox: &Prox, readings: &[IrReading], threshold: i32) -> Option<AvoidanceCause> {
+    let mut cause = None;
+    for (k, reading) in readings.iter().enumerate() {
+        if prox.get(k).is_some_and(|&p| p > threshold) {
+            match reading.nearest_target() {
+                Some(IrTarget::Robot(_)) => return Some(AvoidanceCause::Robot),
+                Some(IrTarget::Wall) => cause = Some(AvoidanceCause::Wall),
+                None => {}
+            }
+        }
+    }
+    cause
+}

@@ -1,0 +1,106 @@
+//! The paper's initial condition: a polarised group centred near a random point close to a wall.
+
+use std::f64::consts::{FRAC_PI_2, PI};
+
+use rand::Rng;
+use rand_distr::{Distribution, Normal};
+use vswarm_physics::Pose2;
+use vswarm_spec::{Arena, RobotModel};
+
+use crate::config::StartConfig;
+
+/// Clearance kept between robots, and between robots and walls, at the start, m.
+const CLEARANCE_M: f64 = 0.02;
+
+/// Places `n` robots on a grid around a point `wall_distance_m` from a randomly chosen side of the
+/// floor, all heading along that side (random direction) with some noise. In an arena without walls
+/// the group is centred on the floor. Fails if the robots do not fit.
+pub fn place_robots(
+    arena: &Arena,
+    model: &RobotModel,
+    n: usize,
+    start: &StartConfig,
+    rng: &mut impl Rng,
+) -> Result<Vec<Pose2>, String> {
+    if n == 0 {
+        return Ok(Vec::new());
+    }
+    let (w, d) = (arena.floor.width_m, arena.floor.depth_m);
+    let cols = (n as f64).sqrt().ceil() as usize;
+    let along = (cols - 1) as f64 * start.spacing_m;
+    let reach = model.bounding_radius() + CLEARANCE_M;
+
+    let (centre, heading) = if arena.inner_wall.is_none() {
+        ([w / 2.0, d / 2.0], rng.random::<f64>() * 2.0 * PI)
+    } else {
+        let side = rng.random_range(0..4);
+        let length = if side < 2 { w } else { d };
+        let half = along / 2.0 + reach;
+        if length < 2.0 * half {
+            return Err(format!(
+                "cannot place {n} robots: a row of {cols} at {} m spacing needs {:.2} m along a wall of {length} m",
+                start.spacing_m,
+                2.0 * half
+            ));
+        }
+        let s = half + rng.random::<f64>() * (length - 2.0 * half);
+        let k = start.wall_distance_m;
+        let sign = if rng.random::<bool>() { 0.0 } else { PI };
+        match side {
+            0 => ([s, k], sign),
+            1 => ([s, d - k], sign),
+            2 => ([k, s], FRAC_PI_2 + sign),
+            _ => ([w - k, s], FRAC_PI_2 + sign),
+        }
+    };
+
+    let noise = Normal::new(0.0, start.heading_noise_deg.to_radians().max(0.0))
+        .map_err(|e| format!("heading noise {}: {e}", start.heading_noise_deg))?;
+    let (s, c) = heading.sin_cos();
+    let mut grid: Vec<[f64; 2]> = (0..n)
+        .map(|i| {
+            [
+                (i % cols) as f64 * start.spacing_m,
+                (i / cols) as f64 * start.spacing_m,
+            ]
+        })
+        .collect();
+    // Centre the occupied grid cells (the last row may be partly filled) on the chosen point.
+    let mean = [
+        grid.iter().map(|g| g[0]).sum::<f64>() / n as f64,
+        grid.iter().map(|g| g[1]).sum::<f64>() / n as f64,
+    ];
+    for g in &mut grid {
+        g[0] -= mean[0];
+        g[1] -= mean[1];
+    }
+    let poses: Vec<Pose2> = grid
+        .iter()
+        .map(|&[gx, gy]| {
+            Pose2::new(
+                centre[0] + c * gx - s * gy,
+                centre[1] + s * gx + c * gy,
+                heading + noise.sample(rng),
+            )
+        })
+        .collect();
+
+    for (i, p) in poses.iter().enumerate() {
+        let inside = p.x >= reach && p.y >= reach && p.x <= w - reach && p.y <= d - reach;
+        if !inside {
+            return Err(format!(
+                "cannot place {n} robots: robot {i} at ({:.2}, {:.2}) m is outside the {w} x {d} m floor; \
+                 reduce the number of robots, the spacing ({} m) or the wall distance ({} m)",
+                p.x, p.y, start.spacing_m, start.wall_distance_m
+            ));
+        }
+    }
+    let min_gap = 2.0 * model.bounding_radius() + CLEARANCE_M;
+    if n > 1 && start.spacing_m < min_gap {
+        return Err(format!(
+            "cannot place {n} robots: spacing {} m is below the {min_gap:.2} m two robots need",
+            start.spacing_m
+        ));
+    }
+    Ok(poses)
+}

@@ -1,0 +1,104 @@
+//! `vswarm-twin analyze`: the paper's robot metrics from a recording.
+
+use std::io::Write;
+
+use serde::Serialize;
+use vswarm_metrics::{ClusterConfig, MetricSeries, Space, SwarmSummary};
+use vswarm_record::Recording;
+
+use super::summary_table::write_table;
+use crate::cli::AnalyzeArgs;
+use crate::error::CliError;
+
+#[derive(Serialize)]
+struct AnalyzeReport {
+    #[serde(flatten)]
+    summary: SwarmSummary,
+    /// Time points used.
+    steps: usize,
+    seed: Option<u64>,
+    /// Time points in the recording after the transient.
+    available_steps: usize,
+    exclude_wall_avoidance: bool,
+}
+
+pub fn run(args: &AnalyzeArgs) -> Result<(), CliError> {
+    let rec = Recording::read(&args.recording).map_err(|e| CliError::bad_input(e.to_string()))?;
+    let dimension = |key: &str| -> Result<f64, CliError> {
+        rec.metadata
+            .get(key)
+            .and_then(|v| v.parse().ok())
+            .ok_or_else(|| {
+                CliError::bad_input(format!(
+                    "{}: metadata key `{key}` missing or not a number",
+                    args.recording.display()
+                ))
+            })
+    };
+    let (width, depth) = (dimension("arena_width_m")?, dimension("arena_depth_m")?);
+    let space = Space::Bounded {
+        width,
+        height: depth,
+    };
+    let mut series = MetricSeries::new(space, 0.0, ClusterConfig::robot(width.hypot(depth)));
+    let mut wall_avoiding = Vec::with_capacity(rec.poses.len());
+    for (k, frame) in rec.poses.iter().enumerate() {
+        let positions: Vec<[f64; 2]> = frame.robots.iter().map(|(_, p)| [p.x, p.y]).collect();
+        let headings: Vec<f64> = frame.robots.iter().map(|(_, p)| p.theta).collect();
+        let causes: Vec<Option<&str>> = frame
+            .robots
+            .iter()
+            .map(|(id, _)| {
+                rec.status
+                    .get(id)
+                    .and_then(|s| s.get(k))
+                    .and_then(|s| s.avoidance_cause.as_deref())
+            })
+            .collect();
+        let robot_avoiding: Vec<bool> = causes.iter().map(|c| *c == Some("robot")).collect();
+        wall_avoiding.push(causes.iter().any(|c| *c == Some("wall")));
+        series.record_robots(&positions, &headings, &robot_avoiding);
+    }
+    let first = rec
+        .poses
+        .iter()
+        .position(|f| f.time >= args.transient)
+        .unwrap_or(rec.poses.len());
+    let kept: Vec<usize> = (first..rec.poses.len())
+        .filter(|&i| !(args.exclude_wall_avoidance && wall_avoiding[i]))
+        .collect();
+    if kept.is_empty() {
+        return Err(CliError::bad_input(format!(
+            "{}: no time points left after the transient and filters",
+            args.recording.display()
+        )));
+    }
+    let report = AnalyzeReport {
+        summary: series.summary_of(kept.iter().copied()),
+        steps: kept.len(),
+        seed: rec.metadata.get("seed").and_then(|s| s.parse().ok()),
+        available_steps: rec.poses.len() - first,
+        exclude_wall_avoidance: args.exclude_wall_avoidance,
+    };
+    let mut out = std::io::stdout().lock();
+    let result = if args.json {
+        serde_json::to_writer(&mut out, &report)
+            .map_err(std::io::Error::other)
+            .and_then(|()| writeln!(out))
+    } else {
+        writeln!(
+            out,
+            "analyze {}: {} of {} time points{} (distances in m)",
+            args.recording.display(),
+            report.steps,
+            report.available_steps,
+            if args.exclude_wall_avoidance {
+                ", without wall avoidance"
+            } else {
+                ""
+            }
+        )
+        .and_then(|()| write_table(&mut out, &report.summary, "robot avoidance R_o^exp (%)"))
+    };
+    result.map_err(|e| CliError::failed(format!("writing the summary: {e}")))
+}

@@ -1,0 +1,202 @@
+//! `vswarm-twin run`: the physics twin with the onboard controller, recorded as MCAP.
+
+use std::io::Write;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use indicatif::{ProgressBar, ProgressStyle};
+use serde::Serialize;
+use vswarm_controller::VisionParams;
+use vswarm_metrics::SwarmSummary;
+use vswarm_record::{McapRecorder, RunMetadata};
+use vswarm_sim::{NoObserver, Observer, SimConfig, Simulation, VisionSource};
+use vswarm_spec::{load_arena, load_robot_model};
+
+use super::project_files::resolve;
+use super::summary_table::write_table;
+use crate::cli::{RunArgs, VisionArg};
+use crate::error::CliError;
+
+/// The `--json` output: the `abm --json` shape plus what identifies the run.
+#[derive(Serialize)]
+struct RunReport {
+    #[serde(flatten)]
+    summary: SwarmSummary,
+    /// Metric samples in the summary window.
+    steps: usize,
+    seed: u64,
+    robots: usize,
+    duration_s: f64,
+    simulated_s: f64,
+    transient_s: f64,
+    alpha0: f64,
+    beta0: f64,
+    interrupted: bool,
+    /// The same metrics over the samples at which no robot was avoiding a wall.
+    without_wall_avoidance: Option<SwarmSummary>,
+    recording: Option<String>,
+}
+
+pub fn run(args: &RunArgs) -> Result<(), CliError> {
+    let arena_path = resolve(&args.arena);
+    let model_path = resolve(&args.robot_model);
+    let arena = load_arena(&arena_path).map_err(|e| CliError::bad_input(e.to_string()))?;
+    let mut model =
+        load_robot_model(&model_path).map_err(|e| CliError::bad_input(e.to_string()))?;
+    if args.detector_errors {
+        model.detector.errors.enabled = true;
+    }
+    let config = sim_config(args)?;
+    let mut sim = Simulation::new(&arena, &model, &config)
+        .map_err(|e| CliError::bad_input(format!("run: {e}")))?;
+
+    let mut recorder = if args.no_record {
+        None
+    } else {
+        let mut metadata = RunMetadata::default();
+        metadata
+            .entries
+            .insert("arena_file".into(), arena_path.display().to_string());
+        metadata
+            .entries
+            .insert("robot_model_file".into(), model_path.display().to_string());
+        metadata
+            .entries
+            .insert("arena_width_m".into(), arena.floor.width_m.to_string());
+        metadata
+            .entries
+            .insert("arena_depth_m".into(), arena.floor.depth_m.to_string());
+        Some(
+            McapRecorder::create(&args.out, metadata)
+                .map_err(|e| CliError::bad_input(e.to_string()))?,
+        )
+    };
+
+    let stop = Arc::new(AtomicBool::new(false));
+    {
+        let stop = stop.clone();
+        // A second handler cannot be installed (tests run one command per process); ignore that.
+        let _ = ctrlc::set_handler(move || stop.store(true, Ordering::SeqCst));
+    }
+    let progress = ProgressBar::new(1000);
+    if let Ok(style) = ProgressStyle::with_template("{bar:40} {percent}% simulated, eta {eta}") {
+        progress.set_style(style);
+    }
+    let mut ticks = 0u64;
+    let observer: &mut dyn Observer = match recorder.as_mut() {
+        Some(r) => r,
+        None => &mut NoObserver,
+    };
+    sim.run(observer, |s| {
+        ticks += 1;
+        if ticks.is_multiple_of(500) {
+            progress.set_position((s.progress() * 1000.0) as u64);
+        }
+        stop.load(Ordering::SeqCst)
+    });
+    progress.finish_and_clear();
+    let interrupted = !sim.finished();
+
+    let recording = match recorder {
+        Some(r) => Some(
+            r.finish()
+                .map_err(|e| CliError::failed(e.to_string()))?
+                .display()
+                .to_string(),
+        ),
+        None => None,
+    };
+    let transient = args.transient.unwrap_or(sim.time() / 2.0);
+    let summary = sim.summary(transient);
+    let report = RunReport {
+        summary: summary.all,
+        steps: summary.samples,
+        seed: config.seed,
+        robots: config.robots,
+        duration_s: config.duration_s,
+        simulated_s: sim.time(),
+        transient_s: transient,
+        alpha0: config.controller.vision.alpha0(),
+        beta0: config.controller.vision.bet0,
+        interrupted,
+        without_wall_avoidance: summary.without_wall_avoidance,
+        recording,
+    };
+    print_report(&report, args.json)
+}
+
+fn sim_config(args: &RunArgs) -> Result<SimConfig, CliError> {
+    let mut params = VisionParams::default();
+    if let Some(path) = &args.params {
+        let text = std::fs::read_to_string(path).map_err(|e| {
+            CliError::bad_input(format!(
+                "parameter file {}: cannot read: {e}",
+                path.display()
+            ))
+        })?;
+        params = params
+            .merged_with_json(&text)
+            .map_err(|e| CliError::bad_input(format!("parameter file {}: {e}", path.display())))?;
+    }
+    if let Some(a) = args.alpha0 {
+        params.set_alpha0(a);
+    }
+    if let Some(b) = args.beta0 {
+        params.bet0 = b;
+    }
+    let mut config = SimConfig {
+        robots: usize::try_from(args.robots)
+            .map_err(|_| CliError::bad_input(format!("--robots {}: too large", args.robots)))?,
+        duration_s: args.duration,
+        seed: args.seed,
+        substep_hz: args.substep_hz,
+        control_hz: args.control_hz,
+        camera_hz: args.camera_hz,
+        latency_s: args.latency,
+        record_hz: args.record_hz,
+        vision: match args.vision {
+            VisionArg::Oracle => VisionSource::Oracle,
+        },
+        ..SimConfig::default()
+    };
+    config.controller.vision = params;
+    Ok(config)
+}
+
+fn print_report(report: &RunReport, json: bool) -> Result<(), CliError> {
+    let mut out = std::io::stdout().lock();
+    let result = if json {
+        serde_json::to_writer(&mut out, report)
+            .map_err(std::io::Error::other)
+            .and_then(|()| writeln!(out))
+    } else {
+        (|| {
+            writeln!(
+                out,
+                "run: {} robots, alpha0 {}, beta0 {}, {:.0} of {:.0} simulated s (seed {}){}, metrics after {:.0} s (distances in m)",
+                report.robots,
+                report.alpha0,
+                report.beta0,
+                report.simulated_s,
+                report.duration_s,
+                report.seed,
+                if report.interrupted {
+                    ", interrupted"
+                } else {
+                    ""
+                },
+                report.transient_s
+            )?;
+            write_table(&mut out, &report.summary, "robot avoidance R_o^exp (%)")?;
+            if let Some(s) = &report.without_wall_avoidance {
+                writeln!(out, " without wall avoidance:")?;
+                write_table(&mut out, s, "robot avoidance R_o^exp (%)")?;
+            }
+            if let Some(path) = &report.recording {
+                writeln!(out, "recording: {path}")?;
+            }
+            Ok(())
+        })()
+    };
+    result.map_err(|e: std::io::Error| CliError::failed(format!("writing the summary: {e}")))
+}
