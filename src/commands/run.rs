@@ -34,6 +34,7 @@ struct RunReport {
     interrupted: bool,
     /// The same metrics over the samples at which no robot was avoiding a wall.
     without_wall_avoidance: Option<SwarmSummary>,
+    steps_without_wall_avoidance: usize,
     recording: Option<String>,
 }
 
@@ -120,6 +121,7 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
         beta0: config.controller.vision.bet0,
         interrupted,
         without_wall_avoidance: summary.without_wall_avoidance,
+        steps_without_wall_avoidance: summary.samples_without_wall_avoidance,
         recording,
     };
     print_report(&report, args.json)

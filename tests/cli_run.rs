@@ -1,0 +1,225 @@
+//! The `run` and `analyze` subcommands end to end: the default main job, determinism of
+//! recordings, Ctrl-C, refusals of bad input, and the official Python MCAP reader.
+
+use std::path::Path;
+use std::process::{Command, Output, Stdio};
+use std::time::Duration;
+
+fn vswarm(args: &[&str], dir: &Path) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_vswarm-twin"))
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .expect("the binary runs")
+}
+
+fn json(output: &Output) -> serde_json::Value {
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    serde_json::from_slice(&output.stdout).expect("one JSON object")
+}
+
+#[test]
+fn run_without_options_records_ten_minutes_of_ten_robots() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = vswarm(&["run"], dir.path());
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        text.contains("10 robots") && text.contains("600 of 600"),
+        "{text}"
+    );
+    let rec = dir.path().join("run.mcap");
+    assert!(rec.metadata().unwrap().len() > 1000);
+    let v = json(&vswarm(&["analyze", "run.mcap", "--json"], dir.path()));
+    // 600 s at 30 Hz.
+    assert_eq!(v["steps"], 18000);
+    for key in [
+        "polarization",
+        "mean_distance",
+        "overlap_percent",
+        "circularity",
+        "largest_cluster",
+    ] {
+        assert!(v[key]["mean"].is_f64(), "{key}: {v}");
+    }
+}
+
+#[test]
+fn same_seed_gives_byte_identical_recordings() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = |seed: &str, out: &str| {
+        let o = vswarm(
+            &[
+                "run",
+                "--duration",
+                "30",
+                "--seed",
+                seed,
+                "--out",
+                out,
+                "--json",
+            ],
+            dir.path(),
+        );
+        let v = json(&o);
+        (v, std::fs::read(dir.path().join(out)).unwrap())
+    };
+    let (a_json, a) = run("3", "a.mcap");
+    let (_, b) = run("3", "b.mcap");
+    let (c_json, c) = run("4", "c.mcap");
+    assert!(a == b, "same seed, different bytes");
+    assert!(a != c, "different seeds, same bytes");
+    assert_ne!(a_json["polarization"], c_json["polarization"]);
+    assert_eq!(a_json["seed"], 3);
+}
+
+#[test]
+fn analyze_matches_the_run_summary_and_filters_wall_avoidance() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = json(&vswarm(
+        &["run", "--duration", "60", "--transient", "0", "--json"],
+        dir.path(),
+    ));
+    let all = json(&vswarm(&["analyze", "run.mcap", "--json"], dir.path()));
+    for key in [
+        "polarization",
+        "mean_distance",
+        "overlap_percent",
+        "largest_cluster",
+    ] {
+        let (r, a) = (
+            run[key]["mean"].as_f64().unwrap(),
+            all[key]["mean"].as_f64().unwrap(),
+        );
+        assert!((r - a).abs() < 1e-9, "{key}: run {r} vs analyze {a}");
+    }
+    let filtered = json(&vswarm(
+        &["analyze", "run.mcap", "--json", "--exclude-wall-avoidance"],
+        dir.path(),
+    ));
+    assert_eq!(filtered["steps"], run["steps_without_wall_avoidance"]);
+    assert!(filtered["steps"].as_u64() <= all["steps"].as_u64());
+    let p_run = run["without_wall_avoidance"]["polarization"]["mean"]
+        .as_f64()
+        .unwrap();
+    let p_filtered = filtered["polarization"]["mean"].as_f64().unwrap();
+    assert!((p_run - p_filtered).abs() < 1e-9, "{p_run} vs {p_filtered}");
+}
+
+#[test]
+fn ctrl_c_finishes_a_valid_shorter_recording() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut child = Command::new(env!("CARGO_BIN_EXE_vswarm-twin"))
+        .args(["run", "--duration", "36000", "--json", "--out", "long.mcap"])
+        .current_dir(dir.path())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(Duration::from_millis(1500));
+    let status = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let out = child.wait_with_output().unwrap();
+    let v = json(&out);
+    assert_eq!(v["interrupted"], true);
+    let simulated = v["simulated_s"].as_f64().unwrap();
+    assert!(simulated > 0.0 && simulated < 36000.0);
+    let a = json(&vswarm(&["analyze", "long.mcap", "--json"], dir.path()));
+    assert!(a["steps"].as_u64().unwrap() > 0);
+}
+
+/// Runs a bad command line: exit code 2, one line on stderr naming `needle`, no file left.
+fn refused(args: &[&str], needle: &str, dir: &Path) {
+    let mut full = vec!["run", "--duration", "5"];
+    full.extend_from_slice(args);
+    let o = vswarm(&full, dir);
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{args:?}: {stderr}");
+    assert_eq!(stderr.trim_end().lines().count(), 1, "{args:?}: {stderr}");
+    assert!(stderr.contains(needle), "{args:?}: {stderr}");
+    let left: Vec<_> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.ends_with(".mcap"))
+        .collect();
+    assert!(left.is_empty(), "{args:?} left {left:?}");
+}
+
+#[test]
+fn bad_input_is_refused_with_one_line_and_no_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let arena = std::fs::read_to_string(root.join("arenas/vswarm_9x6.toml")).unwrap();
+    std::fs::write(
+        d.join("typo.toml"),
+        arena.replace("thickness_m", "thicknes_m"),
+    )
+    .unwrap();
+    refused(&["--arena", "typo.toml"], "thicknes_m", d);
+    std::fs::write(
+        d.join("negative.toml"),
+        arena.replace("height_m = 0.40", "height_m = -0.40"),
+    )
+    .unwrap();
+    refused(&["--arena", "negative.toml"], "outer_wall.height_m", d);
+    refused(&["--robots", "400"], "cannot place 400 robots", d);
+    refused(&["--out", "missing/dir/run.mcap"], "does not exist", d);
+    refused(&["--robots", "0"], "'0' for '--robots", d);
+    refused(&["--substep-hz", "100"], "substep rate 100", d);
+    refused(&["--arena", "nowhere.toml"], "nowhere.toml", d);
+}
+
+/// The official Python reader, when installed (CI installs it; elsewhere the test says why it skips).
+#[test]
+fn official_python_mcap_reader_reads_the_recording() {
+    let probe = Command::new("python3")
+        .args(["-c", "import mcap.reader"])
+        .output();
+    if !probe.is_ok_and(|o| o.status.success()) {
+        assert!(
+            std::env::var("CI").is_err(),
+            "CI must have the Python `mcap` package (pip install mcap)"
+        );
+        eprintln!("skipped: the Python `mcap` package is not installed (pip install mcap)");
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let o = vswarm(&["run", "--duration", "20", "--robots", "4"], dir.path());
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let script = r#"
+import json, sys
+from mcap.reader import make_reader
+counts = {}
+with open("run.mcap", "rb") as f:
+    reader = make_reader(f)
+    for schema, channel, message in reader.iter_messages():
+        counts[channel.topic] = counts.get(channel.topic, 0) + 1
+        if channel.topic == "/robot0/status":
+            json.loads(message.data)
+    meta = {m.name: dict(m.metadata) for m in reader.iter_metadata()}
+print(json.dumps({"counts": counts, "seed": meta["vswarm-run"]["seed"]}))
+"#;
+    let py = Command::new("python3")
+        .args(["-c", script])
+        .current_dir(dir.path())
+        .output()
+        .unwrap();
+    assert!(
+        py.status.success(),
+        "{}",
+        String::from_utf8_lossy(&py.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&py.stdout).unwrap();
+    assert_eq!(v["counts"]["/tf"], 600);
+    assert_eq!(v["counts"]["/robot3/status"], 600);
+    assert_eq!(v["counts"]["/scene"], 1);
+    assert_eq!(v["seed"], "0");
+}
