@@ -96,7 +96,7 @@ pub struct RunArgs {
     pub latency: f64,
 
     /// Physics substeps per second (at least 200).
-    #[arg(long, default_value = "250")]
+    #[arg(long, default_value = "200")]
     pub substep_hz: f64,
 
     /// Controller ticks per second.
@@ -107,9 +107,13 @@ pub struct RunArgs {
     #[arg(long)]
     pub camera_hz: Option<f64>,
 
-    /// Pose and status samples per second in the recording and the metrics.
+    /// Pose samples per second in the recording and the metrics.
     #[arg(long, default_value = "30")]
     pub record_hz: f64,
+
+    /// Robot status samples per second in the recording (must divide --record-hz).
+    #[arg(long, default_value = "10")]
+    pub status_hz: f64,
 }
 
 #[derive(Debug, Args)]

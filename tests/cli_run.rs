@@ -219,7 +219,8 @@ print(json.dumps({"counts": counts, "seed": meta["vswarm-run"]["seed"]}))
     );
     let v: serde_json::Value = serde_json::from_slice(&py.stdout).unwrap();
     assert_eq!(v["counts"]["/tf"], 600);
-    assert_eq!(v["counts"]["/robot3/status"], 600);
+    assert_eq!(v["counts"]["/robot3/status"], 200);
+    assert_eq!(v["counts"]["/robots/avoidance"], 600);
     assert_eq!(v["counts"]["/scene"], 1);
     assert_eq!(v["seed"], "0");
 }

@@ -41,22 +41,28 @@ pub fn run(args: &AnalyzeArgs) -> Result<(), CliError> {
         height: depth,
     };
     let mut series = MetricSeries::new(space, 0.0, ClusterConfig::robot(width.hypot(depth)));
+    if rec.avoidance.len() != rec.poses.len() {
+        return Err(CliError::bad_input(format!(
+            "{}: {} pose samples but {} avoidance samples: the recording is incomplete",
+            args.recording.display(),
+            rec.poses.len(),
+            rec.avoidance.len()
+        )));
+    }
     let mut wall_avoiding = Vec::with_capacity(rec.poses.len());
-    for (k, frame) in rec.poses.iter().enumerate() {
+    for (frame, avoidance) in rec.poses.iter().zip(&rec.avoidance) {
         let positions: Vec<[f64; 2]> = frame.robots.iter().map(|(_, p)| [p.x, p.y]).collect();
         let headings: Vec<f64> = frame.robots.iter().map(|(_, p)| p.theta).collect();
-        let causes: Vec<Option<&str>> = frame
+        let cause = |id: &usize| {
+            let k = avoidance.robots.iter().position(|r| r == id)?;
+            avoidance.causes[k].as_deref()
+        };
+        let robot_avoiding: Vec<bool> = frame
             .robots
             .iter()
-            .map(|(id, _)| {
-                rec.status
-                    .get(id)
-                    .and_then(|s| s.get(k))
-                    .and_then(|s| s.avoidance_cause.as_deref())
-            })
+            .map(|(id, _)| cause(id) == Some("robot"))
             .collect();
-        let robot_avoiding: Vec<bool> = causes.iter().map(|c| *c == Some("robot")).collect();
-        wall_avoiding.push(causes.iter().any(|c| *c == Some("wall")));
+        wall_avoiding.push(frame.robots.iter().any(|(id, _)| cause(id) == Some("wall")));
         series.record_robots(&positions, &headings, &robot_avoiding);
     }
     let first = rec

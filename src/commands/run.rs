@@ -156,6 +156,7 @@ fn sim_config(args: &RunArgs) -> Result<SimConfig, CliError> {
         camera_hz: args.camera_hz,
         latency_s: args.latency,
         record_hz: args.record_hz,
+        status_hz: args.status_hz,
         vision: match args.vision {
             VisionArg::Oracle => VisionSource::Oracle,
         },

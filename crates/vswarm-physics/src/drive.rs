@@ -9,8 +9,13 @@ const GRAVITY: f64 = 9.81;
 
 /// Passes over the wheel and skid contacts per substep. Each pass computes every contact's
 /// correction from the same velocities and applies a fraction of it (a relaxed Jacobi iteration), so
-/// that neither wheel is favoured and a symmetric robot drives straight.
-const FRICTION_PASSES: usize = 8;
+/// that neither wheel is favoured and a symmetric robot drives straight. Warm-started from the
+/// previous substep's impulses, two passes give the converged answer (more change nothing in the
+/// calibration figures).
+const FRICTION_PASSES: usize = 2;
+
+/// Skids the friction solve handles (the robot model allows no more).
+pub const MAX_SKIDS: usize = 4;
 
 /// Fraction of each contact's correction applied per pass.
 const RELAXATION: f64 = 0.5;
@@ -96,20 +101,55 @@ fn cross(a: Vector, b: Vector) -> f64 {
     a.x * b.y - a.y * b.x
 }
 
-/// Inverse effective mass of the body at `point` along unit `dir`, from the model's mass and
-/// inertia (rapier computes the body's own only during its first step).
-fn inverse_mass_along(body: &RigidBody, model: &RobotModel, point: Vector, dir: Vector) -> f64 {
-    let r = point - world_point(body, model.body.centre_of_mass);
-    1.0 / model.body.mass_kg + cross(r, dir).powi(2) / model.body.inertia_kg_m2
+/// A wheel contact's lever arm from the centre of mass and its effective masses along the wheel
+/// and sideways.
+struct Contact {
+    lever: Vector,
+    effective_mass: [f64; 2],
+}
+
+/// The body's velocity state during the friction solve, in the arena frame.
+struct Motion {
+    linear: Vector,
+    angular: f64,
+    inv_mass: f64,
+    inv_inertia: f64,
+}
+
+impl Motion {
+    fn at(&self, lever: Vector) -> Vector {
+        self.linear + Vector::new(-lever.y, lever.x) * self.angular
+    }
+
+    fn push(&mut self, lever: Vector, impulse: Vector) {
+        self.linear += impulse * self.inv_mass;
+        self.angular += cross(lever, impulse) * self.inv_inertia;
+    }
+
+    fn inverse_mass_along(&self, lever: Vector, dir: Vector) -> f64 {
+        self.inv_mass + cross(lever, dir).powi(2) * self.inv_inertia
+    }
+}
+
+/// The friction impulses of the previous substep in body coordinates (forward, left), the solve's
+/// starting point: in steady motion they are the answer, so a few passes suffice.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct FrictionWarmStart {
+    wheels: [[f64; 2]; 2],
+    skids: [[f64; 2]; MAX_SKIDS],
 }
 
 /// Applies one substep of floor friction: each wheel drives its contact towards the regulated speed
 /// along the wheel and towards zero sideways, each skid resists sliding, all within the friction
 /// circle `mu N dt` of the contact.
+///
+/// The solve works on a copy of the body's velocity with the model's mass and inertia (rapier
+/// computes the body's own only during its first step) and writes the result back once.
 pub(crate) fn apply_floor_friction(
     body: &mut RigidBody,
     model: &RobotModel,
     motors: &MotorState,
+    warm: &mut FrictionWarmStart,
     dt: f64,
 ) {
     let w = &model.wheels;
@@ -120,56 +160,91 @@ pub(crate) fn apply_floor_friction(
     } else {
         w.skid_friction * weight * (1.0 - w.load_fraction) / w.skids.len() as f64 * dt
     };
-    let angle = body.rotation().angle();
-    let forward = Vector::new(angle.cos(), angle.sin());
+    let forward = heading_vector(body);
     let lateral = Vector::new(-forward.y, forward.x);
-    let wheel_points = wheel_points(model).map(|p| world_point(body, p));
-    let skid_points: Vec<Vector> = w.skids.iter().map(|p| world_point(body, *p)).collect();
+    let com = world_point(body, model.body.centre_of_mass);
+    let mut motion = Motion {
+        linear: body.linvel(),
+        angular: body.angvel(),
+        inv_mass: 1.0 / model.body.mass_kg,
+        inv_inertia: 1.0 / model.body.inertia_kg_m2,
+    };
+    let wheels = wheel_points(model).map(|p| {
+        let lever = world_point(body, p) - com;
+        Contact {
+            effective_mass: [
+                1.0 / motion.inverse_mass_along(lever, forward),
+                1.0 / motion.inverse_mass_along(lever, lateral),
+            ],
+            lever,
+        }
+    });
+    // Skids resist sliding in whatever direction; their effective mass is taken for the direction
+    // of the largest inverse mass (across the lever arm), which under-corrects rather than
+    // overshoots.
+    let mut skids = [(Vector::ZERO, 0.0); MAX_SKIDS];
+    let skid_count = w.skids.len().min(MAX_SKIDS);
+    for (slot, p) in skids.iter_mut().zip(&w.skids) {
+        let lever = world_point(body, *p) - com;
+        let inverse = motion.inv_mass + lever.length_squared() * motion.inv_inertia;
+        *slot = (lever, 1.0 / inverse);
+    }
+    let skids = &skids[..skid_count];
+
+    let to_world = |local: [f64; 2]| forward * local[0] + lateral * local[1];
+    let to_local = |v: Vector| [v.dot(forward), v.dot(lateral)];
     let mut wheel_impulse = [Vector::ZERO; 2];
-    let mut skid_impulse = vec![Vector::ZERO; w.skids.len()];
-    let mut wheel_next = [Vector::ZERO; 2];
-    let mut skid_next = vec![Vector::ZERO; w.skids.len()];
+    let mut skid_impulse = [Vector::ZERO; MAX_SKIDS];
+    for side in 0..2 {
+        wheel_impulse[side] = to_world(warm.wheels[side]).clamp_length_max(wheel_limit);
+        motion.push(wheels[side].lever, wheel_impulse[side]);
+    }
+    for (k, &(lever, _)) in skids.iter().enumerate() {
+        skid_impulse[k] = to_world(warm.skids[k]).clamp_length_max(skid_limit);
+        motion.push(lever, skid_impulse[k]);
+    }
+    let mut wheel_next = wheel_impulse;
+    let mut skid_next = skid_impulse;
     for _ in 0..FRICTION_PASSES {
         for side in 0..2 {
-            let point = wheel_points[side];
-            let v = body.velocity_at_point(point);
+            let c = &wheels[side];
+            let v = motion.at(c.lever);
             let long_slip = v.dot(forward) - motors.regulated[side];
             let lat_slip = v.dot(lateral);
-            let correction = -forward
-                * (long_slip / inverse_mass_along(body, model, point, forward))
-                - lateral * (lat_slip / inverse_mass_along(body, model, point, lateral));
+            let correction = -forward * (long_slip * c.effective_mass[0])
+                - lateral * (lat_slip * c.effective_mass[1]);
             wheel_next[side] =
                 (wheel_impulse[side] + correction * RELAXATION).clamp_length_max(wheel_limit);
         }
-        for (k, &point) in skid_points.iter().enumerate() {
-            let v = body.velocity_at_point(point);
-            let speed = v.length();
-            let correction = if speed > 1e-12 {
-                let dir = v / speed;
-                -dir * (speed / inverse_mass_along(body, model, point, dir))
-            } else {
-                Vector::ZERO
-            };
+        for (k, &(lever, effective_mass)) in skids.iter().enumerate() {
+            let correction = -motion.at(lever) * effective_mass;
             skid_next[k] = (skid_impulse[k] + correction * RELAXATION).clamp_length_max(skid_limit);
         }
         for side in 0..2 {
-            body.apply_impulse_at_point(
-                wheel_next[side] - wheel_impulse[side],
-                wheel_points[side],
-                true,
-            );
+            motion.push(wheels[side].lever, wheel_next[side] - wheel_impulse[side]);
             wheel_impulse[side] = wheel_next[side];
         }
-        for k in 0..skid_points.len() {
-            body.apply_impulse_at_point(skid_next[k] - skid_impulse[k], skid_points[k], true);
+        for (k, &(lever, _)) in skids.iter().enumerate() {
+            motion.push(lever, skid_next[k] - skid_impulse[k]);
             skid_impulse[k] = skid_next[k];
         }
     }
+    warm.wheels = wheel_impulse.map(to_local);
+    for (k, impulse) in skid_impulse.iter().enumerate().take(skids.len()) {
+        warm.skids[k] = to_local(*impulse);
+    }
+    body.set_linvel(motion.linear, true);
+    body.set_angvel(motion.angular, true);
+}
+
+/// The unit vector along the body's heading.
+fn heading_vector(body: &RigidBody) -> Vector {
+    let r = body.rotation();
+    Vector::new(r.re, r.im)
 }
 
 /// The wheels' ground speeds along their direction, m/s.
 pub(crate) fn ground_speeds(body: &RigidBody, model: &RobotModel) -> [f64; 2] {
-    let angle = body.rotation().angle();
-    let forward = Vector::new(angle.cos(), angle.sin());
+    let forward = heading_vector(body);
     wheel_points(model).map(|p| body.velocity_at_point(world_point(body, p)).dot(forward))
 }

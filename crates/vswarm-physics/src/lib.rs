@@ -15,7 +15,7 @@ mod ir;
 mod pose;
 mod world;
 
-pub use drive::{MotorState, WheelState};
+pub use drive::{MAX_SKIDS, MotorState, WheelState};
 pub use ir::{IrHit, IrModel, IrReading, IrTarget};
 pub use pose::Pose2;
 pub use world::{RobotId, World};

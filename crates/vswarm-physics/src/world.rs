@@ -3,12 +3,15 @@
 use rapier2d_f64::prelude::*;
 use vswarm_spec::{Arena, RobotModel};
 
-use crate::drive::{self, MotorState, WheelState};
+use crate::drive::{self, FrictionWarmStart, MotorState, WheelState};
 use crate::ir::{IrHit, IrModel, IrReading, IrTarget};
 use crate::pose::Pose2;
 
 /// Index of a robot in the world, stable for the robot's lifetime.
 pub type RobotId = usize;
+
+/// Rapier solver iterations per substep.
+const SOLVER_ITERATIONS: usize = 2;
 
 /// `user_data` of wall colliders; robot colliders carry their id + 1.
 const WALL_USER_DATA: u128 = 0;
@@ -16,6 +19,7 @@ const WALL_USER_DATA: u128 = 0;
 struct RobotBody {
     body: RigidBodyHandle,
     motors: MotorState,
+    friction: FrictionWarmStart,
 }
 
 /// The physical world of one run.
@@ -24,6 +28,9 @@ pub struct World {
     model: RobotModel,
     ir: IrModel,
     wall_reflectivity: Vec<(ColliderHandle, f64)>,
+    /// Floor size and the gaps of the walls' inner faces outside its border.
+    floor: [f64; 2],
+    wall_gaps: Vec<f64>,
     robots: Vec<Option<RobotBody>>,
     dt: f64,
 }
@@ -34,11 +41,16 @@ impl World {
         let mut physics = PhysicsWorld::new();
         physics.gravity = Vector::ZERO;
         physics.integration_parameters.dt = 1.0 / substep_hz;
+        // Slow, light robots with gentle contacts at >= 200 Hz: two solver iterations hold the
+        // contacts (the wall and head-on tests check penetration) at half the default's cost.
+        physics.integration_parameters.num_solver_iterations = SOLVER_ITERATIONS;
         let mut world = Self {
             physics,
             model: model.clone(),
             ir: IrModel::new(&model.ir),
             wall_reflectivity: Vec::new(),
+            floor: [arena.floor.width_m, arena.floor.depth_m],
+            wall_gaps: arena.walls().map(|w| w.gap_m).collect(),
             robots: Vec::new(),
             dt: 1.0 / substep_hz,
         };
@@ -97,6 +109,7 @@ impl World {
         self.robots.push(Some(RobotBody {
             body: handle,
             motors: MotorState::new(gain),
+            friction: FrictionWarmStart::default(),
         }));
         self.refresh_queries();
         id
@@ -169,7 +182,7 @@ impl World {
             let Some(body) = self.physics.bodies.get_mut(robot.body) else {
                 continue;
             };
-            drive::apply_floor_friction(body, &self.model, &robot.motors, dt);
+            drive::apply_floor_friction(body, &self.model, &robot.motors, &mut robot.friction, dt);
         }
         self.physics.step();
     }
@@ -199,10 +212,35 @@ impl World {
         }
     }
 
+    /// Whether anything (a wall face or another robot) is close enough to `id` for an IR ray to
+    /// reach it: sensors sit within the footprint's radius of the robot's origin.
+    fn anything_in_ir_range(&self, id: RobotId, pose: &Pose2) -> bool {
+        let reach = self.ir.spec().range_m + self.model.bounding_radius();
+        let [w, d] = self.floor;
+        let wall_near = self.wall_gaps.iter().any(|g| {
+            let to_face = (pose.x + g)
+                .min(w + g - pose.x)
+                .min(pose.y + g)
+                .min(d + g - pose.y);
+            to_face <= reach
+        });
+        wall_near
+            || self.robot_ids().any(|other| {
+                other != id && {
+                    let p = self.pose(other);
+                    (p.x - pose.x).hypot(p.y - pose.y) <= reach + self.model.bounding_radius()
+                }
+            })
+    }
+
     /// Casts the three rays of each of a robot's IR sensors and returns the noise-free readings.
     pub fn ir_readings(&self, id: RobotId) -> Vec<IrReading> {
         let robot = self.robot(id);
         let pose = self.pose(id);
+        let sensors = self.ir.spec().sensors.len();
+        if !self.anything_in_ir_range(id, &pose) {
+            return vec![IrReading::default(); sensors];
+        }
         let filter = QueryFilter::default().exclude_rigid_body(robot.body);
         let query = self.physics.broad_phase.as_query_pipeline(
             self.physics.narrow_phase.query_dispatcher(),

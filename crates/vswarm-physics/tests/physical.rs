@@ -5,7 +5,8 @@ use std::path::PathBuf;
 use vswarm_physics::{IrTarget, Pose2, World};
 use vswarm_spec::{Arena, RobotModel, load_arena, load_robot_model};
 
-const SUBSTEP_HZ: f64 = 400.0;
+/// The twin's default substep rate.
+const SUBSTEP_HZ: f64 = 200.0;
 
 fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")

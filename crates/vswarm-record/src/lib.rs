@@ -12,7 +12,7 @@ mod reader;
 mod scene;
 mod writer;
 
-pub use messages::{BoxMessage, StatusMessage, VisionMessage};
+pub use messages::{AvoidanceMessage, BoxMessage, StatusMessage, VisionMessage};
 pub use reader::{PoseFrame, ReadError, Recording};
 pub use writer::{McapRecorder, RecordError, RunMetadata};
 
@@ -20,6 +20,8 @@ pub use writer::{McapRecorder, RecordError, RunMetadata};
 pub const TF_TOPIC: &str = "/tf";
 /// Topic of the robots' ground-truth poses.
 pub const POSES_TOPIC: &str = "/robots/poses";
+/// Topic of the robots' avoidance state at every pose sample.
+pub const AVOIDANCE_TOPIC: &str = "/robots/avoidance";
 /// Topic of the arena and robot shapes.
 pub const SCENE_TOPIC: &str = "/scene";
 /// Name of the MCAP metadata record describing the run.

@@ -11,9 +11,9 @@ pub struct StatusMessage {
     pub prox: [i32; 7],
     /// Motor targets (left, right), Thymio units.
     pub targets: [i32; 2],
-    /// Regulated wheel surface speeds (left, right), mm/s.
+    /// Regulated wheel surface speeds (left, right), mm/s to 0.001 mm/s.
     pub wheel_speed_mm_s: [f64; 2],
-    /// Wheel contact speeds over the floor (left, right), mm/s.
+    /// Wheel contact speeds over the floor (left, right), mm/s to 0.001 mm/s.
     pub ground_speed_mm_s: [f64; 2],
     /// `vision`, or the avoidance manoeuvre: `back-stop`, `blind-turn-right`, `turn-right`,
     /// `turn-left`, `forward`.
@@ -24,6 +24,16 @@ pub struct StatusMessage {
     pub v: f64,
     pub dv: f64,
     pub dpsi: f64,
+}
+
+/// Which robots are in collision avoidance, and why, at one pose sample.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct AvoidanceMessage {
+    pub time: f64,
+    /// Robot ids, in the order of the pose sample.
+    pub robots: Vec<usize>,
+    /// `robot`, `wall` or null for each.
+    pub causes: Vec<Option<String>>,
 }
 
 /// A box in pixels of the unwarped 320 x 200 frame.
@@ -74,6 +84,16 @@ pub(crate) fn runs_of(field: &[bool]) -> Vec<[usize; 2]> {
     }
     runs
 }
+
+pub(crate) const AVOIDANCE_SCHEMA: &str = r#"{
+  "type": "object",
+  "title": "vswarm.Avoidance",
+  "properties": {
+    "time": {"type": "number"},
+    "robots": {"type": "array", "items": {"type": "integer"}},
+    "causes": {"type": "array", "items": {"type": ["string", "null"]}}
+  }
+}"#;
 
 pub(crate) const STATUS_SCHEMA: &str = r#"{
   "type": "object",

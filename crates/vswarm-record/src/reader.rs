@@ -8,9 +8,9 @@ use foxglove::Decode;
 use foxglove::messages::FrameTransforms;
 use vswarm_physics::Pose2;
 
-use crate::messages::{StatusMessage, VisionMessage};
+use crate::messages::{AvoidanceMessage, StatusMessage, VisionMessage};
 use crate::scene::heading_of;
-use crate::{RUN_METADATA, TF_TOPIC};
+use crate::{AVOIDANCE_TOPIC, RUN_METADATA, TF_TOPIC};
 
 /// The robots' ground-truth poses at one instant.
 #[derive(Clone, Debug, PartialEq)]
@@ -38,6 +38,8 @@ pub struct Recording {
     pub metadata: BTreeMap<String, String>,
     /// Ground-truth poses, in time order.
     pub poses: Vec<PoseFrame>,
+    /// The avoidance state at each pose sample, in time order.
+    pub avoidance: Vec<AvoidanceMessage>,
     /// Status messages per robot id, in time order.
     pub status: BTreeMap<usize, Vec<StatusMessage>>,
     /// Vision messages per robot id, in time order.
@@ -92,6 +94,10 @@ impl Recording {
                     })
                     .collect();
                 rec.poses.push(PoseFrame { time, robots });
+            } else if topic == AVOIDANCE_TOPIC {
+                let a: AvoidanceMessage =
+                    serde_json::from_slice(&message.data).map_err(|e| bad(&e))?;
+                rec.avoidance.push(a);
             } else if let Some(id) = robot_of(topic, "/status") {
                 let s: StatusMessage =
                     serde_json::from_slice(&message.data).map_err(|e| bad(&e))?;

@@ -16,10 +16,13 @@ use vswarm_controller::{Mode, avoidance::Manoeuvre};
 use vswarm_sim::{AvoidanceCause, Observer, PoseSample, RobotStatus, Simulation, VisionSample};
 
 use crate::messages::{
-    BoxMessage, STATUS_SCHEMA, StatusMessage, VISION_SCHEMA, VisionMessage, runs_of,
+    AVOIDANCE_SCHEMA, AvoidanceMessage, BoxMessage, STATUS_SCHEMA, StatusMessage, VISION_SCHEMA,
+    VisionMessage, runs_of,
 };
 use crate::scene;
-use crate::{POSES_TOPIC, RUN_METADATA, SCENE_TOPIC, TF_TOPIC, status_topic, vision_topic};
+use crate::{
+    AVOIDANCE_TOPIC, POSES_TOPIC, RUN_METADATA, SCENE_TOPIC, TF_TOPIC, status_topic, vision_topic,
+};
 
 /// What the recording's metadata says about the run.
 #[derive(Clone, Debug, Default)]
@@ -53,11 +56,31 @@ pub struct McapRecorder {
     tf: Channel<FrameTransforms>,
     poses: Channel<PosesInFrame>,
     scene: Channel<SceneUpdate>,
+    avoidance: Arc<RawChannel>,
     robots: Vec<RobotChannels>,
     metadata: RunMetadata,
     error: Option<String>,
     messages: u64,
     frame_size: (f64, f64),
+}
+
+fn json_channel(
+    context: &Arc<Context>,
+    topic: String,
+    name: &str,
+    schema: &'static str,
+) -> Arc<RawChannel> {
+    ChannelBuilder::new(topic)
+        .context(context)
+        .message_encoding("json")
+        .schema(Schema::new(name, "jsonschema", schema.as_bytes()))
+        .build_raw()
+        .expect("message encoding is set")
+}
+
+/// A speed in mm/s rounded to 0.001 mm/s: far below what matters, and short to write and compress.
+fn micrometres(mm_s: f64) -> f64 {
+    (mm_s * 1000.0).round() / 1000.0
 }
 
 fn nanos(time: f64) -> u64 {
@@ -84,13 +107,24 @@ impl McapRecorder {
             .tempfile_in(&parent)
             .map_err(|e| RecordError(format!("output {}: cannot write: {e}", path.display())))?;
         let context = Context::new();
-        let options = McapWriteOptions::default().compression(Some(McapCompression::Zstd));
+        // Fast single-threaded zstd: the same bytes on every machine, whatever its core count.
+        let options = McapWriteOptions::default()
+            .compression(Some(McapCompression::Zstd))
+            .compression_level(1)
+            .compression_threads(0);
         let writer = McapWriter::with_options(options)
             .context(&context)
             .create(BufWriter::new(file))
             .map_err(|e| RecordError(format!("output {}: {e}", path.display())))?;
+        let avoidance = json_channel(
+            &context,
+            AVOIDANCE_TOPIC.into(),
+            "vswarm.Avoidance",
+            AVOIDANCE_SCHEMA,
+        );
         Ok(Self {
             path: path.to_path_buf(),
+            avoidance,
             tf: ChannelBuilder::new(TF_TOPIC).context(&context).build(),
             poses: ChannelBuilder::new(POSES_TOPIC).context(&context).build(),
             scene: ChannelBuilder::new(SCENE_TOPIC).context(&context).build(),
@@ -104,21 +138,22 @@ impl McapRecorder {
         })
     }
 
-    fn json_channel(&self, topic: String, name: &str, schema: &'static str) -> Arc<RawChannel> {
-        ChannelBuilder::new(topic)
-            .context(&self.context)
-            .message_encoding("json")
-            .schema(Schema::new(name, "jsonschema", schema.as_bytes()))
-            .build_raw()
-            .expect("message encoding is set")
-    }
-
     fn robot(&mut self, id: usize) -> &RobotChannels {
         while self.robots.len() <= id {
             let k = self.robots.len();
             let channels = RobotChannels {
-                status: self.json_channel(status_topic(k), "vswarm.RobotStatus", STATUS_SCHEMA),
-                vision: self.json_channel(vision_topic(k), "vswarm.VisionCycle", VISION_SCHEMA),
+                status: json_channel(
+                    &self.context,
+                    status_topic(k),
+                    "vswarm.RobotStatus",
+                    STATUS_SCHEMA,
+                ),
+                vision: json_channel(
+                    &self.context,
+                    vision_topic(k),
+                    "vswarm.VisionCycle",
+                    VISION_SCHEMA,
+                ),
             };
             self.robots.push(channels);
         }
@@ -235,6 +270,17 @@ impl Observer for McapRecorder {
         );
         self.poses.log_with_time(&scene::poses(sample.robots, t), t);
         self.messages += 2;
+        let avoidance = AvoidanceMessage {
+            time: sample.time,
+            robots: sample.robots.iter().map(|(id, _)| *id).collect(),
+            causes: sample
+                .avoidance
+                .iter()
+                .map(|c| c.map(|c| cause_name(c).to_string()))
+                .collect(),
+        };
+        let channel = self.avoidance.clone();
+        self.log_json(&channel, sample.time, &avoidance);
     }
 
     fn status(&mut self, s: &RobotStatus) {
@@ -242,8 +288,8 @@ impl Observer for McapRecorder {
             time: s.time,
             prox: s.prox,
             targets: [s.targets.left, s.targets.right],
-            wheel_speed_mm_s: s.wheels.regulated.map(|v| v * 1000.0),
-            ground_speed_mm_s: s.wheels.ground.map(|v| v * 1000.0),
+            wheel_speed_mm_s: s.wheels.regulated.map(|v| micrometres(v * 1000.0)),
+            ground_speed_mm_s: s.wheels.ground.map(|v| micrometres(v * 1000.0)),
             mode: mode_name(s.mode).into(),
             avoidance_cause: s.avoidance_cause.map(|c| cause_name(c).into()),
             v: s.v,

@@ -100,4 +100,7 @@ fn write_read_back_compare_counts_and_values() {
     }
     assert_eq!(rec.topic_counts["/scene"], 1);
     assert_eq!(rec.topic_counts["/robots/poses"], 600);
+    assert_eq!(rec.avoidance.len(), 600);
+    // Statuses at 10 Hz: every third pose sample.
+    assert_eq!(rec.status[&0].len(), 200);
 }

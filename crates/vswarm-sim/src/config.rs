@@ -49,8 +49,10 @@ pub struct SimConfig {
     pub camera_hz: Option<f64>,
     /// Time from a frame's capture to its boxes reaching the controller, s.
     pub latency_s: f64,
-    /// Pose and status samples per second for recordings and metrics.
+    /// Pose samples per second for recordings and metrics.
     pub record_hz: f64,
+    /// Robot status samples per second (prox, motors, wheels, mode); must divide `record_hz`.
+    pub status_hz: f64,
     pub vision: VisionSource,
     pub start: StartConfig,
     pub controller: ControllerConfig,
@@ -62,11 +64,12 @@ impl Default for SimConfig {
             robots: 10,
             duration_s: 600.0,
             seed: 0,
-            substep_hz: 250.0,
+            substep_hz: 200.0,
             control_hz: 50.0,
             camera_hz: None,
             latency_s: 0.0,
             record_hz: 30.0,
+            status_hz: 10.0,
             vision: VisionSource::Oracle,
             start: StartConfig::default(),
             controller: ControllerConfig::default(),

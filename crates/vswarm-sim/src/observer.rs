@@ -11,6 +11,8 @@ pub struct PoseSample<'a> {
     pub time: f64,
     /// (robot id, pose) of each robot present.
     pub robots: &'a [(usize, Pose2)],
+    /// Why each of those robots is avoiding, if it is (same order).
+    pub avoidance: &'a [Option<AvoidanceCause>],
 }
 
 /// One robot's sensors, actuators and controller state at one instant.
@@ -53,7 +55,7 @@ pub trait Observer {
     fn start(&mut self, _sim: &Simulation) {}
     /// Called at the recording rate.
     fn poses(&mut self, _sample: &PoseSample) {}
-    /// Called at the recording rate for each robot.
+    /// Called at the status rate for each robot (at a subset of the pose samples' times).
     fn status(&mut self, _status: &RobotStatus) {}
     /// Called when a robot's controller processes a frame's boxes.
     fn vision(&mut self, _sample: &VisionSample) {}

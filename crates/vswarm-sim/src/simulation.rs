@@ -85,6 +85,7 @@ pub struct Simulation {
     control_tick: u64,
     end_substep: u64,
     next_record: u64,
+    records_per_status: u64,
     metrics: MetricSeries,
     wall_avoidance: Vec<bool>,
 }
@@ -111,6 +112,13 @@ impl Simulation {
             return Err(SetupError(format!(
                 "record rate {} Hz: expected more than 0 and at most the substep rate",
                 config.record_hz
+            )));
+        }
+        let ratio = config.record_hz / config.status_hz;
+        if !(config.status_hz > 0.0 && ratio >= 1.0 && (ratio - ratio.round()).abs() < 1e-9) {
+            return Err(SetupError(format!(
+                "status rate {} Hz: must divide the record rate {} Hz into a whole number",
+                config.status_hz, config.record_hz
             )));
         }
         match config.vision {
@@ -160,6 +168,7 @@ impl Simulation {
             substep: 0,
             control_tick: 0,
             next_record: 0,
+            records_per_status: (config.record_hz / config.status_hz).round() as u64,
             metrics,
             wall_avoidance: Vec::new(),
         })
@@ -335,10 +344,16 @@ impl Simulation {
 
     fn record(&mut self, observer: &mut dyn Observer) {
         let time = self.time();
+        let with_status = self.next_record.is_multiple_of(self.records_per_status);
         let poses = self.poses();
+        let causes: Vec<Option<AvoidanceCause>> = poses
+            .iter()
+            .map(|(id, _)| self.robots[*id].as_ref().and_then(|r| r.cause))
+            .collect();
         observer.poses(&PoseSample {
             time,
             robots: &poses,
+            avoidance: &causes,
         });
         let mut positions = Vec::with_capacity(poses.len());
         let mut headings = Vec::with_capacity(poses.len());
@@ -352,6 +367,9 @@ impl Simulation {
             };
             robot_avoiding.push(robot.cause == Some(AvoidanceCause::Robot));
             wall_avoiding |= robot.cause == Some(AvoidanceCause::Wall);
+            if !with_status {
+                continue;
+            }
             let out = robot.last;
             let diag = out.map(|o| o.diagnostics.vision).unwrap_or_default();
             observer.status(&RobotStatus {

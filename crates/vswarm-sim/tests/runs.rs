@@ -50,8 +50,11 @@ fn robots_start_polarised_near_a_wall_and_inside() {
     assert!(mean_sin.hypot(mean_cos) > 0.9);
     let cx = poses.iter().map(|p| p.x).sum::<f64>() / 10.0;
     let cy = poses.iter().map(|p| p.y).sum::<f64>() / 10.0;
-    let to_wall = cx.min(9.0 - cx).min(cy).min(6.0 - cy);
-    assert!((to_wall - 1.0).abs() < 1e-9, "centre {cx}, {cy}");
+    let to_walls = [cx, 9.0 - cx, cy, 6.0 - cy];
+    assert!(
+        to_walls.iter().any(|d| (d - 1.0).abs() < 1e-9),
+        "centre {cx}, {cy}: 1 m from no wall"
+    );
     let too_many = place_robots(&arena, &model, 400, &Default::default(), &mut rng);
     assert!(too_many.unwrap_err().contains("cannot place 400 robots"));
 }

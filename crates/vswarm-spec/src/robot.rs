@@ -209,6 +209,12 @@ impl RobotModel {
         check_range("wheels.load_fraction", w.load_fraction, 0.01, 1.0)?;
         check_range("wheels.friction", w.friction, 0.0, 5.0)?;
         check_range("wheels.skid_friction", w.skid_friction, 0.0, 5.0)?;
+        if w.skids.len() > 4 {
+            return Err(SpecError::invalid(
+                "wheels.skids",
+                format!("{} skids: at most 4 are supported", w.skids.len()),
+            ));
+        }
         if w.load_fraction < 1.0 && w.skids.is_empty() {
             return Err(SpecError::invalid(
                 "wheels.skids",
