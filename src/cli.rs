@@ -111,6 +111,14 @@ pub struct RunArgs {
     #[arg(long, default_value = "30")]
     pub record_hz: f64,
 
+    /// Start: distance from the chosen wall to the group's centre, m.
+    #[arg(long, default_value = "1.0")]
+    pub start_wall_distance: f64,
+
+    /// Start: spacing of the robots' grid, m.
+    #[arg(long, default_value = "0.4")]
+    pub start_spacing: f64,
+
     /// Robot status samples per second in the recording (must divide --record-hz).
     #[arg(long, default_value = "10")]
     pub status_hz: f64,

@@ -113,7 +113,7 @@ fn analyze_matches_the_run_summary_and_filters_wall_avoidance() {
 #[test]
 fn ctrl_c_finishes_a_valid_shorter_recording() {
     let dir = tempfile::tempdir().unwrap();
-    let mut child = Command::new(env!("CARGO_BIN_EXE_vswarm-twin"))
+    let child = Command::new(env!("CARGO_BIN_EXE_vswarm-twin"))
         .args(["run", "--duration", "36000", "--json", "--out", "long.mcap"])
         .current_dir(dir.path())
         .stdout(Stdio::piped())

@@ -9,7 +9,7 @@ use serde::Serialize;
 use vswarm_controller::VisionParams;
 use vswarm_metrics::SwarmSummary;
 use vswarm_record::{McapRecorder, RunMetadata};
-use vswarm_sim::{NoObserver, Observer, SimConfig, Simulation, VisionSource};
+use vswarm_sim::{NoObserver, Observer, SimConfig, Simulation, StartConfig, VisionSource};
 use vswarm_spec::{load_arena, load_robot_model};
 
 use super::project_files::resolve;
@@ -157,6 +157,11 @@ fn sim_config(args: &RunArgs) -> Result<SimConfig, CliError> {
         latency_s: args.latency,
         record_hz: args.record_hz,
         status_hz: args.status_hz,
+        start: StartConfig {
+            wall_distance_m: args.start_wall_distance,
+            spacing_m: args.start_spacing,
+            ..StartConfig::default()
+        },
         vision: match args.vision {
             VisionArg::Oracle => VisionSource::Oracle,
         },

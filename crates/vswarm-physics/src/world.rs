@@ -31,6 +31,7 @@ pub struct World {
     /// Floor size and the gaps of the walls' inner faces outside its border.
     floor: [f64; 2],
     wall_gaps: Vec<f64>,
+    bounding_radius: f64,
     robots: Vec<Option<RobotBody>>,
     dt: f64,
 }
@@ -51,6 +52,7 @@ impl World {
             wall_reflectivity: Vec::new(),
             floor: [arena.floor.width_m, arena.floor.depth_m],
             wall_gaps: arena.walls().map(|w| w.gap_m).collect(),
+            bounding_radius: model.bounding_radius(),
             robots: Vec::new(),
             dt: 1.0 / substep_hz,
         };
@@ -215,7 +217,7 @@ impl World {
     /// Whether anything (a wall face or another robot) is close enough to `id` for an IR ray to
     /// reach it: sensors sit within the footprint's radius of the robot's origin.
     fn anything_in_ir_range(&self, id: RobotId, pose: &Pose2) -> bool {
-        let reach = self.ir.spec().range_m + self.model.bounding_radius();
+        let reach = self.ir.spec().range_m + self.bounding_radius;
         let [w, d] = self.floor;
         let wall_near = self.wall_gaps.iter().any(|g| {
             let to_face = (pose.x + g)
@@ -224,12 +226,14 @@ impl World {
                 .min(d + g - pose.y);
             to_face <= reach
         });
+        let robot_reach = reach + self.bounding_radius;
         wall_near
-            || self.robot_ids().any(|other| {
-                other != id && {
-                    let p = self.pose(other);
-                    (p.x - pose.x).hypot(p.y - pose.y) <= reach + self.model.bounding_radius()
-                }
+            || self.robots.iter().enumerate().any(|(other, robot)| {
+                other != id
+                    && robot.as_ref().is_some_and(|r| {
+                        let t = self.physics.bodies[r.body].translation();
+                        (t.x - pose.x).powi(2) + (t.y - pose.y).powi(2) <= robot_reach * robot_reach
+                    })
             })
     }
 

@@ -33,6 +33,7 @@ pub struct OracleBox {
 pub struct Oracle {
     camera: CameraSpec,
     footprint: Vec<[f64; 2]>,
+    radius: f64,
     height: f64,
     errors: DetectorErrorSpec,
 }
@@ -42,6 +43,7 @@ impl Oracle {
         Self {
             camera: model.camera.clone(),
             footprint: model.body.footprint.clone(),
+            radius: model.bounding_radius(),
             height: model.body.height_m,
             errors: model.detector.errors.clone(),
         }
@@ -84,8 +86,34 @@ impl Oracle {
         )
     }
 
+    /// Whether `target` lies certainly outside the camera's horizontal view (behind it or beyond
+    /// the image's side edges), judged from its bounding circle; exact only for a level camera, so
+    /// a pitched camera culls nothing.
+    fn certainly_out_of_view(&self, viewer: &Pose2, target: &Pose2) -> bool {
+        let m = &self.camera.mount;
+        if m.pitch_deg != 0.0 {
+            return false;
+        }
+        let origin = viewer.transform_point([m.x_m, m.y_m]);
+        let (dx, dy) = (target.x - origin[0], target.y - origin[1]);
+        let (s, c) = viewer.theta.sin_cos();
+        let forward = c * dx + s * dy;
+        let left = -s * dx + c * dy;
+        let r = self.radius;
+        if forward + r < NEAR_PLANE_M {
+            return true;
+        }
+        let cam = &self.camera;
+        let left_edge = cam.unwarped_cx / cam.unwarped_fx;
+        let right_edge = (cam.width_px as f64 - cam.unwarped_cx) / cam.unwarped_fx;
+        left - r > left_edge * (forward + r) || -left - r > right_edge * (forward + r)
+    }
+
     /// The unoccluded, image-clipped box of `target` seen from `viewer`, if any of it is in view.
     fn raw_box(&self, viewer: &Pose2, target: &Pose2) -> Option<[f64; 4]> {
+        if self.certainly_out_of_view(viewer, target) {
+            return None;
+        }
         let (mut u0, mut v0, mut u1, mut v1) = (f64::MAX, f64::MAX, f64::MIN, f64::MIN);
         let mut in_front = false;
         for corner in &self.footprint {
@@ -135,7 +163,7 @@ impl Oracle {
                     distance_m: distance,
                 });
             }
-            covered.push((b[0], b[2]));
+            cover(&mut covered, (b[0], b[2]));
         }
         out
     }
@@ -209,27 +237,39 @@ impl Oracle {
     }
 }
 
-/// The parts of `[from, to]` not covered by any of `covered`, each at least a pixel wide.
+/// Adds `span` to `covered`, a sorted list of disjoint intervals, merging what overlaps.
+fn cover(covered: &mut Vec<(f64, f64)>, span: (f64, f64)) {
+    let (mut a, mut b) = span;
+    let start = covered.partition_point(|c| c.1 < a);
+    let mut end = start;
+    while end < covered.len() && covered[end].0 <= b {
+        a = a.min(covered[end].0);
+        b = b.max(covered[end].1);
+        end += 1;
+    }
+    covered.splice(start..end, [(a, b)]);
+}
+
+/// The parts of `[from, to]` not covered by `covered` (sorted, disjoint), each at least a pixel
+/// wide.
 fn visible_stretches(span: (f64, f64), covered: &[(f64, f64)]) -> Vec<(f64, f64)> {
-    let mut parts = vec![span];
-    for &(c0, c1) in covered {
-        parts = parts
-            .into_iter()
-            .flat_map(|(a, b)| {
-                let mut keep = Vec::with_capacity(2);
-                if c1 <= a || c0 >= b {
-                    keep.push((a, b));
-                } else {
-                    if c0 > a {
-                        keep.push((a, c0));
-                    }
-                    if c1 < b {
-                        keep.push((c1, b));
-                    }
-                }
-                keep
-            })
-            .collect();
+    let (mut a, b) = span;
+    let mut parts = Vec::new();
+    let first = covered.partition_point(|c| c.1 <= a);
+    for &(c0, c1) in &covered[first..] {
+        if c0 >= b {
+            break;
+        }
+        if c0 > a {
+            parts.push((a, c0));
+        }
+        a = a.max(c1);
+        if a >= b {
+            break;
+        }
+    }
+    if a < b {
+        parts.push((a, b));
     }
     parts.retain(|(a, b)| b - a >= 1.0);
     parts
@@ -238,6 +278,21 @@ fn visible_stretches(span: (f64, f64), covered: &[(f64, f64)]) -> Vec<(f64, f64)
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn covering_merges_overlapping_spans() {
+        let mut c = Vec::new();
+        for span in [
+            (10.0, 20.0),
+            (30.0, 40.0),
+            (15.0, 32.0),
+            (50.0, 60.0),
+            (0.0, 5.0),
+        ] {
+            cover(&mut c, span);
+        }
+        assert_eq!(c, vec![(0.0, 5.0), (10.0, 40.0), (50.0, 60.0)]);
+    }
 
     #[test]
     fn stretches_subtract_covered_columns() {

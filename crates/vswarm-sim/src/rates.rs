@@ -43,12 +43,12 @@ impl Rates {
         camera_hz: f64,
         latency_s: f64,
     ) -> Result<Self, RatesError> {
-        if !(substep_hz >= 200.0 && substep_hz <= 100_000.0 && substep_hz.fract() == 0.0) {
+        if !((200.0..=100_000.0).contains(&substep_hz) && substep_hz.fract() == 0.0) {
             return Err(RatesError(format!(
                 "substep rate {substep_hz} Hz: expected a whole number of Hz from 200 to 100000"
             )));
         }
-        if !(latency_s >= 0.0 && latency_s <= 10.0) {
+        if !(0.0..=10.0).contains(&latency_s) {
             return Err(RatesError(format!(
                 "latency {latency_s} s: expected a number of seconds from 0 to 10"
             )));
