@@ -91,8 +91,29 @@ pub struct Simulation {
 }
 
 impl Simulation {
-    /// Sets up the arena, places the robots and starts their controllers.
+    /// Sets up the arena, places the robots by the paper's initial condition and starts their
+    /// controllers.
     pub fn new(arena: &Arena, model: &RobotModel, config: &SimConfig) -> Result<Self, SetupError> {
+        Self::build(arena, model, config, None)
+    }
+
+    /// Like [`new`](Self::new), with the robots at the given poses instead (`config.robots` is
+    /// ignored).
+    pub fn with_poses(
+        arena: &Arena,
+        model: &RobotModel,
+        config: &SimConfig,
+        poses: &[Pose2],
+    ) -> Result<Self, SetupError> {
+        Self::build(arena, model, config, Some(poses))
+    }
+
+    fn build(
+        arena: &Arena,
+        model: &RobotModel,
+        config: &SimConfig,
+        given: Option<&[Pose2]>,
+    ) -> Result<Self, SetupError> {
         let camera_hz = config.camera_hz.unwrap_or(model.camera.rate_hz);
         let rates = Rates::new(
             config.substep_hz,
@@ -127,8 +148,11 @@ impl Simulation {
 
         let mut setup_rng = ChaCha8Rng::seed_from_u64(config.seed);
         setup_rng.set_stream(SETUP_STREAM);
-        let poses = place_robots(arena, model, config.robots, &config.start, &mut setup_rng)
-            .map_err(SetupError)?;
+        let poses = match given {
+            Some(poses) => poses.to_vec(),
+            None => place_robots(arena, model, config.robots, &config.start, &mut setup_rng)
+                .map_err(SetupError)?,
+        };
 
         let mut world = World::new(arena, model, config.substep_hz);
         let controller_config = onboard_config(&config.controller, model);
@@ -158,7 +182,10 @@ impl Simulation {
             MetricSeries::new(space, model.bounding_radius(), ClusterConfig::robot(r_max));
         Ok(Self {
             end_substep: (config.duration_s * rates.substep_hz as f64).round() as u64,
-            config: config.clone(),
+            config: SimConfig {
+                robots: poses.len(),
+                ..config.clone()
+            },
             arena: arena.clone(),
             model: model.clone(),
             rates,

@@ -95,3 +95,20 @@ fn ten_minutes_of_the_default_run_move_the_swarm_together() {
         }
     }
 }
+
+#[test]
+fn a_robot_turns_towards_a_far_neighbour_ahead_on_its_left() {
+    // The neighbour 1.7 m ahead and 28 degrees to the left drives away straight (it sees nobody);
+    // the follower's heading must swing left, towards it.
+    let poses = [Pose2::new(3.0, 3.0, 0.0), Pose2::new(4.5, 3.8, 0.0)];
+    let config = SimConfig {
+        duration_s: 20.0,
+        ..SimConfig::default()
+    };
+    let mut sim = Simulation::with_poses(&arena(), &model(), &config, &poses).unwrap();
+    sim.run(&mut NoObserver, |_| false);
+    let follower = sim.poses()[0].1;
+    assert!(follower.theta > 0.05, "follower heading {follower:?}");
+    let leader = sim.poses()[1].1;
+    assert!(leader.theta.abs() < 0.05, "leader heading {leader:?}");
+}
