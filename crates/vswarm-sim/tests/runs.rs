@@ -112,3 +112,76 @@ fn a_robot_turns_towards_a_far_neighbour_ahead_on_its_left() {
     let leader = sim.poses()[1].1;
     assert!(leader.theta.abs() < 0.05, "leader heading {leader:?}");
 }
+
+#[test]
+fn a_follower_closes_up_to_the_equilibrium_distance_behind_a_leader() {
+    // Leader 1.5 m ahead on an open floor: the follower speeds up and settles where the leader's
+    // box is about 2 ALP1 wide in the virtual field (~15 px: just under 1 m).
+    let open = load_arena(&root().join("arenas/open_30x30.toml")).unwrap();
+    let poses = [Pose2::new(10.0, 15.0, 0.0), Pose2::new(11.5, 15.0, 0.0)];
+    let config = SimConfig {
+        duration_s: 120.0,
+        ..SimConfig::default()
+    };
+    let mut sim = Simulation::with_poses(&open, &model(), &config, &poses).unwrap();
+    sim.run(&mut NoObserver, |_| false);
+    let p = sim.poses();
+    let gap = (p[1].1.x - p[0].1.x).hypot(p[1].1.y - p[0].1.y);
+    assert!((0.8..1.1).contains(&gap), "following at {gap} m");
+    let (v_follower, _) = sim.world().velocity(0);
+    let (v_leader, _) = sim.world().velocity(1);
+    assert!(
+        (v_follower - v_leader).abs() < 0.002,
+        "{v_follower} vs {v_leader} m/s"
+    );
+}
+
+#[test]
+fn the_detector_error_model_misses_small_boxes_and_adds_false_positives() {
+    use rand::SeedableRng;
+    let mut m = model();
+    m.detector.errors.enabled = true;
+    m.detector.errors.false_positives_per_frame = 0.5;
+    let oracle = Oracle::new(&m);
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(2);
+    // One robot 0.5 m ahead (about 28 px wide, above the 20 px reference: 5 % misses) and one
+    // 3 m ahead to the side (about 4 px: mostly missed).
+    let robots = vec![
+        (0, Pose2::new(1.0, 3.0, 0.0)),
+        (1, Pose2::new(1.5, 3.0, 0.0)),
+        (2, Pose2::new(4.0, 4.2, 0.0)),
+    ];
+    let truth = oracle.truth(0, &robots);
+    assert_eq!(truth.len(), 2, "{truth:?}");
+    let (mut near_seen, mut far_seen, mut extra, frames) = (0, 0, 0, 2000);
+    for _ in 0..frames {
+        let dets = oracle.detections(&truth, &mut rng);
+        for d in &dets {
+            let centre = (d.xmin + d.xmax) / 2.0 * 320.0;
+            let near_centre = (truth[0].xmin + truth[0].xmax) / 2.0;
+            let far_centre = (truth[1].xmin + truth[1].xmax) / 2.0;
+            if (centre - near_centre).abs() < 3.0 {
+                near_seen += 1;
+            } else if (centre - far_centre).abs() < 3.0 {
+                far_seen += 1;
+            } else {
+                extra += 1;
+            }
+        }
+    }
+    let near_rate = near_seen as f64 / frames as f64;
+    let far_rate = far_seen as f64 / frames as f64;
+    let fp_rate = extra as f64 / frames as f64;
+    assert!(
+        (near_rate - 0.95).abs() < 0.02,
+        "near box found in {near_rate} of frames"
+    );
+    assert!(
+        far_rate < near_rate - 0.2,
+        "far {far_rate} vs near {near_rate}"
+    );
+    assert!(
+        (fp_rate - 0.5).abs() < 0.1,
+        "false positives per frame {fp_rate}"
+    );
+}
