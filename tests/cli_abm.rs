@@ -1,24 +1,9 @@
 //! The `abm` subcommand end to end: its JSON summary, its CSV output and its refusals of bad input.
 
+mod common;
+
+use common::{json, vswarm};
 use std::path::Path;
-use std::process::{Command, Output};
-
-fn vswarm(args: &[&str], dir: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_vswarm-twin"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .expect("the binary runs")
-}
-
-fn json(output: &Output) -> serde_json::Value {
-    assert!(
-        output.status.success(),
-        "{}",
-        String::from_utf8_lossy(&output.stderr)
-    );
-    serde_json::from_slice(&output.stdout).expect("one JSON object")
-}
 
 #[test]
 fn json_summary_has_the_documented_keys() {

@@ -1,26 +1,12 @@
 //! The `run` and `analyze` subcommands end to end: the default main job, determinism of
 //! recordings, Ctrl-C, refusals of bad input, and the official Python MCAP reader.
 
+mod common;
+
+use common::{json, vswarm};
 use std::path::Path;
-use std::process::{Command, Output, Stdio};
+use std::process::{Command, Stdio};
 use std::time::Duration;
-
-fn vswarm(args: &[&str], dir: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_vswarm-twin"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .expect("the binary runs")
-}
-
-fn json(output: &Output) -> serde_json::Value {
-    assert!(
-        output.status.success(),
-        "{}",
-        String::from_utf8_lossy(&output.stderr)
-    );
-    serde_json::from_slice(&output.stdout).expect("one JSON object")
-}
 
 #[test]
 fn run_without_options_records_ten_minutes_of_ten_robots() {

@@ -5,10 +5,10 @@ use std::io::Write;
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::Serialize;
 use vswarm_abm::{Abm, AbmConfig, Boundary, UpdateOrder, run_recorded};
-use vswarm_controller::VisionParams;
 use vswarm_metrics::{ClusterConfig, SwarmSummary, WardInput};
 
 use super::summary_table::write_table;
+use super::vision_params::{vision_params, write_json};
 use crate::cli::{AbmArgs, BoundaryArg, ClusterInputArg, UpdateOrderArg};
 use crate::error::CliError;
 use crate::output_file::OutputFile;
@@ -90,24 +90,12 @@ pub fn run(args: &AbmArgs) -> Result<(), CliError> {
 
 fn config_from_args(args: &AbmArgs) -> Result<AbmConfig, CliError> {
     let defaults = AbmConfig::default();
-    let mut params: VisionParams = defaults.params;
-    if let Some(path) = &args.params {
-        let text = std::fs::read_to_string(path).map_err(|e| {
-            CliError::bad_input(format!(
-                "parameter file {}: cannot read: {e}",
-                path.display()
-            ))
-        })?;
-        params = params
-            .merged_with_json(&text)
-            .map_err(|e| CliError::bad_input(format!("parameter file {}: {e}", path.display())))?;
-    }
-    if let Some(alpha0) = args.alpha0 {
-        params.set_alpha0(alpha0);
-    }
-    if let Some(beta0) = args.beta0 {
-        params.bet0 = beta0;
-    }
+    let params = vision_params(
+        defaults.params,
+        args.params.as_deref(),
+        args.alpha0,
+        args.beta0,
+    )?;
     let config = AbmConfig {
         agents: usize::try_from(args.agents)
             .map_err(|_| CliError::bad_input(format!("--agents {}: too large", args.agents)))?,
@@ -171,9 +159,7 @@ fn csv_error(e: csv::Error) -> CliError {
 fn print_report(report: &AbmReport, json: bool) -> Result<(), CliError> {
     let mut out = std::io::stdout().lock();
     let result = if json {
-        serde_json::to_writer(&mut out, report)
-            .map_err(std::io::Error::other)
-            .and_then(|()| writeln!(out))
+        write_json(&mut out, report)
     } else {
         writeln!(
             out,

@@ -7,6 +7,7 @@ use vswarm_metrics::{ClusterConfig, MetricSeries, Space, SwarmSummary};
 use vswarm_record::Recording;
 
 use super::summary_table::write_table;
+use super::vision_params::write_json;
 use crate::cli::AnalyzeArgs;
 use crate::error::CliError;
 
@@ -88,9 +89,7 @@ pub fn run(args: &AnalyzeArgs) -> Result<(), CliError> {
     };
     let mut out = std::io::stdout().lock();
     let result = if args.json {
-        serde_json::to_writer(&mut out, &report)
-            .map_err(std::io::Error::other)
-            .and_then(|()| writeln!(out))
+        write_json(&mut out, &report)
     } else {
         writeln!(
             out,

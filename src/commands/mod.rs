@@ -5,6 +5,7 @@ mod analyze;
 mod project_files;
 mod run;
 mod summary_table;
+mod vision_params;
 
 use crate::cli::{Cli, Command};
 use crate::error::CliError;

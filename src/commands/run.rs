@@ -14,6 +14,7 @@ use vswarm_spec::{load_arena, load_robot_model};
 
 use super::project_files::resolve;
 use super::summary_table::write_table;
+use super::vision_params::{vision_params, write_json};
 use crate::cli::{RunArgs, VisionArg};
 use crate::error::CliError;
 
@@ -128,24 +129,12 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
 }
 
 fn sim_config(args: &RunArgs) -> Result<SimConfig, CliError> {
-    let mut params = VisionParams::default();
-    if let Some(path) = &args.params {
-        let text = std::fs::read_to_string(path).map_err(|e| {
-            CliError::bad_input(format!(
-                "parameter file {}: cannot read: {e}",
-                path.display()
-            ))
-        })?;
-        params = params
-            .merged_with_json(&text)
-            .map_err(|e| CliError::bad_input(format!("parameter file {}: {e}", path.display())))?;
-    }
-    if let Some(a) = args.alpha0 {
-        params.set_alpha0(a);
-    }
-    if let Some(b) = args.beta0 {
-        params.bet0 = b;
-    }
+    let params = vision_params(
+        VisionParams::default(),
+        args.params.as_deref(),
+        args.alpha0,
+        args.beta0,
+    )?;
     let mut config = SimConfig {
         robots: usize::try_from(args.robots)
             .map_err(|_| CliError::bad_input(format!("--robots {}: too large", args.robots)))?,
@@ -174,9 +163,7 @@ fn sim_config(args: &RunArgs) -> Result<SimConfig, CliError> {
 fn print_report(report: &RunReport, json: bool) -> Result<(), CliError> {
     let mut out = std::io::stdout().lock();
     let result = if json {
-        serde_json::to_writer(&mut out, report)
-            .map_err(std::io::Error::other)
-            .and_then(|()| writeln!(out))
+        write_json(&mut out, report)
     } else {
         (|| {
             writeln!(
