@@ -36,7 +36,7 @@ pub struct AvoidanceMessage {
     pub causes: Vec<Option<String>>,
 }
 
-/// A box in pixels of the unwarped 320 x 200 frame.
+/// A box in pixels of the unwarped 320 x 200 frame, to 0.001 px.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct BoxMessage {
     pub xmin: f64,

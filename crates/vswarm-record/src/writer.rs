@@ -78,9 +78,10 @@ fn json_channel(
         .expect("message encoding is set")
 }
 
-/// A speed in mm/s rounded to 0.001 mm/s: far below what matters, and short to write and compress.
-fn micrometres(mm_s: f64) -> f64 {
-    (mm_s * 1000.0).round() / 1000.0
+/// A value rounded to three decimals (0.001 mm/s, 0.001 px): far below what matters, and short to
+/// write and compress.
+fn thousandths(x: f64) -> f64 {
+    (x * 1000.0).round() / 1000.0
 }
 
 fn nanos(time: f64) -> u64 {
@@ -288,8 +289,8 @@ impl Observer for McapRecorder {
             time: s.time,
             prox: s.prox,
             targets: [s.targets.left, s.targets.right],
-            wheel_speed_mm_s: s.wheels.regulated.map(|v| micrometres(v * 1000.0)),
-            ground_speed_mm_s: s.wheels.ground.map(|v| micrometres(v * 1000.0)),
+            wheel_speed_mm_s: s.wheels.regulated.map(|v| thousandths(v * 1000.0)),
+            ground_speed_mm_s: s.wheels.ground.map(|v| thousandths(v * 1000.0)),
             mode: mode_name(s.mode).into(),
             avoidance_cause: s.avoidance_cause.map(|c| cause_name(c).into()),
             v: s.v,
@@ -309,10 +310,10 @@ impl Observer for McapRecorder {
                 .detections
                 .iter()
                 .map(|d| BoxMessage {
-                    xmin: d.xmin * w,
-                    ymin: d.ymin * h,
-                    xmax: d.xmax * w,
-                    ymax: d.ymax * h,
+                    xmin: thousandths(d.xmin * w),
+                    ymin: thousandths(d.ymin * h),
+                    xmax: thousandths(d.xmax * w),
+                    ymax: thousandths(d.ymax * h),
                     score: d.score,
                     class: d.class,
                 })
@@ -321,10 +322,10 @@ impl Observer for McapRecorder {
                 .truth
                 .iter()
                 .map(|b| BoxMessage {
-                    xmin: b[0],
-                    ymin: b[1],
-                    xmax: b[2],
-                    ymax: b[3],
+                    xmin: thousandths(b[0]),
+                    ymin: thousandths(b[1]),
+                    xmax: thousandths(b[2]),
+                    ymax: thousandths(b[3]),
                     score: 1.0,
                     class: 0,
                 })
