@@ -185,3 +185,40 @@ fn the_detector_error_model_misses_small_boxes_and_adds_false_positives() {
         "false positives per frame {fp_rate}"
     );
 }
+
+#[test]
+fn two_robots_facing_each_other_settle_in_a_stand_off() {
+    // The onboard controller slows for a large box ahead and turns only in proportion to its speed
+    // (left/right = KAP v (1 +- dpsi / pi)): two robots meeting head-on settle where GAM V0 balances
+    // the mass term, a little over half a metre apart, and stay there facing each other, creeping
+    // by a few motor units at most (the box grows in whole pixels).
+    let open = load_arena(&root().join("arenas/open_30x30.toml")).unwrap();
+    let poses = [
+        Pose2::new(10.0, 15.0, 0.0),
+        Pose2::new(11.5, 15.0, std::f64::consts::PI),
+    ];
+    let gap_after = |seconds: f64| {
+        let config = SimConfig {
+            duration_s: seconds,
+            ..SimConfig::default()
+        };
+        let mut sim = Simulation::with_poses(&open, &model(), &config, &poses).unwrap();
+        sim.run(&mut NoObserver, |_| false);
+        let p = sim.poses();
+        let speeds = [sim.world().velocity(0).0, sim.world().velocity(1).0];
+        (
+            (p[1].1.x - p[0].1.x).hypot(p[1].1.y - p[0].1.y),
+            speeds,
+            p[0].1.theta,
+        )
+    };
+    let (early, _, _) = gap_after(200.0);
+    let (late, speeds, heading) = gap_after(300.0);
+    assert!((0.5..0.75).contains(&late), "stand-off at {late} m");
+    assert!((late - early).abs() < 0.01, "gap {early} m then {late} m");
+    assert!(
+        speeds.iter().all(|v| v.abs() < 0.003),
+        "speeds {speeds:?} m/s"
+    );
+    assert!(heading.abs() < 0.05, "heading {heading}");
+}
