@@ -464,3 +464,42 @@ fn cause_of(prox: &Prox, readings: &[IrReading], threshold: i32) -> Option<Avoid
     }
     cause
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use vswarm_physics::IrHit;
+
+    fn reading(target: Option<IrTarget>, distance_m: f64) -> IrReading {
+        let hit = target.map(|target| IrHit {
+            distance_m,
+            target,
+            reflectivity: 1.0,
+        });
+        IrReading {
+            value: 0.0,
+            rays: [None, hit, None],
+        }
+    }
+
+    #[test]
+    fn avoidance_is_caused_by_what_the_triggering_sensors_see() {
+        let mut readings = vec![reading(None, 0.0); 7];
+        let mut prox = [0; 7];
+        assert_eq!(cause_of(&prox, &readings, 2000), None);
+        // The centre sensor over the threshold sees a wall.
+        prox[2] = 2500;
+        readings[2] = reading(Some(IrTarget::Wall), 0.03);
+        assert_eq!(cause_of(&prox, &readings, 2000), Some(AvoidanceCause::Wall));
+        // Another triggering sensor sees a robot: a robot wins.
+        prox[4] = 2100;
+        readings[4] = reading(Some(IrTarget::Robot(3)), 0.04);
+        assert_eq!(
+            cause_of(&prox, &readings, 2000),
+            Some(AvoidanceCause::Robot)
+        );
+        // A robot seen by a sensor below the threshold does not count.
+        prox[4] = 1500;
+        assert_eq!(cause_of(&prox, &readings, 2000), Some(AvoidanceCause::Wall));
+    }
+}
