@@ -179,27 +179,27 @@ mod tests {
     use super::*;
     use crate::Boundary;
 
-    fn pair(distance: f64) -> Abm {
+    /// Agent 0 at the centre heading +x, agent 1 offset by (dx, dy), both at the preferred speed.
+    fn pair_offset(dx: f64, dy: f64) -> Abm {
         let config = AbmConfig {
             agents: 2,
             ..AbmConfig::default()
         }
         .with_gains(1.0, 0.5);
-        let agents = vec![
-            Agent {
-                x: 450.0,
-                y: 450.0,
-                heading: 0.0,
-                speed: 1.0,
-            },
-            Agent {
-                x: 450.0 + distance,
-                y: 450.0,
-                heading: 0.0,
-                speed: 1.0,
-            },
-        ];
-        Abm::with_agents(config, agents)
+        let agent = |x, y| Agent {
+            x,
+            y,
+            heading: 0.0,
+            speed: 1.0,
+        };
+        Abm::with_agents(
+            config,
+            vec![agent(450.0, 450.0), agent(450.0 + dx, 450.0 + dy)],
+        )
+    }
+
+    fn pair(distance: f64) -> Abm {
+        pair_offset(distance, 0.0)
     }
 
     #[test]
@@ -250,27 +250,7 @@ mod tests {
 
     #[test]
     fn a_neighbour_on_the_left_far_away_attracts_a_left_turn() {
-        let config = AbmConfig {
-            agents: 2,
-            ..AbmConfig::default()
-        }
-        .with_gains(1.0, 0.5);
-        let agents = vec![
-            Agent {
-                x: 450.0,
-                y: 450.0,
-                heading: 0.0,
-                speed: 1.0,
-            },
-            Agent {
-                x: 550.0,
-                y: 550.0,
-                heading: 0.0,
-                speed: 1.0,
-            },
-        ];
-        let mut abm = Abm::with_agents(config, agents);
-        let (_, dpsi) = abm.decide(0);
+        let (_, dpsi) = pair_offset(100.0, 100.0).decide(0);
         assert!(dpsi > 0.0, "{dpsi}");
     }
 

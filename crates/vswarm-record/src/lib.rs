@@ -12,7 +12,7 @@ mod reader;
 mod scene;
 mod writer;
 
-pub use messages::{AvoidanceMessage, BoxMessage, StatusMessage, VisionMessage};
+pub use messages::{AvoidanceMessage, StatusMessage, VisionMessage};
 pub use reader::{PoseFrame, ReadError, Recording};
 pub use writer::{McapRecorder, RecordError, RunMetadata};
 

@@ -1,6 +1,7 @@
 //! The project's own message types, stored as JSON with a JSON schema.
 
 use serde::{Deserialize, Serialize};
+use vswarm_controller::PixelBox;
 
 /// A robot's sensors, actuators and controller state at one instant.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -36,27 +37,16 @@ pub struct AvoidanceMessage {
     pub causes: Vec<Option<String>>,
 }
 
-/// A box in pixels of the unwarped 320 x 200 frame, to 0.001 px.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-pub struct BoxMessage {
-    pub xmin: f64,
-    pub ymin: f64,
-    pub xmax: f64,
-    pub ymax: f64,
-    pub score: f64,
-    pub class: u32,
-}
-
 /// One camera cycle of a robot.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct VisionMessage {
     /// When the frame was captured and when its boxes reached the controller, s.
     pub capture_time: f64,
     pub time: f64,
-    /// The boxes the controller got.
-    pub detections: Vec<BoxMessage>,
-    /// Ground-truth boxes.
-    pub truth: Vec<BoxMessage>,
+    /// The boxes the controller got, in pixels of the unwarped frame to 0.001 px.
+    pub detections: Vec<PixelBox>,
+    /// Ground-truth boxes, likewise.
+    pub truth: Vec<PixelBox>,
     /// The visual projection field as half-open runs `[start, end)` of set samples.
     pub field_runs: Vec<[usize; 2]>,
     /// Samples in the field.

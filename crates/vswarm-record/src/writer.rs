@@ -12,12 +12,12 @@ use foxglove::{
     McapWriterHandle, PartialMetadata, RawChannel, Schema,
 };
 use tempfile::NamedTempFile;
-use vswarm_controller::{Mode, avoidance::Manoeuvre};
+use vswarm_controller::{Mode, PixelBox, avoidance::Manoeuvre};
 use vswarm_sim::{AvoidanceCause, Observer, PoseSample, RobotStatus, Simulation, VisionSample};
 
 use crate::messages::{
-    AVOIDANCE_SCHEMA, AvoidanceMessage, BoxMessage, STATUS_SCHEMA, StatusMessage, VISION_SCHEMA,
-    VisionMessage, runs_of,
+    AVOIDANCE_SCHEMA, AvoidanceMessage, STATUS_SCHEMA, StatusMessage, VISION_SCHEMA, VisionMessage,
+    runs_of,
 };
 use crate::scene;
 use crate::{
@@ -309,7 +309,7 @@ impl Observer for McapRecorder {
             detections: v
                 .detections
                 .iter()
-                .map(|d| BoxMessage {
+                .map(|d| PixelBox {
                     xmin: thousandths(d.xmin * w),
                     ymin: thousandths(d.ymin * h),
                     xmax: thousandths(d.xmax * w),
@@ -321,7 +321,7 @@ impl Observer for McapRecorder {
             truth: v
                 .truth
                 .iter()
-                .map(|b| BoxMessage {
+                .map(|b| PixelBox {
                     xmin: thousandths(b[0]),
                     ymin: thousandths(b[1]),
                     xmax: thousandths(b[2]),
