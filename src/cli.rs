@@ -140,6 +140,10 @@ pub struct AnalyzeArgs {
     /// Seconds discarded from the start of the recording.
     #[arg(long, default_value = "0", value_parser = parse_seconds_or_zero)]
     pub transient: f64,
+
+    /// Input of Ward's method in the largest-cluster metric (robot dissimilarity, cut at 0.1653).
+    #[arg(long, value_enum, default_value = "precomputed")]
+    pub cluster_input: ClusterInputArg,
 }
 
 /// The arena's boundary in the idealised model.

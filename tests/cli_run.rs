@@ -89,6 +89,17 @@ fn analyze_matches_the_run_summary_and_filters_wall_avoidance() {
     ));
     assert_eq!(filtered["steps"], run["steps_without_wall_avoidance"]);
     assert!(filtered["steps"].as_u64() <= all["steps"].as_u64());
+    let rows = json(&vswarm(
+        &["analyze", "run.mcap", "--json", "--cluster-input", "rows"],
+        dir.path(),
+    ));
+    assert_eq!(rows["polarization"], all["polarization"]);
+    assert!(
+        rows["largest_cluster"]["mean"].as_f64() <= all["largest_cluster"]["mean"].as_f64(),
+        "rows {} vs precomputed {}",
+        rows["largest_cluster"],
+        all["largest_cluster"]
+    );
     let p_run = run["without_wall_avoidance"]["polarization"]["mean"]
         .as_f64()
         .unwrap();

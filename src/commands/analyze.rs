@@ -3,12 +3,12 @@
 use std::io::Write;
 
 use serde::Serialize;
-use vswarm_metrics::{ClusterConfig, MetricSeries, Space, SwarmSummary};
+use vswarm_metrics::{ClusterConfig, MetricSeries, Space, SwarmSummary, WardInput};
 use vswarm_record::Recording;
 
 use super::summary_table::write_table;
 use super::vision_params::write_json;
-use crate::cli::AnalyzeArgs;
+use crate::cli::{AnalyzeArgs, ClusterInputArg};
 use crate::error::CliError;
 
 #[derive(Serialize)]
@@ -41,7 +41,14 @@ pub fn run(args: &AnalyzeArgs) -> Result<(), CliError> {
         width,
         height: depth,
     };
-    let mut series = MetricSeries::new(space, 0.0, ClusterConfig::robot(width.hypot(depth)));
+    let cluster = ClusterConfig {
+        input: match args.cluster_input {
+            ClusterInputArg::Rows => WardInput::RowsAsObservations,
+            ClusterInputArg::Precomputed => WardInput::Precomputed,
+        },
+        ..ClusterConfig::robot(width.hypot(depth))
+    };
+    let mut series = MetricSeries::new(space, 0.0, cluster);
     if rec.avoidance.len() != rec.poses.len() {
         return Err(CliError::bad_input(format!(
             "{}: {} pose samples but {} avoidance samples: the recording is incomplete",
