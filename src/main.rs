@@ -6,7 +6,6 @@
 mod cli;
 mod commands;
 mod error;
-mod output_file;
 
 use std::process::ExitCode;
 

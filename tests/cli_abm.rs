@@ -2,7 +2,7 @@
 
 mod common;
 
-use common::{json, vswarm};
+use common::{assert_refused, json, vswarm};
 use std::path::Path;
 
 #[test]
@@ -85,31 +85,9 @@ fn csv_has_every_agent_at_every_step() {
     );
 }
 
-/// Runs a bad command line and checks: exit code 2, one line on stderr naming `needle`, no output.
+/// Runs a bad command line and checks it is refused without leaving a file.
 fn refused(args: &[&str], needle: &str, dir: &Path) {
-    let mut full = vec!["abm", "--out", "out.csv"];
-    full.extend_from_slice(args);
-    let o = vswarm(&full, dir);
-    let stderr = String::from_utf8_lossy(&o.stderr);
-    assert_eq!(o.status.code(), Some(2), "{args:?}: {stderr}");
-    assert_eq!(stderr.trim_end().lines().count(), 1, "{args:?}: {stderr}");
-    assert!(stderr.contains(needle), "{args:?}: {stderr}");
-    assert!(o.stdout.is_empty());
-    let leftovers: Vec<_> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .collect();
-    assert!(
-        leftovers
-            .iter()
-            .all(|p| p.extension().is_none_or(|e| e != "csv")
-                && !p
-                    .file_name()
-                    .unwrap()
-                    .to_string_lossy()
-                    .starts_with(".vswarm")),
-        "{args:?} left {leftovers:?}"
-    );
+    assert_refused(&["abm", "--out", "out.csv"], args, needle, dir, ".csv");
 }
 
 #[test]

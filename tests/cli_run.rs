@@ -3,7 +3,7 @@
 
 mod common;
 
-use common::{json, vswarm};
+use common::{assert_refused, json, vswarm};
 use std::path::Path;
 use std::process::{Command, Stdio};
 use std::time::Duration;
@@ -132,21 +132,9 @@ fn ctrl_c_finishes_a_valid_shorter_recording() {
     assert!(a["steps"].as_u64().unwrap() > 0);
 }
 
-/// Runs a bad command line: exit code 2, one line on stderr naming `needle`, no file left.
+/// Runs a bad command line and checks it is refused without leaving a file.
 fn refused(args: &[&str], needle: &str, dir: &Path) {
-    let mut full = vec!["run", "--duration", "5"];
-    full.extend_from_slice(args);
-    let o = vswarm(&full, dir);
-    let stderr = String::from_utf8_lossy(&o.stderr);
-    assert_eq!(o.status.code(), Some(2), "{args:?}: {stderr}");
-    assert_eq!(stderr.trim_end().lines().count(), 1, "{args:?}: {stderr}");
-    assert!(stderr.contains(needle), "{args:?}: {stderr}");
-    let left: Vec<_> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .filter(|n| n.ends_with(".mcap"))
-        .collect();
-    assert!(left.is_empty(), "{args:?} left {left:?}");
+    assert_refused(&["run", "--duration", "5"], args, needle, dir, ".mcap");
 }
 
 #[test]

@@ -6,12 +6,12 @@ use indicatif::{ProgressBar, ProgressStyle};
 use serde::Serialize;
 use vswarm_abm::{Abm, AbmConfig, Boundary, UpdateOrder, run_recorded};
 use vswarm_metrics::{ClusterConfig, SwarmSummary, WardInput};
+use vswarm_record::PendingFile;
 
 use super::summary_table::write_table;
 use super::vision_params::{vision_params, write_json};
 use crate::cli::{AbmArgs, BoundaryArg, ClusterInputArg, UpdateOrderArg};
 use crate::error::CliError;
-use crate::output_file::OutputFile;
 
 /// The `--json` output: the summary metrics plus what identifies the run.
 #[derive(Serialize)]
@@ -38,7 +38,9 @@ pub fn run(args: &AbmArgs) -> Result<(), CliError> {
         )));
     }
     let mut csv = match &args.out {
-        Some(path) => Some(csv::Writer::from_writer(OutputFile::create(path)?)),
+        Some(path) => Some(csv::Writer::from_writer(
+            PendingFile::create(path).map_err(CliError::bad_input)?,
+        )),
         None => None,
     };
     let cluster = ClusterConfig {
@@ -71,7 +73,7 @@ pub fn run(args: &AbmArgs) -> Result<(), CliError> {
         let file = w
             .into_inner()
             .map_err(|e| CliError::failed(format!("writing CSV: {e}")))?;
-        file.finish()?;
+        file.finish().map_err(CliError::failed)?;
     }
 
     let report = AbmReport {
@@ -132,12 +134,12 @@ fn progress_bar(steps: u64) -> ProgressBar {
     bar
 }
 
-fn write_csv_header(w: &mut csv::Writer<OutputFile>) -> Result<(), CliError> {
+fn write_csv_header(w: &mut csv::Writer<PendingFile>) -> Result<(), CliError> {
     w.write_record(["step", "agent", "x", "y", "heading", "speed"])
         .map_err(csv_error)
 }
 
-fn write_csv_step(w: &mut csv::Writer<OutputFile>, step: u64, abm: &Abm) -> Result<(), CliError> {
+fn write_csv_step(w: &mut csv::Writer<PendingFile>, step: u64, abm: &Abm) -> Result<(), CliError> {
     for (i, a) in abm.agents().iter().enumerate() {
         w.write_record(&[
             step.to_string(),

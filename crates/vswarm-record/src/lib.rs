@@ -8,11 +8,13 @@
 //! complete: they are written beside their final path and renamed at the end.
 
 mod messages;
+mod pending_file;
 mod reader;
 mod scene;
 mod writer;
 
 pub use messages::{AvoidanceMessage, StatusMessage, VisionMessage};
+pub use pending_file::PendingFile;
 pub use reader::{PoseFrame, ReadError, Recording};
 pub use writer::{McapRecorder, RecordError, RunMetadata};
 

@@ -2,7 +2,6 @@
 
 use std::collections::BTreeMap;
 use std::fmt;
-use std::io::BufWriter;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
@@ -11,7 +10,6 @@ use foxglove::{
     Channel, ChannelBuilder, Context, McapCompression, McapWriteOptions, McapWriter,
     McapWriterHandle, PartialMetadata, RawChannel, Schema,
 };
-use tempfile::NamedTempFile;
 use vswarm_controller::{Mode, PixelBox, avoidance::Manoeuvre};
 use vswarm_sim::{AvoidanceCause, Observer, PoseSample, RobotStatus, Simulation, VisionSample};
 
@@ -19,6 +17,7 @@ use crate::messages::{
     AVOIDANCE_SCHEMA, AvoidanceMessage, STATUS_SCHEMA, StatusMessage, VISION_SCHEMA, VisionMessage,
     runs_of,
 };
+use crate::pending_file::PendingFile;
 use crate::scene;
 use crate::{
     AVOIDANCE_TOPIC, POSES_TOPIC, RUN_METADATA, SCENE_TOPIC, TF_TOPIC, status_topic, vision_topic,
@@ -52,7 +51,7 @@ struct RobotChannels {
 pub struct McapRecorder {
     path: PathBuf,
     context: Arc<Context>,
-    writer: Option<McapWriterHandle<BufWriter<NamedTempFile>>>,
+    writer: Option<McapWriterHandle<PendingFile>>,
     tf: Channel<FrameTransforms>,
     poses: Channel<PosesInFrame>,
     scene: Channel<SceneUpdate>,
@@ -91,22 +90,7 @@ fn nanos(time: f64) -> u64 {
 impl McapRecorder {
     /// Opens the temporary file beside `path`; the directory must exist.
     pub fn create(path: &Path, metadata: RunMetadata) -> Result<Self, RecordError> {
-        let parent = match path.parent() {
-            Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
-            _ => PathBuf::from("."),
-        };
-        if !parent.is_dir() {
-            return Err(RecordError(format!(
-                "output {}: directory {} does not exist",
-                path.display(),
-                parent.display()
-            )));
-        }
-        let file = tempfile::Builder::new()
-            .prefix(".vswarm-partial-")
-            .suffix(".mcap")
-            .tempfile_in(&parent)
-            .map_err(|e| RecordError(format!("output {}: cannot write: {e}", path.display())))?;
+        let file = PendingFile::create(path).map_err(RecordError)?;
         let context = Context::new();
         // Fast single-threaded zstd: the same bytes on every machine, whatever its core count.
         let options = McapWriteOptions::default()
@@ -115,7 +99,7 @@ impl McapRecorder {
             .compression_threads(0);
         let writer = McapWriter::with_options(options)
             .context(&context)
-            .create(BufWriter::new(file))
+            .create(file)
             .map_err(|e| RecordError(format!("output {}: {e}", path.display())))?;
         let avoidance = json_channel(
             &context,
@@ -189,26 +173,11 @@ impl McapRecorder {
             return Err(RecordError(e));
         }
         let writer = self.writer.take().expect("finish is called once");
-        let fail = |e: String| RecordError(format!("writing {}: {e}", self.path.display()));
-        let buffered = writer.close().map_err(|e| fail(e.to_string()))?;
-        let file = buffered.into_inner().map_err(|e| fail(e.to_string()))?;
-        file.as_file().sync_all().map_err(|e| fail(e.to_string()))?;
-        let file = file.persist(&self.path).map_err(|e| fail(e.to_string()))?;
-        set_readable(&file).map_err(|e| fail(e.to_string()))?;
-        Ok(self.path.clone())
+        let file = writer
+            .close()
+            .map_err(|e| RecordError(format!("writing {}: {e}", self.path.display())))?;
+        file.finish().map_err(RecordError)
     }
-}
-
-/// Temporary files are created private; a finished recording gets the usual permissions.
-#[cfg(unix)]
-fn set_readable(file: &std::fs::File) -> std::io::Result<()> {
-    use std::os::unix::fs::PermissionsExt;
-    file.set_permissions(std::fs::Permissions::from_mode(0o644))
-}
-
-#[cfg(not(unix))]
-fn set_readable(_file: &std::fs::File) -> std::io::Result<()> {
-    Ok(())
 }
 
 fn mode_name(mode: Mode) -> &'static str {

@@ -81,9 +81,10 @@ fn oracle_sees_a_robot_ahead_centred_and_hides_one_behind_it() {
 }
 
 #[test]
-fn ten_minutes_of_the_default_run_move_the_swarm_together() {
+fn ten_minutes_of_the_default_run_keep_robots_inside_apart_and_partly_aligned() {
     let sim = run(&SimConfig::default());
     let s = sim.summary(300.0);
+    // More aligned than random headings (about 0.28 for ten robots); not a cohesive flock.
     assert!(s.all.polarization.mean > 0.5, "{s:?}");
     // Nobody escaped the arena or overlapped another robot by more than a few mm.
     let poses = sim.poses();
