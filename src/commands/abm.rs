@@ -51,9 +51,7 @@ pub fn run(args: &AbmArgs) -> Result<(), CliError> {
         ..ClusterConfig::simulation()
     };
     if let Some(w) = csv.as_mut() {
-        let start = Abm::new(config.clone()).map_err(|e| CliError::bad_input(e.to_string()))?;
         write_csv_header(w)?;
-        write_csv_step(w, 0, &start)?;
     }
 
     let progress = progress_bar(args.steps);

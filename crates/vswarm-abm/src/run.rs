@@ -15,8 +15,8 @@ pub fn metric_space(config: &AbmConfig) -> Space {
     }
 }
 
-/// Runs `steps` steps, recording the metrics after each, and calls `observe` with the model after
-/// each step (step numbers from 1). Returns the series.
+/// Runs `steps` steps, recording the metrics after each, and calls `observe` with the model at
+/// the start (step 0) and after each step. Returns the series.
 pub fn run_recorded(
     config: &AbmConfig,
     steps: u64,
@@ -27,6 +27,7 @@ pub fn run_recorded(
     let mut series = MetricSeries::new(metric_space(config), config.radius, cluster);
     let mut positions = Vec::with_capacity(config.agents);
     let mut headings = Vec::with_capacity(config.agents);
+    observe(0, &abm);
     for step in 1..=steps {
         abm.step();
         positions.clear();
