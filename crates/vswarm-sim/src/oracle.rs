@@ -6,7 +6,7 @@ use rand_distr::{Distribution, Normal, Poisson};
 use vswarm_camera::{FrameCamera, Vec3};
 use vswarm_controller::Detection;
 use vswarm_physics::Pose2;
-use vswarm_spec::{CameraMount, DetectorErrorSpec, Projection, RobotModel};
+use vswarm_spec::{CameraMount, DetectorErrorSpec, DetectorReachSpec, Projection, RobotModel};
 
 /// A ground-truth box of one robot as seen from another, in pixels of the unwarped frame.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -34,6 +34,7 @@ pub struct Oracle {
     footprint: Vec<[f64; 2]>,
     radius: f64,
     height: f64,
+    reach: DetectorReachSpec,
     errors: DetectorErrorSpec,
     /// Horizontal angles of the frame's left and right edges, rad.
     half_angles: (f64, f64),
@@ -50,6 +51,7 @@ impl Oracle {
             footprint: model.body.footprint.clone(),
             radius: model.bounding_radius(),
             height: model.body.height_m,
+            reach: model.detector.reach.clone(),
             errors: model.detector.errors.clone(),
         }
     }
@@ -155,6 +157,40 @@ impl Oracle {
     ) -> Option<[f64; 4]> {
         let centre = self.camera_point(viewer, [target.x, target.y, self.mount.height_m]);
         let centre_azimuth = centre.x.atan2(centre.z);
+        // Corners are compared by the tangent of their azimuth relative to the centre's, which is
+        // monotone while every corner lies less than a quarter turn from the centre (always so when
+        // the camera is outside the robot's bounding circle); two arctangents then suffice.
+        let (mut t0, mut t1) = (f64::MAX, f64::MIN);
+        let (mut near_sq, mut far_sq) = (f64::MAX, 0.0f64);
+        for corner in &self.footprint {
+            let p = target.transform_point(*corner);
+            let q = self.camera_point(viewer, [p[0], p[1], self.mount.height_m]);
+            let along = centre.x * q.x + centre.z * q.z;
+            if along <= 0.0 {
+                return self.cylindrical_box_by_corner_azimuths(viewer, target, [fx, fy, cx, cy]);
+            }
+            let tangent = (centre.z * q.x - centre.x * q.z) / along;
+            t0 = t0.min(tangent);
+            t1 = t1.max(tangent);
+            let range_sq = q.x * q.x + q.z * q.z;
+            near_sq = near_sq.min(range_sq);
+            far_sq = far_sq.max(range_sq);
+        }
+        let (a0, a1) = (t0.atan(), t1.atan());
+        let (near, far) = (near_sq.sqrt(), far_sq.sqrt());
+        self.cylindrical_box_from_extents(centre_azimuth, [a0, a1], [near, far], [fx, fy, cx, cy])
+    }
+
+    /// [`cylindrical_box`](Self::cylindrical_box) with one arctangent per corner: for a camera
+    /// inside or next to the target's footprint.
+    fn cylindrical_box_by_corner_azimuths(
+        &self,
+        viewer: &Pose2,
+        target: &Pose2,
+        intrinsics: [f64; 4],
+    ) -> Option<[f64; 4]> {
+        let centre = self.camera_point(viewer, [target.x, target.y, self.mount.height_m]);
+        let centre_azimuth = centre.x.atan2(centre.z);
         let (mut a0, mut a1, mut near, mut far) = (f64::MAX, f64::MIN, f64::MAX, 0.0f64);
         for corner in &self.footprint {
             let p = target.transform_point(*corner);
@@ -167,6 +203,18 @@ impl Oracle {
             near = near.min(range);
             far = far.max(range);
         }
+        self.cylindrical_box_from_extents(centre_azimuth, [a0, a1], [near, far], intrinsics)
+    }
+
+    /// The clipped box of a target whose corners span `[a0, a1]` in azimuth around
+    /// `centre_azimuth` and `[near, far]` in horizontal range.
+    fn cylindrical_box_from_extents(
+        &self,
+        centre_azimuth: f64,
+        [a0, a1]: [f64; 2],
+        [near, far]: [f64; 2],
+        [fx, fy, cx, cy]: [f64; 4],
+    ) -> Option<[f64; 4]> {
         if near <= 0.0 {
             return None;
         }
@@ -221,9 +269,40 @@ impl Oracle {
         out
     }
 
-    /// The detector's output for ground truth `truth`: every box as a class-0 detection, or, with
-    /// the error model on, with misses, jitter and false positives drawn from `rng`.
+    /// The boxes the real detector reports of `truth` before its errors: robots within its range,
+    /// each box at least the detector's minimum size (widened about its centre, kept in the frame).
+    pub fn reached(&self, truth: &[OracleBox]) -> Vec<OracleBox> {
+        let (w, h) = (self.camera.width as f64, self.camera.height as f64);
+        let min = self.reach.min_box_px;
+        let widen = |lo: f64, hi: f64, limit: f64| {
+            let grow = (min - (hi - lo)).max(0.0) / 2.0;
+            let (a, b) = (lo - grow, hi + grow);
+            // Shifted back inside at the frame's border rather than cut.
+            let shift = (-a).max(0.0) - (b - limit).max(0.0);
+            ((a + shift).max(0.0), (b + shift).min(limit))
+        };
+        truth
+            .iter()
+            .filter(|b| b.distance_m <= self.reach.max_range_m)
+            .map(|b| {
+                let (xmin, xmax) = widen(b.xmin, b.xmax, w);
+                let (ymin, ymax) = widen(b.ymin, b.ymax, h);
+                OracleBox {
+                    xmin,
+                    xmax,
+                    ymin,
+                    ymax,
+                    ..*b
+                }
+            })
+            .collect()
+    }
+
+    /// The detector's output for ground truth `truth`: every box within reach as a class-0
+    /// detection, or, with the error model on, with misses, jitter and false positives drawn from
+    /// `rng`.
     pub fn detections(&self, truth: &[OracleBox], rng: &mut impl Rng) -> Vec<Detection> {
+        let truth = &self.reached(truth);
         let (w, h) = (self.camera.width as f64, self.camera.height as f64);
         let e = &self.errors;
         let detection = |b: [f64; 4]| Detection {
@@ -331,6 +410,73 @@ fn visible_stretches(span: (f64, f64), covered: &[(f64, f64)]) -> Vec<(f64, f64)
 #[cfg(test)]
 mod tests {
     use super::*;
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    fn model() -> RobotModel {
+        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+        vswarm_spec::load_robot_model(&root.join("robot_models/thymio2.toml")).unwrap()
+    }
+
+    fn robot_box(xmin: f64, xmax: f64, distance_m: f64) -> OracleBox {
+        OracleBox {
+            robot: 1,
+            xmin,
+            ymin: 90.0,
+            xmax,
+            ymax: 100.0,
+            distance_m,
+        }
+    }
+
+    #[test]
+    fn the_detector_reach_widens_small_boxes_and_drops_far_robots() {
+        let mut model = model();
+        model.detector.reach.max_range_m = 4.0;
+        model.detector.reach.min_box_px = 6.0;
+        let oracle = Oracle::new(&model);
+        let reached = oracle.reached(&[
+            robot_box(100.0, 103.0, 3.0),
+            robot_box(150.0, 170.0, 1.0),
+            robot_box(0.0, 2.0, 3.5),
+            robot_box(200.0, 203.0, 4.5),
+        ]);
+        assert_eq!(reached.len(), 3, "the robot at 4.5 m is beyond reach");
+        let spans: Vec<_> = reached.iter().map(|b| (b.xmin, b.xmax)).collect();
+        assert_eq!(spans, vec![(98.5, 104.5), (150.0, 170.0), (0.0, 6.0)]);
+        assert!(reached.iter().all(|b| b.ymax - b.ymin >= 10.0));
+    }
+
+    #[test]
+    fn the_tangent_path_matches_the_per_corner_azimuths() {
+        let oracle = Oracle::new(&model());
+        let Projection::Cylindrical { fx, fy, cx, cy } = oracle.camera.projection else {
+            panic!("the default model's unwarped frame is cylindrical");
+        };
+        let mut rng = ChaCha8Rng::seed_from_u64(7);
+        let mut compared = 0;
+        for _ in 0..2000 {
+            let viewer = Pose2::new(0.0, 0.0, rng.random_range(-3.2..3.2));
+            let target = Pose2::new(
+                rng.random_range(-3.0..3.0),
+                rng.random_range(-3.0..3.0),
+                rng.random_range(-3.2..3.2),
+            );
+            let fast = oracle.cylindrical_box(&viewer, &target, [fx, fy, cx, cy]);
+            let exact =
+                oracle.cylindrical_box_by_corner_azimuths(&viewer, &target, [fx, fy, cx, cy]);
+            match (fast, exact) {
+                (Some(a), Some(b)) => {
+                    for k in 0..4 {
+                        assert!((a[k] - b[k]).abs() < 1e-9, "{a:?} vs {b:?}");
+                    }
+                    compared += 1;
+                }
+                (a, b) => assert_eq!(a.is_some(), b.is_some(), "{a:?} vs {b:?}"),
+            }
+        }
+        assert!(compared > 500, "only {compared} boxes in view");
+    }
 
     #[test]
     fn covering_merges_overlapping_spans() {

@@ -132,22 +132,32 @@ fn ten_minutes_of_the_default_run_keep_robots_inside_and_apart() {
 }
 
 #[test]
-fn the_paper_parameters_order_the_swarm_beyond_chance() {
+fn the_paper_parameters_order_the_swarm_beyond_chance_and_turning_does_it() {
     // Random headings give a polarization of about 0.28 for ten robots. Over four seeds the
-    // second half of ten minutes must be clearly more ordered, and some run must flock (the
-    // others lose robots to stand-offs, see the README).
-    let polarizations: Vec<f64> = (0..4)
-        .map(|seed| {
-            let sim = run(&SimConfig {
-                seed,
-                ..SimConfig::default()
-            });
-            sim.summary(300.0).all.polarization.mean
-        })
-        .collect();
-    let mean = polarizations.iter().sum::<f64>() / 4.0;
-    let best = polarizations.iter().cloned().fold(0.0, f64::max);
-    assert!(mean > 0.4 && best > 0.75, "{polarizations:?}");
+    // second half of ten minutes must be clearly more ordered, some run must flock (the others
+    // lose robots to stand-offs, see the README), and the same runs without turning (beta0 = 0)
+    // must be clearly less ordered.
+    let polarizations = |beta0: f64| -> Vec<f64> {
+        (0..4)
+            .map(|seed| {
+                let mut config = SimConfig {
+                    seed,
+                    ..SimConfig::default()
+                };
+                config.controller.vision.bet0 = beta0;
+                run(&config).summary(300.0).all.polarization.mean
+            })
+            .collect()
+    };
+    let mean = |p: &[f64]| p.iter().sum::<f64>() / p.len() as f64;
+    let turning = polarizations(SimConfig::default().controller.vision.bet0);
+    let straight = polarizations(0.0);
+    let best = turning.iter().cloned().fold(0.0, f64::max);
+    assert!(mean(&turning) > 0.5 && best > 0.75, "{turning:?}");
+    assert!(
+        mean(&turning) > mean(&straight) + 0.15,
+        "turning {turning:?}, beta0 = 0 {straight:?}"
+    );
 }
 
 #[test]

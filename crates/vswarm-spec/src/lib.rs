@@ -20,6 +20,6 @@ pub use load::{
     parse_robot_model,
 };
 pub use robot::{
-    Body, CameraMount, CameraSpec, ContactSpec, DetectorErrorSpec, DetectorSpec, IrResponse,
-    IrSensorPose, IrSpec, MotorSpec, Projection, RobotModel, WheelSpec,
+    Body, CameraMount, CameraSpec, ContactSpec, DetectorErrorSpec, DetectorReachSpec, DetectorSpec,
+    IrResponse, IrSensorPose, IrSpec, MotorSpec, Projection, RobotModel, WheelSpec,
 };

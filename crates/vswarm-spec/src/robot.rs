@@ -202,7 +202,19 @@ pub struct DetectorSpec {
     pub model_path: String,
     pub score_threshold: f64,
     pub max_detections: usize,
+    pub reach: DetectorReachSpec,
     pub errors: DetectorErrorSpec,
+}
+
+/// How far the real detector sees and how small a box it reports: the oracle's geometric boxes
+/// are widened to the minimum size and dropped beyond the range.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DetectorReachSpec {
+    /// Robots farther than this (camera to axle) are not detected, m.
+    pub max_range_m: f64,
+    /// Narrower or lower boxes are widened about their centre to this size, px.
+    pub min_box_px: f64,
 }
 
 /// Detection errors the oracle can imitate.
@@ -337,6 +349,13 @@ impl RobotModel {
         check_positive("camera.rate_hz", c.rate_hz, 1000.0)?;
         let d = &self.detector;
         check_range("detector.score_threshold", d.score_threshold, 0.0, 1.0)?;
+        check_range(
+            "detector.reach.max_range_m",
+            d.reach.max_range_m,
+            0.0,
+            1000.0,
+        )?;
+        check_range("detector.reach.min_box_px", d.reach.min_box_px, 0.0, 1000.0)?;
         let e = &d.errors;
         check_range(
             "detector.errors.miss_probability",
