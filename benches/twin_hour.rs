@@ -1,16 +1,19 @@
 //! Speed of the physics twin (a bench command, not criterion: one run is seconds long).
 //!
-//! 1. Ten robots, oracle vision, one simulated hour, recording to MCAP at 30 Hz, on one core;
-//!    the same run without recording is the baseline of the same invocation.
+//! 1. Ten robots, oracle vision, one simulated hour, recording to MCAP at 30 Hz (LZ4, the
+//!    default, and uncompressed), on one core; the same run without recording is the baseline of
+//!    the same invocation. Each variant runs `--repeat N` times (default 3), interleaved, and the
+//!    fastest and median times are reported: this machine's timings vary by 10-20 % between runs.
 //! 2. Scaling with 10, 50 and 200 robots in the 18 x 12 m arena (two simulated minutes each,
 //!    without recording), as seconds of wall time per simulated hour.
 //!
-//! Run with `cargo bench --bench twin_hour`; `-- --quick` shortens the hour to ten minutes.
+//! Run with `cargo bench --bench twin_hour`; `-- --quick` shortens the hour to ten minutes and
+//! `-- --hour-only` leaves out the scaling runs.
 
 use std::path::PathBuf;
 use std::time::Instant;
 
-use vswarm_record::{McapRecorder, RunMetadata};
+use vswarm_record::{Compression, McapRecorder, RunMetadata};
 use vswarm_sim::{NoObserver, SimConfig, Simulation, StartConfig};
 use vswarm_spec::{load_arena, load_robot_model};
 
@@ -18,16 +21,19 @@ fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
 }
 
-fn timed(arena: &str, config: &SimConfig, record: bool) -> (f64, u64) {
+fn timed(arena: &str, config: &SimConfig, record: Option<Compression>) -> (f64, u64) {
     let arena = load_arena(&root().join(arena)).expect("arena");
     let model = load_robot_model(&root().join("robot_models/thymio2.toml")).expect("model");
     let dir = tempfile::tempdir().expect("temp dir");
     let start = Instant::now();
     let mut sim = Simulation::new(&arena, &model, config).expect("setup");
-    let messages = if record {
-        let mut recorder =
-            McapRecorder::create(&dir.path().join("bench.mcap"), RunMetadata::default())
-                .expect("recorder");
+    let messages = if let Some(compression) = record {
+        let mut recorder = McapRecorder::create_with_compression(
+            &dir.path().join("bench.mcap"),
+            RunMetadata::default(),
+            compression,
+        )
+        .expect("recorder");
         sim.run(&mut recorder, |_| false);
         let count = recorder.message_count();
         recorder.finish().expect("finish");
@@ -46,20 +52,42 @@ fn main() {
         duration_s: duration,
         ..SimConfig::default()
     };
-    println!("twin_hour: 10 robots, oracle vision, {duration} simulated s, one core");
-    let (recorded, messages) = timed("arenas/vswarm_9x6.toml", &config, true);
-    let (bare, _) = timed("arenas/vswarm_9x6.toml", &config, false);
-    for (name, wall) in [
-        ("recording at 30 Hz", recorded),
-        ("no recording (baseline)", bare),
-    ] {
+    let repeat: usize = std::env::args()
+        .skip_while(|a| a != "--repeat")
+        .nth(1)
+        .and_then(|n| n.parse().ok())
+        .unwrap_or(3);
+    println!(
+        "twin_hour: 10 robots, oracle vision, {duration} simulated s, one core, {repeat} repeats"
+    );
+    let variants = [
+        ("recording at 30 Hz, lz4", Some(Compression::Lz4)),
+        ("recording, uncompressed", Some(Compression::None)),
+        ("no recording (baseline)", None),
+    ];
+    let mut walls = vec![Vec::new(); variants.len()];
+    let mut messages = 0;
+    for _ in 0..repeat {
+        for (k, (_, record)) in variants.iter().enumerate() {
+            let (wall, count) = timed("arenas/vswarm_9x6.toml", &config, *record);
+            walls[k].push(wall);
+            messages = messages.max(count);
+        }
+    }
+    for ((name, _), times) in variants.iter().zip(&mut walls) {
+        times.sort_by(f64::total_cmp);
+        let (best, median) = (times[0], times[times.len() / 2]);
         println!(
-            "  {name:<26} {wall:>7.2} s wall, {:>6.0}x real time, {:>6.2} s per simulated hour",
-            duration / wall,
-            wall * 3600.0 / duration
+            "  {name:<26} best {best:>6.2} s ({:>5.0}x real time, {:>5.2} s per simulated hour), median {median:>6.2} s ({:>5.0}x)",
+            duration / best,
+            best * 3600.0 / duration,
+            duration / median,
         );
     }
     println!("  messages recorded: {messages}");
+    if std::env::args().any(|a| a == "--hour-only") {
+        return;
+    }
 
     println!("twin_scaling: arenas/vswarm_18x12.toml, 120 simulated s, no recording");
     for robots in [10, 50, 200] {
@@ -72,7 +100,7 @@ fn main() {
             },
             ..SimConfig::default()
         };
-        let (wall, _) = timed("arenas/vswarm_18x12.toml", &config, false);
+        let (wall, _) = timed("arenas/vswarm_18x12.toml", &config, None);
         println!(
             "  {robots:>4} robots {wall:>7.2} s wall, {:>7.2} s per simulated hour, {:>6.0}x real time",
             wall * 30.0,

@@ -123,6 +123,17 @@ pub enum VisionArg {
     RenderDetector,
 }
 
+/// How a recording's chunks are compressed.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum CompressionArg {
+    /// Uncompressed: fastest to write, about 2.6 times the size of lz4.
+    None,
+    /// LZ4: fast, the default.
+    Lz4,
+    /// zstd level 1: the smallest files, slower to write.
+    Zstd,
+}
+
 /// Where rendered vision finds its cameras and detector.
 #[derive(Debug, Args)]
 pub struct RenderArgs {
@@ -192,6 +203,10 @@ pub struct RunArgs {
     /// Do not write a recording.
     #[arg(long)]
     pub no_record: bool,
+
+    /// Chunk compression of the recording.
+    #[arg(long, value_enum, default_value = "lz4")]
+    pub compression: CompressionArg,
 
     /// Print the end-of-run summary as one JSON object (the `abm --json` shape).
     #[arg(long)]

@@ -108,6 +108,39 @@ fn analyze_matches_the_run_summary_and_filters_wall_avoidance() {
 }
 
 #[test]
+fn every_compression_records_the_same_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut sizes = Vec::new();
+    let mut metrics = Vec::new();
+    for compression in ["lz4", "zstd", "none"] {
+        let out = format!("{compression}.mcap");
+        let o = vswarm(
+            &[
+                "run",
+                "--duration",
+                "30",
+                "--compression",
+                compression,
+                "--out",
+                &out,
+            ],
+            dir.path(),
+        );
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        sizes.push(std::fs::metadata(dir.path().join(&out)).unwrap().len());
+        metrics.push(json(&vswarm(&["analyze", &out, "--json"], dir.path())));
+    }
+    assert!(metrics.iter().all(|m| *m == metrics[0]), "{metrics:?}");
+    let [lz4, zstd, none] = sizes[..] else {
+        unreachable!()
+    };
+    assert!(
+        zstd < lz4 && lz4 < none,
+        "zstd {zstd}, lz4 {lz4}, none {none} bytes"
+    );
+}
+
+#[test]
 fn ctrl_c_finishes_a_valid_shorter_recording() {
     let dir = tempfile::tempdir().unwrap();
     let child = Command::new(env!("CARGO_BIN_EXE_vswarm-twin"))
@@ -160,6 +193,7 @@ fn bad_input_is_refused_with_one_line_and_no_file() {
     refused(&["--robots", "0"], "'0' for '--robots", d);
     refused(&["--substep-hz", "100"], "substep rate 100", d);
     refused(&["--arena", "nowhere.toml"], "nowhere.toml", d);
+    refused(&["--compression", "gzip"], "'gzip' for '--compression", d);
 }
 
 /// The official Python reader, when installed (CI installs it; elsewhere the test says why it skips).

@@ -8,7 +8,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 use serde::Serialize;
 use vswarm_controller::VisionParams;
 use vswarm_metrics::SwarmSummary;
-use vswarm_record::{McapRecorder, RunMetadata};
+use vswarm_record::{Compression, McapRecorder, RunMetadata};
 use vswarm_sim::{NoObserver, Observer, SimConfig, Simulation, StartConfig, VisionSource};
 use vswarm_spec::{load_arena, load_robot_model};
 
@@ -16,7 +16,7 @@ use super::project_files::resolve;
 use super::render_rig::render_rig;
 use super::summary_table::write_table;
 use super::vision_params::{vision_params, write_json};
-use crate::cli::{RunArgs, VisionArg};
+use crate::cli::{CompressionArg, RunArgs, VisionArg};
 use crate::error::CliError;
 
 /// The `--json` output: the `abm --json` shape plus what identifies the run.
@@ -38,6 +38,14 @@ struct RunReport {
     without_wall_avoidance: Option<SwarmSummary>,
     steps_without_wall_avoidance: usize,
     recording: Option<String>,
+}
+
+fn compression(arg: CompressionArg) -> Compression {
+    match arg {
+        CompressionArg::None => Compression::None,
+        CompressionArg::Lz4 => Compression::Lz4,
+        CompressionArg::Zstd => Compression::Zstd,
+    }
 }
 
 pub fn run(args: &RunArgs) -> Result<(), CliError> {
@@ -77,9 +85,13 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
             .entries
             .insert("arena_depth_m".into(), arena.floor.depth_m.to_string());
         Some(
-            McapRecorder::create(&args.out, metadata)
-                .map_err(|e| CliError::bad_input(e.to_string()))?
-                .with_frame_rate(args.frame_record_hz),
+            McapRecorder::create_with_compression(
+                &args.out,
+                metadata,
+                compression(args.compression),
+            )
+            .map_err(|e| CliError::bad_input(e.to_string()))?
+            .with_frame_rate(args.frame_record_hz),
         )
     };
 

@@ -18,7 +18,7 @@ pub use frames::{annotations_topic, calibration_topic, raw_image_topic, unwarped
 pub use messages::{AvoidanceMessage, StatusMessage, VisionMessage};
 pub use pending_file::PendingFile;
 pub use reader::{PoseFrame, ReadError, Recording};
-pub use writer::{McapRecorder, RecordError, RunMetadata};
+pub use writer::{Compression, McapRecorder, RecordError, RunMetadata};
 
 /// Topic of the robots' ground-truth transforms.
 pub const TF_TOPIC: &str = "/tf";
