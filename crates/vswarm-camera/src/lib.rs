@@ -12,4 +12,4 @@ pub mod remap;
 pub use camera::{FrameCamera, Vec3};
 pub use fit::{CalibrationFit, fit_calibration};
 pub use maps::{MapsError, NO_SOURCE, UnwarpMaps};
-pub use remap::remap;
+pub use remap::{RemapPlan, remap};

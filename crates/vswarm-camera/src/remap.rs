@@ -32,44 +32,122 @@ impl WeightTable {
     }
 }
 
-/// The unwarped frame of `raw` through `maps`.
+/// The unwarped frame of `raw` through `maps` (plans the remap for this one frame; keep a
+/// [`RemapPlan`] to unwarp many frames of one size).
 pub fn remap(raw: &RgbImage, maps: &UnwarpMaps) -> RgbImage {
-    let table = WeightTable::new();
-    let (w, h) = (raw.width() as i32, raw.height() as i32);
-    let src = raw.as_raw();
-    let mut out = vec![0u8; maps.width * maps.height * 3];
-    for (i, (sx, sy)) in maps.source_x.iter().zip(&maps.source_y).enumerate() {
-        let (fx, fy) = (
-            (sx * FRACTIONS as f32).round_ties_even(),
-            (sy * FRACTIONS as f32).round_ties_even(),
-        );
-        if !(fx.abs() < 1e8 && fy.abs() < 1e8) {
-            continue;
-        }
-        let (fx, fy) = (fx as i32, fy as i32);
-        let (x0, y0) = (fx >> FRACTION_BITS, fy >> FRACTION_BITS);
-        if x0 < -1 || y0 < -1 || x0 >= w || y0 >= h {
-            continue;
-        }
-        let weights =
-            &table.0[(((fy & (FRACTIONS - 1)) * FRACTIONS) + (fx & (FRACTIONS - 1))) as usize];
-        let mut sum = [0i32; 3];
-        for (k, (dx, dy)) in [(0, 0), (1, 0), (0, 1), (1, 1)].into_iter().enumerate() {
-            let (x, y) = (x0 + dx, y0 + dy);
-            if x < 0 || y < 0 || x >= w || y >= h {
-                continue;
+    RemapPlan::new(maps, raw.width() as usize, raw.height() as usize).apply(raw)
+}
+
+/// One output pixel's four source taps: byte offsets of the top-left, top-right, bottom-left and
+/// bottom-right source pixels and their 15-bit weights (zero for taps outside the source).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+struct Taps {
+    offsets: [u32; 4],
+    weights: [i32; 4],
+}
+
+/// The remap of one source size through one pair of maps, worked out once: every output pixel's
+/// taps and weights, and its nearest source pixel for label images.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RemapPlan {
+    width: usize,
+    height: usize,
+    source_width: usize,
+    source_height: usize,
+    taps: Vec<Taps>,
+    /// Index of the nearest source pixel, `u32::MAX` outside the source.
+    nearest: Vec<u32>,
+}
+
+impl RemapPlan {
+    /// Plans the remap of `source_width x source_height` images through `maps`.
+    pub fn new(maps: &UnwarpMaps, source_width: usize, source_height: usize) -> Self {
+        let table = WeightTable::new();
+        let (w, h) = (source_width as i32, source_height as i32);
+        let mut taps = Vec::with_capacity(maps.width * maps.height);
+        let mut nearest = Vec::with_capacity(maps.width * maps.height);
+        for (sx, sy) in maps.source_x.iter().zip(&maps.source_y) {
+            let (rx, ry) = (sx.round(), sy.round());
+            nearest.push(
+                if rx >= 0.0 && ry >= 0.0 && (rx as i32) < w && (ry as i32) < h {
+                    ry as u32 * source_width as u32 + rx as u32
+                } else {
+                    u32::MAX
+                },
+            );
+            let mut t = Taps::default();
+            let (fx, fy) = (
+                (sx * FRACTIONS as f32).round_ties_even(),
+                (sy * FRACTIONS as f32).round_ties_even(),
+            );
+            if fx.abs() < 1e8 && fy.abs() < 1e8 {
+                let (fx, fy) = (fx as i32, fy as i32);
+                let (x0, y0) = (fx >> FRACTION_BITS, fy >> FRACTION_BITS);
+                if x0 >= -1 && y0 >= -1 && x0 < w && y0 < h {
+                    let weights = &table.0
+                        [(((fy & (FRACTIONS - 1)) * FRACTIONS) + (fx & (FRACTIONS - 1))) as usize];
+                    for (k, (dx, dy)) in [(0, 0), (1, 0), (0, 1), (1, 1)].into_iter().enumerate() {
+                        let (x, y) = (x0 + dx, y0 + dy);
+                        if x >= 0 && y >= 0 && x < w && y < h {
+                            t.offsets[k] = 3 * (y * w + x) as u32;
+                            t.weights[k] = weights[k];
+                        }
+                    }
+                }
             }
-            let at = 3 * (y * w + x) as usize;
-            for c in 0..3 {
-                sum[c] += weights[k] * src[at + c] as i32;
-            }
+            taps.push(t);
         }
-        for c in 0..3 {
-            out[3 * i + c] =
-                ((sum[c] + (1 << (WEIGHT_BITS - 1))) >> WEIGHT_BITS).clamp(0, 255) as u8;
+        Self {
+            width: maps.width,
+            height: maps.height,
+            source_width,
+            source_height,
+            taps,
+            nearest,
         }
     }
-    RgbImage::from_raw(maps.width as u32, maps.height as u32, out).expect("buffer fits the maps")
+
+    /// The unwarped frame of `raw`, which must have the planned source size.
+    pub fn apply(&self, raw: &RgbImage) -> RgbImage {
+        assert_eq!(
+            (raw.width() as usize, raw.height() as usize),
+            (self.source_width, self.source_height),
+            "the image has the size the remap was planned for"
+        );
+        let src = raw.as_raw();
+        let mut out = vec![0u8; self.width * self.height * 3];
+        for (pixel, t) in out.chunks_exact_mut(3).zip(&self.taps) {
+            let mut sum = [1i32 << (WEIGHT_BITS - 1); 3];
+            for (&offset, &weight) in t.offsets.iter().zip(&t.weights) {
+                let at = offset as usize;
+                let tap: &[u8; 3] = src[at..at + 3].try_into().expect("three channels");
+                for c in 0..3 {
+                    sum[c] += weight * tap[c] as i32;
+                }
+            }
+            for c in 0..3 {
+                pixel[c] = (sum[c] >> WEIGHT_BITS).clamp(0, 255) as u8;
+            }
+        }
+        RgbImage::from_raw(self.width as u32, self.height as u32, out)
+            .expect("buffer fits the maps")
+    }
+
+    /// A label image (row-major, the planned source size) sampled at every output pixel's
+    /// nearest source pixel, `outside` where that lies outside the source.
+    pub fn apply_nearest<T: Copy>(&self, labels: &[T], outside: T) -> Vec<T> {
+        assert_eq!(labels.len(), self.source_width * self.source_height);
+        self.nearest
+            .iter()
+            .map(|&i| {
+                if i == u32::MAX {
+                    outside
+                } else {
+                    labels[i as usize]
+                }
+            })
+            .collect()
+    }
 }
 
 #[cfg(test)]
@@ -117,5 +195,14 @@ mod tests {
         assert_eq!(out.get_pixel(0, 0).0, [0, 0, 0]);
         assert_eq!(out.get_pixel(1, 0).0, [100, 50, 25]);
         assert_eq!(out.get_pixel(2, 0).0, [200, 100, 50]);
+    }
+
+    #[test]
+    fn labels_take_the_nearest_source_pixel_and_outside_is_marked() {
+        let labels: Vec<u16> = (0..12).collect();
+        let maps = maps_of(|u, _| [u as f32 * 1.4 - 0.6, 1.2], 4, 1);
+        let plan = RemapPlan::new(&maps, 4, 3);
+        // x = -0.6 rounds to -1 (outside), 0.8 to 1, 2.2 to 2, 3.6 to 4 (outside); y 1.2 to row 1.
+        assert_eq!(plan.apply_nearest(&labels, 99), vec![99, 5, 6, 99]);
     }
 }

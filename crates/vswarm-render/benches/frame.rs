@@ -4,7 +4,7 @@
 use std::path::Path;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use vswarm_camera::{FrameCamera, UnwarpMaps, remap};
+use vswarm_camera::{FrameCamera, RemapPlan, UnwarpMaps, remap};
 use vswarm_render::{Look, RobotCamera, Scene, SceneOptions, render_view};
 use vswarm_spec::{load_arena, load_calibration, load_robot_model};
 
@@ -32,7 +32,11 @@ fn frame(c: &mut Criterion) {
     c.bench_function("raw frame + unwarp, 10 robots", |b| {
         b.iter(|| render_view(&scene, &robots, 0, &camera, &look, 1))
     });
-    c.bench_function("unwarp only (baseline)", |b| {
+    let plan = RemapPlan::new(&maps, 320, 200);
+    c.bench_function("unwarp only, planned once (baseline)", |b| {
+        b.iter(|| plan.apply(&view.raw))
+    });
+    c.bench_function("unwarp with its planning", |b| {
         b.iter(|| remap(&view.raw, &maps))
     });
 }

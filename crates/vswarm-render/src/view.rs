@@ -7,7 +7,7 @@ use parry3d_f64::query::Ray;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
-use vswarm_camera::{FrameCamera, UnwarpMaps, remap};
+use vswarm_camera::{FrameCamera, RemapPlan, UnwarpMaps};
 use vswarm_spec::CameraMount;
 
 use crate::truth::{TruthBox, boxes_from_instances};
@@ -22,6 +22,8 @@ pub struct RobotCamera {
     pub mount: CameraMount,
     /// Each raw pixel's viewing direction in the camera frame, row-major; `None` outside the lens.
     directions: Vec<Option<[f64; 3]>>,
+    /// The maps' remap of raw frames, worked out once.
+    plan: RemapPlan,
 }
 
 impl RobotCamera {
@@ -35,12 +37,14 @@ impl RobotCamera {
             .flat_map(|v| (0..raw.width).map(move |u| (u, v)))
             .map(|(u, v)| raw.unproject([u as f64, v as f64]).map(|d| [d.x, d.y, d.z]))
             .collect();
+        let plan = RemapPlan::new(&maps, raw.width as usize, raw.height as usize);
         Self {
             raw,
             unwarped,
             maps,
             mount,
             directions,
+            plan,
         }
     }
 
@@ -101,8 +105,10 @@ pub fn render_view(
         let pixel = value.map(|v| (v + noise.sample(&mut rng)).round().clamp(0.0, 255.0) as u8);
         raw.put_pixel((i % w) as u32, (i / w) as u32, image::Rgb(pixel));
     }
-    let unwarped = remap(&raw, &camera.maps);
-    let instances = unwarp_instances(&raw_instances, w, h, &camera.maps);
+    let unwarped = camera.plan.apply(&raw);
+    let instances = camera
+        .plan
+        .apply_nearest(&raw_instances, Instance::Background.code());
     let boxes = boxes_from_instances(&instances, camera.maps.width, camera.maps.height);
     View {
         raw,
@@ -110,19 +116,4 @@ pub fn render_view(
         instances,
         boxes,
     }
-}
-
-/// The raw instance buffer sampled at each unwarped pixel's nearest source pixel.
-fn unwarp_instances(raw: &[u16], w: usize, h: usize, maps: &UnwarpMaps) -> Vec<u16> {
-    let mut out = vec![Instance::Background.code(); maps.width * maps.height];
-    for v in 0..maps.height {
-        for u in 0..maps.width {
-            let [x, y] = maps.source(u, v);
-            let (x, y) = (x.round(), y.round());
-            if x >= 0.0 && y >= 0.0 && (x as usize) < w && (y as usize) < h {
-                out[v * maps.width + u] = raw[y as usize * w + x as usize];
-            }
-        }
-    }
-    out
 }
