@@ -32,6 +32,9 @@ fn frame(c: &mut Criterion) {
     c.bench_function("raw frame + unwarp, 10 robots", |b| {
         b.iter(|| render_view(&scene, &robots, 0, &camera, &look, 1))
     });
+    c.bench_function("raw frame + unwarp, the viewer alone", |b| {
+        b.iter(|| render_view(&scene, &robots[..1], 0, &camera, &look, 1))
+    });
     let plan = RemapPlan::new(&maps, 320, 200);
     c.bench_function("unwarp only, planned once (baseline)", |b| {
         b.iter(|| plan.apply(&view.raw))

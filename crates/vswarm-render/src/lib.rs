@@ -10,12 +10,14 @@
 mod look;
 mod robot_parts;
 mod scene;
+mod shell;
+mod solid;
 mod truth;
 mod view;
 
 pub use look::Look;
 pub use robot_parts::RobotColours;
-pub use scene::{Instance, Scene, SceneOptions};
+pub use scene::{FrameObjects, Instance, Scene, SceneOptions};
 pub use truth::{TruthBox, boxes_from_instances};
 pub use view::{RobotCamera, View, render_view};
 

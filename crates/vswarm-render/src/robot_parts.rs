@@ -2,13 +2,14 @@
 //! front sensor strip and its wheels, the scaffold carrying Pi, battery and camera.
 
 use parry3d_f64::math::{Pose, Vector};
-use parry3d_f64::shape::{ConvexPolyhedron, Cuboid, SharedShape};
 use vswarm_spec::RobotModel;
+
+use crate::solid::Solid;
 
 /// One rigid part of a robot in body coordinates (x forward, y left, z up, metres).
 #[derive(Clone)]
 pub struct Part {
-    pub shape: SharedShape,
+    pub shape: Solid,
     pub offset: Pose,
     pub kind: PartKind,
     /// Bounding radius around the body origin, m.
@@ -53,14 +54,11 @@ impl Default for RobotColours {
 /// full height, and the camera block at the mount.
 pub fn robot_parts(model: &RobotModel) -> Vec<Part> {
     let thymio_top = model.body.thymio_height_m;
-    let mut body_points = Vec::new();
-    for p in &model.body.footprint {
-        body_points.push(Vector::new(p[0], p[1], 0.0));
-        body_points.push(Vector::new(p[0], p[1], thymio_top));
-    }
-    let body = ConvexPolyhedron::from_convex_hull(&body_points).expect("footprint is convex");
-    let reach = |points: &[Vector]| points.iter().map(|p| p.length()).fold(0.0, f64::max);
-    let body_reach = reach(&body_points);
+    let footprint = &model.body.footprint;
+    let body_reach = footprint
+        .iter()
+        .map(|p| p[0].hypot(p[1]).hypot(thymio_top))
+        .fold(0.0, f64::max);
 
     let scaffold_half = Vector::new(0.04, 0.035, 0.5 * (model.body.height_m - thymio_top - 0.02));
     let scaffold_centre = Vector::new(-0.005, 0.0, thymio_top + scaffold_half.z);
@@ -69,19 +67,19 @@ pub fn robot_parts(model: &RobotModel) -> Vec<Part> {
     let camera_centre = Vector::new(m.x_m - camera_half.x, m.y_m, m.height_m);
     vec![
         Part {
-            shape: SharedShape::new(body),
+            shape: Solid::prism(footprint, 0.0, thymio_top),
             offset: Pose::IDENTITY,
             kind: PartKind::Body,
             reach: body_reach,
         },
         Part {
-            shape: SharedShape::new(Cuboid::new(scaffold_half)),
+            shape: Solid::cuboid(scaffold_half),
             offset: Pose::from_translation(scaffold_centre),
             kind: PartKind::Scaffold,
             reach: (scaffold_centre.abs() + scaffold_half).length(),
         },
         Part {
-            shape: SharedShape::new(Cuboid::new(camera_half)),
+            shape: Solid::cuboid(camera_half),
             offset: Pose::from_translation(camera_centre),
             kind: PartKind::Camera,
             reach: (camera_centre.abs() + camera_half).length(),

@@ -3,13 +3,14 @@
 
 use parry3d_f64::math::{Pose, Vector};
 use parry3d_f64::query::Ray;
-use parry3d_f64::shape::{Cuboid, Cylinder, SharedShape};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use vswarm_spec::{Arena, RobotModel};
 
 use crate::FloorPose;
 use crate::robot_parts::{Part, RobotColours, part_colour, robot_parts};
+use crate::shell::{Shell, ShellSurface};
+use crate::solid::Solid;
 
 /// What a pixel shows, for the instance buffer.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -83,7 +84,7 @@ enum Surface {
 
 #[derive(Clone)]
 struct StaticObject {
-    shape: SharedShape,
+    shape: Solid,
     pose: Pose,
     surface: Surface,
     instance: Instance,
@@ -93,11 +94,11 @@ struct StaticObject {
 }
 
 impl StaticObject {
-    fn new(shape: SharedShape, pose: Pose, surface: Surface, instance: Instance) -> Self {
-        let aabb = shape.compute_aabb(&pose);
+    fn new(shape: Solid, pose: Pose, surface: Surface, instance: Instance) -> Self {
+        let (centre, radius) = shape.bounding_sphere(&pose);
         Self {
-            centre: aabb.center(),
-            radius: aabb.half_extents().length(),
+            centre,
+            radius,
             shape,
             pose,
             surface,
@@ -108,11 +109,42 @@ impl StaticObject {
 
 /// The static scene of an arena plus a robot model's parts.
 pub struct Scene {
-    objects: Vec<StaticObject>,
+    shell: Shell,
+    floor: Surface,
+    wall_colours: Vec<[f64; 3]>,
+    /// People beyond the walls.
+    distractors: Vec<StaticObject>,
     parts: Vec<Part>,
+    /// Radius around a robot's floor point that holds all its parts, m.
+    robot_reach: f64,
     colours: RobotColours,
     model: RobotModel,
 }
+
+/// The robots and distractors of one frame, placed for ray tests: each has a bounding sphere
+/// (robots first, in frame order, then distractors) and each robot part its world pose.
+pub struct FrameObjects {
+    spheres: Vec<(Vector, f64)>,
+    robots: Vec<FloorPose>,
+    part_poses: Vec<Pose>,
+    skip_robot: Option<usize>,
+}
+
+impl FrameObjects {
+    /// Bounding spheres (centre, radius) of every object a ray may hit, by object index; the
+    /// skipped robot (the viewer) is left out.
+    pub fn spheres(&self) -> impl Iterator<Item = (usize, Vector, f64)> + '_ {
+        self.spheres
+            .iter()
+            .enumerate()
+            .filter(|(i, _)| Some(*i) != self.skip_robot)
+            .map(|(i, (c, r))| (i, *c, *r))
+    }
+}
+
+/// Curtain colour and fold period, m.
+const CURTAIN: ([f64; 3], f64) = ([0.35, 0.3, 0.28], 0.15);
+const CEILING: [f64; 3] = [0.8, 0.8, 0.8];
 
 /// A ray's first hit: distance, colour, unit normal and instance.
 pub struct Hit {
@@ -127,69 +159,11 @@ impl Scene {
         let (w, d) = (arena.floor.width_m, arena.floor.depth_m);
         let margin = options.room_margin_m;
         let mut objects = Vec::new();
-        let slab = |cx: f64, cy: f64, cz: f64, hx: f64, hy: f64, hz: f64| {
-            (
-                SharedShape::new(Cuboid::new(Vector::new(hx, hy, hz))),
-                Pose::from_translation(Vector::new(cx, cy, cz)),
-            )
-        };
-        // Floor: a thin slab under everything, up to the room's walls.
-        let (shape, pose) = slab(
-            w / 2.0,
-            d / 2.0,
-            -0.05,
-            w / 2.0 + margin,
-            d / 2.0 + margin,
-            0.05,
-        );
         let floor = Surface::Floor {
             inside: arena.floor.colour,
             width: w,
             depth: d,
         };
-        objects.push(StaticObject::new(shape, pose, floor, Instance::Background));
-        for wall in [&arena.inner_wall, &arena.outer_wall].into_iter().flatten() {
-            let (g, t, h) = (wall.gap_m, wall.thickness_m, wall.height_m);
-            let (hx, hy) = (w / 2.0 + g + t, d / 2.0 + g + t);
-            for (cx, cy, ex, ey) in [
-                (w / 2.0, -g - t / 2.0, hx, t / 2.0),
-                (w / 2.0, d + g + t / 2.0, hx, t / 2.0),
-                (-g - t / 2.0, d / 2.0, t / 2.0, hy),
-                (w + g + t / 2.0, d / 2.0, t / 2.0, hy),
-            ] {
-                let (shape, pose) = slab(cx, cy, h / 2.0, ex, ey, h / 2.0);
-                objects.push(StaticObject::new(
-                    shape,
-                    pose,
-                    Surface::Plain(wall.colour),
-                    Instance::Background,
-                ));
-            }
-        }
-        // The room: curtains on four sides and a ceiling.
-        let (rh, t) = (options.room_height_m, 0.05);
-        let (hx, hy) = (w / 2.0 + margin, d / 2.0 + margin);
-        for (cx, cy, ex, ey) in [
-            (w / 2.0, -margin - t, hx, t),
-            (w / 2.0, d + margin + t, hx, t),
-            (-margin - t, d / 2.0, t, hy),
-            (w + margin + t, d / 2.0, t, hy),
-        ] {
-            let (shape, pose) = slab(cx, cy, rh / 2.0, ex, ey, rh / 2.0);
-            objects.push(StaticObject::new(
-                shape,
-                pose,
-                Surface::Curtain([0.35, 0.3, 0.28], 0.15),
-                Instance::Background,
-            ));
-        }
-        let (shape, pose) = slab(w / 2.0, d / 2.0, rh + t, hx, hy, t);
-        objects.push(StaticObject::new(
-            shape,
-            pose,
-            Surface::Plain([0.8, 0.8, 0.8]),
-            Instance::Background,
-        ));
         // People between the outer wall and the curtains: two legs and two feet each.
         let outer = arena
             .outer_wall
@@ -215,28 +189,30 @@ impl Scene {
             let (s, c) = f64::sin_cos(facing + std::f64::consts::FRAC_PI_2);
             for side in [-1.0, 1.0] {
                 let (lx, ly) = (px + side * 0.1 * c, py + side * 0.1 * s);
-                let leg = Pose::new(
-                    Vector::new(lx, ly, 0.08 + 0.45),
-                    Vector::new(std::f64::consts::FRAC_PI_2, 0.0, 0.0),
-                );
+                let leg = Pose::from_translation(Vector::new(lx, ly, 0.08 + 0.45));
                 objects.push(StaticObject::new(
-                    SharedShape::new(Cylinder::new(0.45, 0.065)),
+                    Solid::cylinder(0.065, 0.45),
                     leg,
                     Surface::Plain(trousers),
                     Instance::Feet(k),
                 ));
                 let (fx, fy) = (lx + 0.06 * facing.cos(), ly + 0.06 * facing.sin());
                 objects.push(StaticObject::new(
-                    SharedShape::new(Cuboid::new(Vector::new(0.14, 0.05, 0.04))),
+                    Solid::cuboid(Vector::new(0.14, 0.05, 0.04)),
                     Pose::new(Vector::new(fx, fy, 0.04), Vector::new(0.0, 0.0, facing)),
                     Surface::Plain(shoes),
                     Instance::Feet(k),
                 ));
             }
         }
+        let parts = robot_parts(model);
         Self {
-            objects,
-            parts: robot_parts(model),
+            shell: Shell::new(arena, margin, options.room_height_m),
+            floor,
+            wall_colours: arena.walls().map(|wall| wall.colour).collect(),
+            distractors: objects,
+            robot_reach: parts.iter().map(|p| p.reach).fold(0.0, f64::max),
+            parts,
             colours: options.robot_colours,
             model: model.clone(),
         }
@@ -247,59 +223,90 @@ impl Scene {
         &self.model
     }
 
-    /// The first surface along `ray` (unit direction) among the static objects and `robots`.
-    pub fn cast(&self, ray: &Ray, robots: &[FloorPose], skip_robot: Option<usize>) -> Option<Hit> {
-        // (distance, normal, static object, (robot, part) if a robot's).
-        type Nearest = (f64, Vector, usize, Option<(usize, usize)>);
-        let mut best: Option<Nearest> = None;
-        let max = f64::MAX;
-        for (i, o) in self.objects.iter().enumerate() {
-            let limit = best.as_ref().map_or(max, |b| b.0);
-            let to_centre = o.centre - ray.origin;
-            let along = to_centre.dot(ray.dir);
-            if along + o.radius < 0.0
-                || to_centre.length_squared() - along * along > o.radius * o.radius
-            {
-                continue;
-            }
-            if let Some(hit) = o.shape.cast_ray_and_get_normal(&o.pose, ray, limit, true) {
-                best = Some((hit.time_of_impact, hit.normal, i, None));
-            }
+    /// `robots` placed for one frame; `skip_robot` (the viewer) is never hit.
+    pub fn place(&self, robots: &[FloorPose], skip_robot: Option<usize>) -> FrameObjects {
+        let mut spheres: Vec<(Vector, f64)> = robots
+            .iter()
+            .map(|p| (Vector::new(p[0], p[1], 0.0), self.robot_reach))
+            .collect();
+        spheres.extend(self.distractors.iter().map(|o| (o.centre, o.radius)));
+        let part_poses = robots
+            .iter()
+            .flat_map(|p| {
+                let robot = Pose::new(Vector::new(p[0], p[1], 0.0), Vector::new(0.0, 0.0, p[2]));
+                self.parts.iter().map(move |part| robot * part.offset)
+            })
+            .collect();
+        FrameObjects {
+            spheres,
+            robots: robots.to_vec(),
+            part_poses,
+            skip_robot,
         }
-        for (r, pose) in robots.iter().enumerate() {
-            if Some(r) == skip_robot {
-                continue;
-            }
-            let limit = best.as_ref().map_or(max, |b| b.0);
-            // Cheap rejection against the robot's bounding cylinder's circle in the plane.
-            let (dx, dy) = (pose[0] - ray.origin.x, pose[1] - ray.origin.y);
-            let along = dx * ray.dir.x + dy * ray.dir.y;
-            let planar = (ray.dir.x * ray.dir.x + ray.dir.y * ray.dir.y).max(1e-12);
-            let closest = (dx * dx + dy * dy - along * along / planar).max(0.0);
-            let robot_pose = Pose::new(
-                Vector::new(pose[0], pose[1], 0.0),
-                Vector::new(0.0, 0.0, pose[2]),
-            );
-            for (p, part) in self.parts.iter().enumerate() {
-                if closest > part.reach * part.reach {
+    }
+
+    /// The first surface along `ray` (unit direction) among the static scene and `robots`.
+    pub fn cast(&self, ray: &Ray, robots: &[FloorPose], skip_robot: Option<usize>) -> Option<Hit> {
+        let frame = self.place(robots, skip_robot);
+        let all: Vec<usize> = frame.spheres().map(|(i, _, _)| i).collect();
+        self.cast_among(ray, &frame, &all)
+    }
+
+    /// The first surface along `ray` among the shell and the objects `candidates` (indices into
+    /// `frame`'s spheres): the fast path, for callers that cull objects per ray bundle.
+    pub fn cast_among(&self, ray: &Ray, frame: &FrameObjects, candidates: &[usize]) -> Option<Hit> {
+        enum Found {
+            Shell(ShellSurface),
+            Part(usize, usize),
+            Distractor(usize),
+        }
+        let shell = self.shell.cast(ray);
+        let mut best: Option<(f64, Vector, Found)> =
+            shell.map(|h| (h.distance, h.normal, Found::Shell(h.surface)));
+        let robot_count = frame.robots.len();
+        for &i in candidates {
+            let limit = best.as_ref().map_or(f64::MAX, |b| b.0);
+            if i < robot_count {
+                if Some(i) == frame.skip_robot {
                     continue;
                 }
-                let part_pose = robot_pose * part.offset;
-                let limit = best.as_ref().map_or(limit, |b| b.0);
-                if let Some(hit) = part
-                    .shape
-                    .cast_ray_and_get_normal(&part_pose, ray, limit, true)
+                let pose = frame.robots[i];
+                // Cheap rejection against each part's bounding cylinder's circle in the plane.
+                let (dx, dy) = (pose[0] - ray.origin.x, pose[1] - ray.origin.y);
+                let along = dx * ray.dir.x + dy * ray.dir.y;
+                let planar = (ray.dir.x * ray.dir.x + ray.dir.y * ray.dir.y).max(1e-12);
+                let closest = (dx * dx + dy * dy - along * along / planar).max(0.0);
+                for (p, part) in self.parts.iter().enumerate() {
+                    if closest > part.reach * part.reach {
+                        continue;
+                    }
+                    let limit = best.as_ref().map_or(limit, |b| b.0);
+                    let part_pose = &frame.part_poses[i * self.parts.len() + p];
+                    if let Some((t, n)) = part.shape.cast(part_pose, ray, limit) {
+                        best = Some((t, n, Found::Part(i, p)));
+                    }
+                }
+            } else {
+                let k = i - robot_count;
+                let o = &self.distractors[k];
+                let to_centre = o.centre - ray.origin;
+                let along = to_centre.dot(ray.dir);
+                if along + o.radius < 0.0
+                    || to_centre.length_squared() - along * along > o.radius * o.radius
                 {
-                    best = Some((hit.time_of_impact, hit.normal, 0, Some((r, p))));
+                    continue;
+                }
+                if let Some((t, n)) = o.shape.cast(&o.pose, ray, limit) {
+                    best = Some((t, n, Found::Distractor(k)));
                 }
             }
         }
-        let (distance, normal, object, robot) = best?;
+        let (distance, normal, found) = best?;
         let point = ray.origin + ray.dir * distance;
         let n = [normal.x, normal.y, normal.z];
-        Some(match robot {
-            Some((r, p)) => {
-                let pose = robots[r];
+        let (colour, instance) = match found {
+            Found::Part(r, p) => {
+                let pose = frame.robots[r];
                 let (s, c) = pose[2].sin_cos();
                 let (dx, dy) = (point.x - pose[0], point.y - pose[1]);
                 let local = Vector::new(c * dx + s * dy, -s * dx + c * dy, point.z);
@@ -308,23 +315,33 @@ impl Scene {
                     -s * normal.x + c * normal.y,
                     normal.z,
                 );
-                let part = &self.parts[p];
-                Hit {
-                    distance,
-                    colour: part_colour(part.kind, local, local_n, &self.model, &self.colours),
-                    normal: n,
-                    instance: Instance::Robot(r),
-                }
+                let kind = self.parts[p].kind;
+                (
+                    part_colour(kind, local, local_n, &self.model, &self.colours),
+                    Instance::Robot(r),
+                )
             }
-            None => {
-                let o = &self.objects[object];
-                Hit {
-                    distance,
-                    colour: surface_colour(o.surface, point),
-                    normal: n,
-                    instance: o.instance,
-                }
+            Found::Distractor(k) => {
+                let o = &self.distractors[k];
+                (surface_colour(o.surface, point), o.instance)
             }
+            Found::Shell(surface) => {
+                let colour = match surface {
+                    ShellSurface::Floor => surface_colour(self.floor, point),
+                    ShellSurface::Wall(k) => self.wall_colours[k],
+                    ShellSurface::Curtain => {
+                        surface_colour(Surface::Curtain(CURTAIN.0, CURTAIN.1), point)
+                    }
+                    ShellSurface::Ceiling => CEILING,
+                };
+                (colour, Instance::Background)
+            }
+        };
+        Some(Hit {
+            distance,
+            colour,
+            normal: n,
+            instance,
         })
     }
 }

@@ -4,14 +4,16 @@
 use image::RgbImage;
 use parry3d_f64::math::Vector;
 use parry3d_f64::query::Ray;
-use rand::SeedableRng;
+use std::sync::OnceLock;
+
+use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use rand_distr::{Distribution, Normal};
+use rand_distr::{Distribution, StandardNormal};
 use vswarm_camera::{FrameCamera, RemapPlan, UnwarpMaps};
 use vswarm_spec::CameraMount;
 
 use crate::truth::{TruthBox, boxes_from_instances};
-use crate::{FloorPose, Instance, Look, Scene};
+use crate::{FloorPose, FrameObjects, Instance, Look, Scene};
 
 /// A robot's camera: raw lens, unwarped frame, its unwarp maps and where it sits on the robot.
 #[derive(Clone, Debug)]
@@ -20,11 +22,117 @@ pub struct RobotCamera {
     pub unwarped: FrameCamera,
     pub maps: UnwarpMaps,
     pub mount: CameraMount,
-    /// Each raw pixel's viewing direction in the camera frame, row-major; `None` outside the lens.
-    directions: Vec<Option<[f64; 3]>>,
     /// The maps' remap of raw frames, worked out once.
     plan: RemapPlan,
+    /// Square tiles of the raw frame with the cones that hold their pixels' directions.
+    tiles: Vec<Tile>,
 }
+
+/// Side of a raw-frame tile, px.
+const TILE_PX: usize = 8;
+
+/// A tile of the raw frame: its pixels' directions lie within `half_angle` of `axis` (camera
+/// frame), so objects outside that cone need no ray test there.
+#[derive(Clone, Debug)]
+struct Tile {
+    axis: [f64; 3],
+    cos_half: f64,
+    sin_half: f64,
+    /// The tile's pixels inside the lens: index in the frame and unit viewing direction.
+    pixels: Vec<(usize, [f64; 3])>,
+}
+
+fn tiles_of(directions: &[Option<[f64; 3]>], width: usize, height: usize) -> Vec<Tile> {
+    let mut tiles = Vec::new();
+    for top in (0..height).step_by(TILE_PX) {
+        for left in (0..width).step_by(TILE_PX) {
+            let (rows, columns) = (
+                top..(top + TILE_PX).min(height),
+                left..(left + TILE_PX).min(width),
+            );
+            let pixels: Vec<(usize, [f64; 3])> = rows
+                .flat_map(|v| columns.clone().map(move |u| v * width + u))
+                .filter_map(|i| directions[i].map(|d| (i, d)))
+                .map(|(i, d)| {
+                    let n = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+                    (i, [d[0] / n, d[1] / n, d[2] / n])
+                })
+                .collect();
+            let dirs: Vec<[f64; 3]> = pixels.iter().map(|(_, d)| *d).collect();
+            if dirs.is_empty() {
+                continue;
+            }
+            let sum = dirs
+                .iter()
+                .fold([0.0; 3], |a, d| [a[0] + d[0], a[1] + d[1], a[2] + d[2]]);
+            let n = (sum[0] * sum[0] + sum[1] * sum[1] + sum[2] * sum[2]).sqrt();
+            let axis = if n > 1e-9 {
+                [sum[0] / n, sum[1] / n, sum[2] / n]
+            } else {
+                dirs[0]
+            };
+            let cos_half = dirs
+                .iter()
+                .map(|d| d[0] * axis[0] + d[1] * axis[1] + d[2] * axis[2])
+                .fold(1.0f64, f64::min)
+                .clamp(-1.0, 1.0);
+            // A little slack for rounding.
+            let half = (cos_half.acos() + 1e-6).min(std::f64::consts::PI);
+            tiles.push(Tile {
+                axis,
+                cos_half: half.cos(),
+                sin_half: half.sin(),
+                pixels,
+            });
+        }
+    }
+    tiles
+}
+
+impl Tile {
+    /// Indices of the objects of `frame` whose bounding spheres may meet this tile's rays from
+    /// `origin`, the tile's axis being `axis` in the world.
+    fn candidates(&self, frame: &FrameObjects, origin: Vector, axis: Vector, out: &mut Vec<usize>) {
+        out.clear();
+        for (i, centre, radius) in frame.spheres() {
+            let to = centre - origin;
+            let distance = to.length();
+            if distance <= radius {
+                out.push(i);
+                continue;
+            }
+            let (sin_b, cos_b) = (
+                radius / distance,
+                (1.0 - (radius / distance).powi(2)).sqrt(),
+            );
+            // Within the cone widened by the sphere's angular radius: cos(angle) >= cos(half + b).
+            let cos_sum = self.cos_half * cos_b - self.sin_half * sin_b;
+            let widened_past_half_turn = self.sin_half * cos_b + self.cos_half * sin_b < 0.0;
+            if widened_past_half_turn || to.dot(axis) >= cos_sum * distance {
+                out.push(i);
+            }
+        }
+    }
+}
+
+/// The nearest 8-bit level of a sensor value.
+fn grey_level(x: f64) -> u8 {
+    (x.clamp(0.0, 255.0) + 0.5) as u8
+}
+
+/// Standard normal samples for the sensor noise: drawn once, read from a per-frame offset.
+fn noise_table() -> &'static [f32] {
+    static TABLE: OnceLock<Vec<f32>> = OnceLock::new();
+    TABLE.get_or_init(|| {
+        let mut rng = ChaCha8Rng::seed_from_u64(0x006e_015e);
+        (0..NOISE_SAMPLES)
+            .map(|_| StandardNormal.sample(&mut rng))
+            .collect()
+    })
+}
+
+/// Noise samples in the table (a power of two).
+const NOISE_SAMPLES: usize = 1 << 18;
 
 impl RobotCamera {
     pub fn new(
@@ -33,18 +141,19 @@ impl RobotCamera {
         maps: UnwarpMaps,
         mount: CameraMount,
     ) -> Self {
-        let directions = (0..raw.height)
+        let directions: Vec<Option<[f64; 3]>> = (0..raw.height)
             .flat_map(|v| (0..raw.width).map(move |u| (u, v)))
             .map(|(u, v)| raw.unproject([u as f64, v as f64]).map(|d| [d.x, d.y, d.z]))
             .collect();
         let plan = RemapPlan::new(&maps, raw.width as usize, raw.height as usize);
+        let tiles = tiles_of(&directions, raw.width as usize, raw.height as usize);
         Self {
             raw,
             unwarped,
             maps,
             mount,
-            directions,
             plan,
+            tiles,
         }
     }
 
@@ -85,26 +194,7 @@ pub fn render_view(
     look: &Look,
     noise_seed: u64,
 ) -> View {
-    let (origin, [right, down, forward]) = camera.frame(robots[viewer]);
-    let (w, h) = (camera.raw.width as usize, camera.raw.height as usize);
-    let mut raw = RgbImage::new(w as u32, h as u32);
-    let mut raw_instances = vec![0u16; w * h];
-    let noise = Normal::new(0.0, look.noise_sigma.max(0.0)).expect("finite sigma");
-    let mut rng = ChaCha8Rng::seed_from_u64(noise_seed);
-    for (i, direction) in camera.directions.iter().enumerate() {
-        let mut value = [0.0f64; 3];
-        if let Some(d) = direction {
-            let dir = (right * d[0] + down * d[1] + forward * d[2]).normalize();
-            let ray = Ray::new(origin, dir);
-            if let Some(hit) = scene.cast(&ray, robots, Some(viewer)) {
-                let shade = look.shading(hit.normal);
-                value = hit.colour.map(|c| look.sensor_value(c * shade));
-                raw_instances[i] = hit.instance.code();
-            }
-        }
-        let pixel = value.map(|v| (v + noise.sample(&mut rng)).round().clamp(0.0, 255.0) as u8);
-        raw.put_pixel((i % w) as u32, (i / w) as u32, image::Rgb(pixel));
-    }
+    let (raw, raw_instances) = render_raw(scene, robots, viewer, camera, look, noise_seed);
     let unwarped = camera.plan.apply(&raw);
     let instances = camera
         .plan
@@ -115,5 +205,101 @@ pub fn render_view(
         unwarped,
         instances,
         boxes,
+    }
+}
+
+/// The raw frame and its instance buffer, ray-cast tile by tile: each tile tests only the
+/// objects whose bounding spheres meet its cone of rays.
+fn render_raw(
+    scene: &Scene,
+    robots: &[FloorPose],
+    viewer: usize,
+    camera: &RobotCamera,
+    look: &Look,
+    noise_seed: u64,
+) -> (RgbImage, Vec<u16>) {
+    let (origin, [right, down, forward]) = camera.frame(robots[viewer]);
+    let (w, h) = (camera.raw.width as usize, camera.raw.height as usize);
+    let mut pixels = vec![0u8; w * h * 3];
+    let mut raw_instances = vec![0u16; w * h];
+    let frame = scene.place(robots, Some(viewer));
+    let response = look.sensor_response();
+    let light = look.light_unit();
+    let noise = noise_table();
+    let sigma = look.noise_sigma.max(0.0);
+    let noise_start = ChaCha8Rng::seed_from_u64(noise_seed).random::<u32>() as usize;
+    let noise_at = |i: usize| noise[(noise_start + i) & (NOISE_SAMPLES - 1)] as f64 * sigma;
+    let mut candidates = Vec::new();
+    let mut covered = vec![false; w * h];
+    for tile in &camera.tiles {
+        let a = tile.axis;
+        let axis = right * a[0] + down * a[1] + forward * a[2];
+        tile.candidates(&frame, origin, axis, &mut candidates);
+        for &(i, d) in &tile.pixels {
+            covered[i] = true;
+            let ray = Ray::new(origin, right * d[0] + down * d[1] + forward * d[2]);
+            let (colour, shade) = match scene.cast_among(&ray, &frame, &candidates) {
+                Some(hit) => {
+                    raw_instances[i] = hit.instance.code();
+                    let shade = Look::shading_towards(light, look.ambient, hit.normal);
+                    (hit.colour, shade)
+                }
+                None => ([0.0; 3], 0.0),
+            };
+            for c in 0..3 {
+                let value = response.value(colour[c] * shade);
+                pixels[3 * i + c] = grey_level(value + noise_at(3 * i + c));
+            }
+        }
+    }
+    // Outside the lens: black with noise.
+    for (i, _) in covered.iter().enumerate().filter(|(_, c)| !**c) {
+        for c in 0..3 {
+            pixels[3 * i + c] = grey_level(noise_at(3 * i + c));
+        }
+    }
+    let raw = RgbImage::from_raw(w as u32, h as u32, pixels).expect("buffer fits the frame");
+    (raw, raw_instances)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::SceneOptions;
+    use std::path::Path;
+    use vswarm_spec::{load_arena, load_calibration, load_robot_model};
+
+    #[test]
+    fn culling_by_tiles_loses_no_hit() {
+        let root = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."));
+        let arena = load_arena(&root.join("arenas/vswarm_9x6.toml")).unwrap();
+        let model = load_robot_model(&root.join("robot_models/thymio2.toml")).unwrap();
+        let k = load_calibration(&root.join("robot_models/calibration/robot3.toml")).unwrap();
+        let raw = FrameCamera::new(k.fisheye, 320, 200);
+        let unwarped = FrameCamera::new(k.unwarped, 320, 200);
+        let maps = UnwarpMaps::from_models(&raw, &unwarped);
+        let camera = RobotCamera::new(raw, unwarped, maps, model.camera.mount);
+        let scene = Scene::new(&arena, &model, &SceneOptions::default());
+        // The viewer near a corner looking along the wall, robots near and far, one touching.
+        let robots = [
+            [0.3, 0.4, 0.3],
+            [0.45, 0.5, 2.0],
+            [1.2, 0.9, -1.0],
+            [2.5, 1.5, 0.5],
+            [0.5, 1.6, 1.2],
+            [6.0, 2.0, 0.0],
+        ];
+        let (_, instances) = render_raw(&scene, &robots, 0, &camera, &Look::default(), 0);
+        let (origin, [right, down, forward]) = camera.frame(robots[0]);
+        let mut robot_pixels = 0;
+        for &(i, d) in camera.tiles.iter().flat_map(|t| &t.pixels) {
+            let dir = right * d[0] + down * d[1] + forward * d[2];
+            let every = scene
+                .cast(&Ray::new(origin, dir), &robots, Some(0))
+                .map_or(0, |hit| hit.instance.code());
+            assert_eq!(instances[i], every, "pixel {i}");
+            robot_pixels += usize::from(every != 0 && every < 0x8000);
+        }
+        assert!(robot_pixels > 500, "{robot_pixels} robot pixels");
     }
 }

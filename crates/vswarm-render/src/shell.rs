@@ -1,0 +1,288 @@
+//! The arena's fixed shell in closed form: the floor, the walls as rectangular rings around it, the
+//! room's curtains and ceiling. Every wall, the curtains and the floor are axis-aligned, so a ray's
+//! first hit is a handful of divisions instead of a search over boxes.
+
+use parry3d_f64::math::Vector;
+use parry3d_f64::query::Ray;
+use vswarm_spec::Arena;
+
+/// Which surface of the shell a ray hit.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ShellSurface {
+    Floor,
+    Ceiling,
+    /// A wall (index, innermost first): its inner face or its top.
+    Wall(usize),
+    Curtain,
+}
+
+/// A ray's first hit on the shell.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ShellHit {
+    pub distance: f64,
+    pub normal: Vector,
+    pub surface: ShellSurface,
+}
+
+/// An axis-aligned rectangle of the floor plane.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Rect {
+    min: [f64; 2],
+    max: [f64; 2],
+}
+
+impl Rect {
+    fn grown(&self, by: f64) -> Self {
+        Self {
+            min: [self.min[0] - by, self.min[1] - by],
+            max: [self.max[0] + by, self.max[1] + by],
+        }
+    }
+
+    fn contains(&self, p: Vector) -> bool {
+        (self.min[0]..=self.max[0]).contains(&p.x) && (self.min[1]..=self.max[1]).contains(&p.y)
+    }
+
+    /// Where a ray from inside leaves the rectangle: distance and the inward normal of that side.
+    fn exit(&self, ray: &Ray) -> (f64, Vector) {
+        let (o, d) = (ray.origin, ray.dir);
+        let along = |o: f64, d: f64, lo: f64, hi: f64| {
+            if d > 0.0 {
+                ((hi - o) / d, -1.0)
+            } else if d < 0.0 {
+                ((lo - o) / d, 1.0)
+            } else {
+                (f64::INFINITY, 0.0)
+            }
+        };
+        let (tx, nx) = along(o.x, d.x, self.min[0], self.max[0]);
+        let (ty, ny) = along(o.y, d.y, self.min[1], self.max[1]);
+        if tx <= ty {
+            (tx, Vector::new(nx, 0.0, 0.0))
+        } else {
+            (ty, Vector::new(0.0, ny, 0.0))
+        }
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Ring {
+    inner: Rect,
+    outer: Rect,
+    height: f64,
+}
+
+impl Ring {
+    /// The ring's inner face or top along a ray starting inside its inner rectangle.
+    fn hit(&self, ray: &Ray) -> Option<(f64, Vector)> {
+        let (t_in, normal) = self.inner.exit(ray);
+        let z_in = ray.origin.z + t_in * ray.dir.z;
+        if (0.0..=self.height).contains(&z_in) {
+            return Some((t_in, normal));
+        }
+        if z_in > self.height && ray.dir.z < 0.0 {
+            let t_top = (self.height - ray.origin.z) / ray.dir.z;
+            let (t_out, _) = self.outer.exit(ray);
+            if t_top <= t_out {
+                return Some((t_top, Vector::new(0.0, 0.0, 1.0)));
+            }
+        }
+        None
+    }
+
+    /// The same for a ray from anywhere: the ring as four boxes.
+    fn hit_from_anywhere(&self, ray: &Ray) -> Option<(f64, Vector)> {
+        let (i, o) = (self.inner, self.outer);
+        let boxes = [
+            ([o.min[0], o.min[1]], [o.max[0], i.min[1]]),
+            ([o.min[0], i.max[1]], [o.max[0], o.max[1]]),
+            ([o.min[0], i.min[1]], [i.min[0], i.max[1]]),
+            ([i.max[0], i.min[1]], [o.max[0], i.max[1]]),
+        ];
+        boxes
+            .iter()
+            .filter_map(|(lo, hi)| slab_hit(ray, [lo[0], lo[1], 0.0], [hi[0], hi[1], self.height]))
+            .min_by(|a, b| a.0.total_cmp(&b.0))
+    }
+}
+
+/// Entry distance and outward normal of a ray into an axis-aligned box, if it enters ahead.
+fn slab_hit(ray: &Ray, lo: [f64; 3], hi: [f64; 3]) -> Option<(f64, Vector)> {
+    let o = [ray.origin.x, ray.origin.y, ray.origin.z];
+    let d = [ray.dir.x, ray.dir.y, ray.dir.z];
+    let (mut near, mut far, mut axis) = (f64::NEG_INFINITY, f64::INFINITY, 0);
+    for k in 0..3 {
+        if d[k] == 0.0 {
+            if o[k] < lo[k] || o[k] > hi[k] {
+                return None;
+            }
+            continue;
+        }
+        let (a, b) = ((lo[k] - o[k]) / d[k], (hi[k] - o[k]) / d[k]);
+        let (a, b) = if a <= b { (a, b) } else { (b, a) };
+        if a > near {
+            near = a;
+            axis = k;
+        }
+        far = far.min(b);
+    }
+    if near > far || near < 0.0 {
+        return None;
+    }
+    let mut n = [0.0; 3];
+    n[axis] = -d[axis].signum();
+    Some((near, Vector::new(n[0], n[1], n[2])))
+}
+
+/// Floor, walls and room of an arena.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Shell {
+    walls: Vec<Ring>,
+    room: Rect,
+    ceiling_m: f64,
+}
+
+impl Shell {
+    /// The shell of `arena` inside a room reaching `margin_m` beyond the floor, `height_m` high.
+    pub fn new(arena: &Arena, margin_m: f64, height_m: f64) -> Self {
+        let floor = Rect {
+            min: [0.0, 0.0],
+            max: [arena.floor.width_m, arena.floor.depth_m],
+        };
+        let walls = arena
+            .walls()
+            .map(|w| {
+                let inner = floor.grown(w.gap_m);
+                Ring {
+                    inner,
+                    outer: inner.grown(w.thickness_m),
+                    height: w.height_m,
+                }
+            })
+            .collect();
+        Self {
+            walls,
+            room: floor.grown(margin_m),
+            ceiling_m: height_m,
+        }
+    }
+
+    /// The first shell surface along `ray` (unit direction); `None` only for rays leaving the room.
+    pub fn cast(&self, ray: &Ray) -> Option<ShellHit> {
+        let mut best: Option<ShellHit> = None;
+        let mut offer = |distance: f64, normal: Vector, surface: ShellSurface| {
+            if distance >= 0.0 && best.is_none_or(|b| distance < b.distance) {
+                best = Some(ShellHit {
+                    distance,
+                    normal,
+                    surface,
+                });
+            }
+        };
+        let (o, d) = (ray.origin, ray.dir);
+        if d.z < 0.0 && o.z >= 0.0 {
+            offer(-o.z / d.z, Vector::new(0.0, 0.0, 1.0), ShellSurface::Floor);
+        }
+        if d.z > 0.0 && o.z <= self.ceiling_m {
+            offer(
+                (self.ceiling_m - o.z) / d.z,
+                Vector::new(0.0, 0.0, -1.0),
+                ShellSurface::Ceiling,
+            );
+        }
+        for (k, ring) in self.walls.iter().enumerate() {
+            let hit = if ring.inner.contains(o) {
+                ring.hit(ray)
+            } else {
+                ring.hit_from_anywhere(ray)
+            };
+            if let Some((t, n)) = hit {
+                offer(t, n, ShellSurface::Wall(k));
+            }
+        }
+        if self.room.contains(o) {
+            let (t, n) = self.room.exit(ray);
+            let z = o.z + t * d.z;
+            if (0.0..=self.ceiling_m).contains(&z) {
+                offer(t, n, ShellSurface::Curtain);
+            }
+        }
+        best
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use vswarm_spec::{Floor, Wall};
+
+    fn arena() -> Arena {
+        let wall = |gap_m: f64, height_m: f64| Wall {
+            height_m,
+            thickness_m: 0.02,
+            gap_m,
+            ir_reflectivity: 0.5,
+            colour: [0.5; 3],
+        };
+        Arena {
+            name: "test".into(),
+            floor: Floor {
+                width_m: 4.0,
+                depth_m: 2.0,
+                colour: [0.5; 3],
+            },
+            inner_wall: Some(wall(0.0, 0.08)),
+            outer_wall: Some(wall(0.5, 0.4)),
+        }
+    }
+
+    fn ray(origin: [f64; 3], dir: [f64; 3]) -> Ray {
+        Ray::new(
+            Vector::new(origin[0], origin[1], origin[2]),
+            Vector::new(dir[0], dir[1], dir[2]).normalize(),
+        )
+    }
+
+    #[test]
+    fn rays_find_floor_walls_tops_curtains_and_ceiling() {
+        let shell = Shell::new(&arena(), 2.0, 3.0);
+        let eye = [1.0, 1.0, 0.19];
+        let cases = [
+            // Straight down, level towards +x: the outer wall (over the 8 cm wall), straight up.
+            ([0.0, 0.0, -1.0], ShellSurface::Floor, 0.19),
+            ([1.0, 0.0, 0.0], ShellSurface::Wall(1), 3.5),
+            ([0.0, 0.0, 1.0], ShellSurface::Ceiling, 2.81),
+            // Down to the inner wall's face at x = 4 (3 m away, 0.05 m high).
+            ([3.0, 0.0, -0.14], ShellSurface::Wall(0), 3.0032),
+            // Up over the outer wall to the curtain at x = 6.
+            ([1.0, 0.0, 0.1], ShellSurface::Curtain, 5.0249),
+        ];
+        for (dir, surface, distance) in cases {
+            let hit = shell.cast(&ray(eye, dir)).unwrap();
+            assert_eq!(hit.surface, surface, "{dir:?}");
+            assert!((hit.distance - distance).abs() < 1e-3, "{dir:?}: {hit:?}");
+        }
+        // Descending onto the inner wall's top (z = 0.08 between x = 4 and 4.02).
+        let top = shell.cast(&ray(eye, [3.01, 0.0, -0.11])).unwrap();
+        assert_eq!(top.surface, ShellSurface::Wall(0));
+        assert_eq!(top.normal, Vector::new(0.0, 0.0, 1.0));
+    }
+
+    #[test]
+    fn the_closed_form_agrees_with_boxes_from_inside() {
+        let shell = Shell::new(&arena(), 2.0, 3.0);
+        let eye = [0.7, 1.3, 0.19];
+        for k in 0..2000 {
+            let a = k as f64 * 0.0137;
+            let dir = [a.cos(), a.sin(), -0.2 + 0.3 * ((k * 7) % 13) as f64 / 13.0];
+            let r = ray(eye, dir);
+            for ring in &shell.walls {
+                let (fast, boxes) = (ring.hit(&r), ring.hit_from_anywhere(&r));
+                assert_eq!(fast.is_some(), boxes.is_some(), "{dir:?}");
+                if let (Some(f), Some(b)) = (fast, boxes) {
+                    assert!((f.0 - b.0).abs() < 1e-9, "{dir:?}: {f:?} vs {b:?}");
+                }
+            }
+        }
+    }
+}
