@@ -10,6 +10,7 @@
 //! What this crate is not: the physics (`vswarm-physics`), the robot's brain (`vswarm-controller`) or
 //! the recording format (`vswarm-record`, an [`Observer`] of runs).
 
+mod brains;
 mod config;
 mod observer;
 mod oracle;
@@ -18,6 +19,7 @@ mod simulation;
 mod start;
 mod vision;
 
+pub use brains::{BrainInput, BrainOutput, Delivery, RemoteBrains};
 pub use config::{SimConfig, StartConfig, VisionSource};
 pub use observer::{FrameSample, NoObserver, Observer, PoseSample, RobotStatus, VisionSample};
 pub use oracle::{Oracle, OracleBox};

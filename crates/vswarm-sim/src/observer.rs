@@ -71,6 +71,10 @@ pub trait Observer {
     fn vision(&mut self, _sample: &VisionSample) {}
     /// Called at each camera frame of a rendered vision source, for each robot.
     fn frame(&mut self, _sample: &FrameSample) {}
+    /// Robot `robot`'s brain stopped answering at `time` (software in the loop), and why.
+    fn fault(&mut self, _robot: usize, _time: f64, _reason: &str) {}
+    /// A log line robot `robot`'s brain wrote (software in the loop).
+    fn log(&mut self, _robot: usize, _time: f64, _line: &str) {}
 }
 
 /// An observer that ignores everything.

@@ -2,6 +2,9 @@
 
 use std::collections::VecDeque;
 use std::fmt;
+use std::sync::Arc;
+
+use image::RgbImage;
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -14,6 +17,7 @@ use vswarm_metrics::{ClusterConfig, MetricSeries, Space, SwarmSummary};
 use vswarm_physics::{IrReading, IrTarget, Pose2, World};
 use vswarm_spec::{Arena, RobotModel};
 
+use crate::brains::{BrainInput, BrainOutput, Delivery, RemoteBrains};
 use crate::config::{SimConfig, VisionSource};
 use crate::observer::FrameSample;
 use crate::observer::{Observer, PoseSample, RobotStatus, VisionSample};
@@ -62,6 +66,8 @@ struct Pending {
     capture_time: f64,
     detections: Vec<Detection>,
     truth: Vec<[f64; 4]>,
+    /// The raw frame, for robots that run their own detector.
+    raw: Option<Arc<RgbImage>>,
 }
 
 struct SimRobot {
@@ -72,6 +78,8 @@ struct SimRobot {
     rng: ChaCha8Rng,
     cause: Option<AvoidanceCause>,
     last: Option<StepOutput>,
+    /// Why the robot's brain stopped answering, if it did: its motors are then held at 0.
+    dead: Option<String>,
 }
 
 /// A twin run: the physics world with one onboard controller per robot on a common clock.
@@ -93,6 +101,8 @@ pub struct Simulation {
     records_per_status: u64,
     metrics: MetricSeries,
     wall_avoidance: Vec<bool>,
+    /// Controllers running outside this process, when set.
+    remote: Option<Box<dyn RemoteBrains>>,
 }
 
 impl Simulation {
@@ -199,6 +209,7 @@ impl Simulation {
                 rng,
                 cause: None,
                 last: None,
+                dead: None,
             }));
         }
         let space = Space::Bounded {
@@ -232,7 +243,26 @@ impl Simulation {
             records_per_status: (config.record_hz / config.status_hz).round() as u64,
             metrics,
             wall_avoidance: Vec::new(),
+            remote: None,
         })
+    }
+
+    /// Runs the robots' controllers through `remote` (software in the loop) instead of in this
+    /// process.
+    pub fn with_remote_brains(mut self, remote: Box<dyn RemoteBrains>) -> Self {
+        self.remote = Some(remote);
+        self
+    }
+
+    /// The controller settings every robot runs with (the run's parameters with the robot
+    /// model's calibration and detector settings).
+    pub fn onboard_controller_config(&self) -> ControllerConfig {
+        onboard_config(&self.config.controller, &self.model)
+    }
+
+    /// Why robot `id`'s brain stopped answering, if it did.
+    pub fn dead_reason(&self, id: usize) -> Option<&str> {
+        self.robots.get(id)?.as_ref()?.dead.as_deref()
     }
 
     pub fn config(&self) -> &SimConfig {
@@ -360,6 +390,7 @@ impl Simulation {
                     frame,
                 });
             }
+            let wants_frames = self.remote.as_ref().is_some_and(|r| r.wants_frames());
             for (&(id, _), frame) in poses.iter().zip(frames) {
                 let Some(robot) = self.robots[id].as_mut() else {
                     continue;
@@ -367,6 +398,7 @@ impl Simulation {
                 robot.pending.push_back(Pending {
                     deliver_tick,
                     capture_time: time,
+                    raw: wants_frames.then(|| Arc::new(frame.raw.clone())),
                     detections: frame.detections,
                     truth: frame
                         .truth
@@ -387,6 +419,7 @@ impl Simulation {
             robot.pending.push_back(Pending {
                 deliver_tick,
                 capture_time: time,
+                raw: None,
                 detections,
                 truth: truth
                     .iter()
@@ -398,6 +431,8 @@ impl Simulation {
 
     fn run_controllers(&mut self, tick: u64, time: f64, observer: &mut dyn Observer) {
         let threshold = self.config.controller.sentinel.threshold;
+        // The deliveries due now, per live robot.
+        let mut due: Vec<(usize, Option<Pending>)> = Vec::new();
         for id in 0..self.robots.len() {
             let Some(robot) = self.robots[id].as_mut() else {
                 continue;
@@ -410,11 +445,28 @@ impl Simulation {
             {
                 ready = robot.pending.pop_front();
             }
-            let out = robot.controller.step(
-                time,
-                &robot.prox,
-                ready.as_ref().map(|p| p.detections.as_slice()),
-            );
+            if robot.dead.is_none() {
+                due.push((id, ready));
+            }
+        }
+        let outputs = self.step_brains(time, &due);
+        for ((id, ready), output) in due.into_iter().zip(outputs) {
+            let robot = self.robots[id].as_mut().expect("due robots are present");
+            let output = match output {
+                Ok(output) => output,
+                Err(reason) => {
+                    observer.fault(id, time, &reason);
+                    robot.dead = Some(reason);
+                    robot.last = None;
+                    robot.cause = None;
+                    self.world.set_motor_targets(id, 0, 0);
+                    continue;
+                }
+            };
+            for line in &output.log {
+                observer.log(id, time, line);
+            }
+            let out = output.step;
             let was_avoiding = matches!(robot.last.map(|o| o.mode), Some(Mode::Avoiding(_)));
             robot.cause = match out.mode {
                 Mode::Vision => None,
@@ -432,14 +484,58 @@ impl Simulation {
                     robot: id,
                     capture_time: p.capture_time,
                     time,
-                    detections: &p.detections,
+                    detections: output.detections.as_deref().unwrap_or(&p.detections),
                     truth: &p.truth,
-                    field: robot.controller.field(),
+                    field: &output.field,
                     dv: out.diagnostics.vision.dv,
                     dpsi: out.diagnostics.vision.dpsi,
                 });
             }
         }
+    }
+
+    /// Steps the controllers of the `due` robots, in this process or through the remote brains.
+    fn step_brains(
+        &mut self,
+        time: f64,
+        due: &[(usize, Option<Pending>)],
+    ) -> Vec<Result<BrainOutput, String>> {
+        if let Some(remote) = self.remote.as_mut() {
+            let inputs: Vec<BrainInput> = due
+                .iter()
+                .map(|(id, ready)| BrainInput {
+                    robot: *id,
+                    time,
+                    prox: &self.robots[*id].as_ref().expect("present").prox,
+                    camera: ready.as_ref().map(|p| match &p.raw {
+                        Some(raw) => Delivery::Frame(raw),
+                        None => Delivery::Detections(&p.detections),
+                    }),
+                })
+                .collect();
+            return remote.step_all(&inputs);
+        }
+        due.iter()
+            .map(|(id, ready)| {
+                let robot = self.robots[*id].as_mut().expect("present");
+                let step = robot.controller.step(
+                    time,
+                    &robot.prox,
+                    ready.as_ref().map(|p| p.detections.as_slice()),
+                );
+                let field = if step.diagnostics.vision_cycle {
+                    robot.controller.field().to_vec()
+                } else {
+                    Vec::new()
+                };
+                Ok(BrainOutput {
+                    step,
+                    detections: None,
+                    field,
+                    log: Vec::new(),
+                })
+            })
+            .collect()
     }
 
     fn record(&mut self, observer: &mut dyn Observer) {
