@@ -29,6 +29,9 @@ pub enum Command {
     /// Render random scenes in the arena, run the real detector on them and report precision,
     /// recall and mean IoU against the renderer's ground truth, by distance band and truncation.
     VisionEval(VisionEvalArgs),
+    /// Software in the loop: the `run` job with every robot's controller in its own process of the
+    /// onboard binary, stepped in lockstep with the world over Unix sockets.
+    Sil(SilArgs),
     /// Write one robot's view of a random scene as PNGs (raw.png, unwarped.png) with the true and
     /// detected boxes drawn on the unwarped frame.
     View(ViewArgs),
@@ -151,6 +154,39 @@ pub struct RenderArgs {
     /// Directory of the robots' fitted cameras (robotN.toml); robot i uses the (i mod n)-th.
     #[arg(long, value_name = "DIR", default_value = "robot_models/calibration")]
     pub calibrations: PathBuf,
+}
+
+#[derive(Debug, Args)]
+pub struct SilArgs {
+    /// The onboard binary (`vswarm-robot`).
+    #[arg(long, value_name = "PATH")]
+    pub robot_bin: PathBuf,
+
+    /// Stop the run (exit code 1) at the first robot that crashes, hangs or sends garbage; by
+    /// default its motors stop and the run goes on.
+    #[arg(long)]
+    pub fail_fast: bool,
+
+    /// Seconds a robot may take to connect or to answer a tick.
+    #[arg(long, default_value = "10", value_parser = parse_seconds)]
+    pub robot_timeout: f64,
+
+    /// An extra argument for one robot's process, as ID=ARG (repeatable), e.g. 3=--fault=crash@5.
+    #[arg(long, value_name = "ID=ARG", value_parser = parse_robot_arg)]
+    pub robot_arg: Vec<(usize, String)>,
+
+    #[command(flatten)]
+    pub run: RunArgs,
+}
+
+fn parse_robot_arg(text: &str) -> Result<(usize, String), String> {
+    let (id, arg) = text
+        .split_once('=')
+        .ok_or_else(|| format!("'{text}': expected ID=ARG"))?;
+    let id = id
+        .parse()
+        .map_err(|_| format!("'{id}' in '{text}': expected a robot id (0, 1, ...)"))?;
+    Ok((id, arg.to_string()))
 }
 
 #[derive(Debug, Args)]

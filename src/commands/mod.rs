@@ -6,6 +6,7 @@ mod calibrate;
 mod project_files;
 mod render_rig;
 mod run;
+mod sil;
 mod summary_table;
 mod view;
 mod vision_eval;
@@ -22,6 +23,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Command::Analyze(args) => analyze::run(&args),
         Command::Calibrate(args) => calibrate::run(&args),
         Command::VisionEval(args) => vision_eval::run(&args),
+        Command::Sil(args) => sil::run(&args),
         Command::View(args) => view::run(&args),
     }
 }

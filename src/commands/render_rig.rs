@@ -32,6 +32,35 @@ pub fn detector_model_path(args: &RenderArgs, model: &RobotModel) -> PathBuf {
     }
 }
 
+/// The robots' camera files in the order [`robot_cameras`] uses them: each calibration file
+/// and the robot's onboard maps when the model directory has them.
+pub fn robot_camera_files(args: &RenderArgs) -> Result<Vec<(PathBuf, Option<PathBuf>)>, CliError> {
+    let dir = resolve(&args.calibrations);
+    let maps_dir = args
+        .models
+        .clone()
+        .unwrap_or_else(|| models_dir(project_root()))
+        .join("calibration");
+    let mut files: Vec<PathBuf> = match std::fs::read_dir(&dir) {
+        Ok(entries) => entries
+            .filter_map(|e| e.ok().map(|e| e.path()))
+            .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+            .collect(),
+        Err(_) => Vec::new(),
+    };
+    files.sort();
+    let mut numbered = files
+        .into_iter()
+        .map(|f| {
+            let k = load_calibration(&f).map_err(|e| CliError::bad_input(e.to_string()))?;
+            let npz = maps_dir.join(format!("robot{}_unwarp_maps.npz", k.robot));
+            Ok((k.robot, f, npz.exists().then_some(npz)))
+        })
+        .collect::<Result<Vec<_>, CliError>>()?;
+    numbered.sort_by_key(|(robot, _, _)| *robot);
+    Ok(numbered.into_iter().map(|(_, f, m)| (f, m)).collect())
+}
+
 /// The robots' cameras: one per calibration file, with the robot's real unwarp maps when the
 /// model directory has them; the robot model's generic camera when there are no calibrations.
 pub fn robot_cameras(args: &RenderArgs, model: &RobotModel) -> Result<Vec<RobotCamera>, CliError> {

@@ -9,7 +9,9 @@ use serde::Serialize;
 use vswarm_controller::VisionParams;
 use vswarm_metrics::SwarmSummary;
 use vswarm_record::{Compression, McapRecorder, RunMetadata};
-use vswarm_sim::{NoObserver, Observer, SimConfig, Simulation, StartConfig, VisionSource};
+use vswarm_sim::{
+    NoObserver, Observer, RemoteBrains, SimConfig, Simulation, StartConfig, VisionSource,
+};
 use vswarm_spec::{load_arena, load_robot_model};
 
 use super::project_files::resolve;
@@ -49,6 +51,22 @@ fn compression(arg: CompressionArg) -> Compression {
 }
 
 pub fn run(args: &RunArgs) -> Result<(), CliError> {
+    run_with(args, None, false)
+}
+
+/// Where the robots' controllers run in a software-in-the-loop run, given the simulation's setup.
+pub type AttachBrains<'a> =
+    &'a dyn Fn(&Simulation, &RunArgs) -> Result<Box<dyn RemoteBrains>, CliError>;
+
+/// The `run` job; with `attach`, the controllers run where it puts them. `render+detector` then
+/// renders frames in the twin and leaves detection to the robots.
+/// With `fail_fast`, the first robot whose brain stops answering ends the run with an error (the
+/// recording up to then is kept).
+pub fn run_with(
+    args: &RunArgs,
+    attach: Option<AttachBrains>,
+    fail_fast: bool,
+) -> Result<(), CliError> {
     let arena_path = resolve(&args.arena);
     let model_path = resolve(&args.robot_model);
     let arena = load_arena(&arena_path).map_err(|e| CliError::bad_input(e.to_string()))?;
@@ -57,7 +75,11 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
     if args.detector_errors {
         model.detector.errors.enabled = true;
     }
-    let config = sim_config(args)?;
+    let mut config = sim_config(args)?;
+    let detector_in_twin = attach.is_none();
+    if !detector_in_twin && config.vision == VisionSource::RenderDetector {
+        config.vision = VisionSource::RenderGt;
+    }
     let mut sim = match config.vision {
         VisionSource::Oracle => Simulation::new(&arena, &model, &config),
         source => {
@@ -67,6 +89,10 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
         }
     }
     .map_err(|e| CliError::bad_input(format!("run: {e}")))?;
+    if let Some(attach) = attach {
+        let brains = attach(&sim, args)?;
+        sim = sim.with_remote_brains(brains);
+    }
 
     let mut recorder = if args.no_record {
         None
@@ -115,7 +141,7 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
         if ticks.is_multiple_of(500) {
             progress.set_position((s.progress() * 1000.0) as u64);
         }
-        stop.load(Ordering::SeqCst)
+        stop.load(Ordering::SeqCst) || (fail_fast && s.first_dead().is_some())
     });
     progress.finish_and_clear();
     if let Some(failure) = sim.failure() {
@@ -150,7 +176,14 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
         steps_without_wall_avoidance: summary.samples_without_wall_avoidance,
         recording,
     };
-    print_report(&report, args.json)
+    print_report(&report, args.json)?;
+    match sim.first_dead() {
+        Some((id, reason)) if fail_fast => Err(CliError::failed(format!(
+            "robot {id} failed at {:.2} s simulated (--fail-fast): {reason}",
+            sim.time()
+        ))),
+        _ => Ok(()),
+    }
 }
 
 fn sim_config(args: &RunArgs) -> Result<SimConfig, CliError> {

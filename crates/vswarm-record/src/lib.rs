@@ -15,7 +15,7 @@ mod scene;
 mod writer;
 
 pub use frames::{annotations_topic, calibration_topic, raw_image_topic, unwarped_image_topic};
-pub use messages::{AvoidanceMessage, StatusMessage, VisionMessage};
+pub use messages::{AvoidanceMessage, FaultMessage, LogMessage, StatusMessage, VisionMessage};
 pub use pending_file::PendingFile;
 pub use reader::{PoseFrame, ReadError, Recording};
 pub use writer::{Compression, McapRecorder, RecordError, RunMetadata};
@@ -40,6 +40,14 @@ pub fn status_topic(id: usize) -> String {
 pub fn vision_topic(id: usize) -> String {
     format!("/robot{id}/vision")
 }
+
+/// A robot program's log lines (software in the loop).
+pub fn log_topic(id: usize) -> String {
+    format!("/robot{id}/log")
+}
+
+/// Robots whose programs stopped answering (software in the loop).
+pub const FAULTS_TOPIC: &str = "/sil/faults";
 
 /// The frame id of robot `id` in transforms and the scene.
 pub fn robot_frame(id: usize) -> String {

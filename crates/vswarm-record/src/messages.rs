@@ -55,6 +55,37 @@ pub struct VisionMessage {
     pub dpsi: f64,
 }
 
+/// A log line of a robot's program.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct LogMessage {
+    pub time: f64,
+    pub line: String,
+}
+
+/// A robot whose program stopped answering, and why; its motors are held at 0 from then on.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct FaultMessage {
+    pub time: f64,
+    pub robot: usize,
+    pub reason: String,
+}
+
+pub(crate) const LOG_SCHEMA: &str = r#"{
+  "type": "object",
+  "title": "vswarm.RobotLog",
+  "properties": {"time": {"type": "number"}, "line": {"type": "string"}}
+}"#;
+
+pub(crate) const FAULT_SCHEMA: &str = r#"{
+  "type": "object",
+  "title": "vswarm.RobotFault",
+  "properties": {
+    "time": {"type": "number"},
+    "robot": {"type": "integer"},
+    "reason": {"type": "string"}
+  }
+}"#;
+
 /// Runs of set samples of a binary field.
 pub(crate) fn runs_of(field: &[bool]) -> Vec<[usize; 2]> {
     let mut runs = Vec::new();

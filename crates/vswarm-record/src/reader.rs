@@ -8,9 +8,9 @@ use foxglove::Decode;
 use foxglove::messages::FrameTransforms;
 use vswarm_physics::Pose2;
 
-use crate::messages::{AvoidanceMessage, StatusMessage, VisionMessage};
+use crate::messages::{AvoidanceMessage, FaultMessage, LogMessage, StatusMessage, VisionMessage};
 use crate::scene::heading_of;
-use crate::{AVOIDANCE_TOPIC, RUN_METADATA, TF_TOPIC};
+use crate::{AVOIDANCE_TOPIC, FAULTS_TOPIC, RUN_METADATA, TF_TOPIC};
 
 /// The robots' ground-truth poses at one instant.
 #[derive(Clone, Debug, PartialEq)]
@@ -46,6 +46,10 @@ pub struct Recording {
     pub vision: BTreeMap<usize, Vec<VisionMessage>>,
     /// Number of messages on each topic.
     pub topic_counts: BTreeMap<String, usize>,
+    /// Robots whose programs stopped answering (software in the loop).
+    pub faults: Vec<FaultMessage>,
+    /// Each robot program's log lines (software in the loop).
+    pub logs: BTreeMap<usize, Vec<LogMessage>>,
 }
 
 fn robot_of(topic: &str, suffix: &str) -> Option<usize> {
@@ -102,6 +106,12 @@ impl Recording {
                 let s: StatusMessage =
                     serde_json::from_slice(&message.data).map_err(|e| bad(&e))?;
                 rec.status.entry(id).or_default().push(s);
+            } else if topic == FAULTS_TOPIC {
+                let f: FaultMessage = serde_json::from_slice(&message.data).map_err(|e| bad(&e))?;
+                rec.faults.push(f);
+            } else if let Some(id) = robot_of(topic, "/log") {
+                let l: LogMessage = serde_json::from_slice(&message.data).map_err(|e| bad(&e))?;
+                rec.logs.entry(id).or_default().push(l);
             } else if let Some(id) = robot_of(topic, "/vision") {
                 let v: VisionMessage =
                     serde_json::from_slice(&message.data).map_err(|e| bad(&e))?;

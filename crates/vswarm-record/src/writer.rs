@@ -20,13 +20,14 @@ use vswarm_sim::{
 
 use crate::frames;
 use crate::messages::{
-    AVOIDANCE_SCHEMA, AvoidanceMessage, STATUS_SCHEMA, StatusMessage, VISION_SCHEMA, VisionMessage,
-    runs_of,
+    AVOIDANCE_SCHEMA, AvoidanceMessage, FAULT_SCHEMA, FaultMessage, LOG_SCHEMA, LogMessage,
+    STATUS_SCHEMA, StatusMessage, VISION_SCHEMA, VisionMessage, runs_of,
 };
 use crate::pending_file::PendingFile;
 use crate::scene;
 use crate::{
-    AVOIDANCE_TOPIC, POSES_TOPIC, RUN_METADATA, SCENE_TOPIC, TF_TOPIC, status_topic, vision_topic,
+    AVOIDANCE_TOPIC, FAULTS_TOPIC, POSES_TOPIC, RUN_METADATA, SCENE_TOPIC, TF_TOPIC, log_topic,
+    status_topic, vision_topic,
 };
 
 /// What the recording's metadata says about the run.
@@ -62,6 +63,7 @@ impl std::error::Error for RecordError {}
 
 struct RobotChannels {
     status: Arc<RawChannel>,
+    log: Option<Arc<RawChannel>>,
     vision: Arc<RawChannel>,
     raw_image: Channel<CompressedImage>,
     unwarped_image: Channel<CompressedImage>,
@@ -81,6 +83,7 @@ pub struct McapRecorder {
     poses: Channel<PosesInFrame>,
     scene: Channel<SceneUpdate>,
     avoidance: Arc<RawChannel>,
+    faults: Option<Arc<RawChannel>>,
     robots: Vec<RobotChannels>,
     metadata: RunMetadata,
     error: Option<String>,
@@ -158,6 +161,7 @@ impl McapRecorder {
         Ok(Self {
             path: path.to_path_buf(),
             avoidance,
+            faults: None,
             tf: ChannelBuilder::new(TF_TOPIC).context(&context).build(),
             poses: ChannelBuilder::new(POSES_TOPIC).context(&context).build(),
             scene: ChannelBuilder::new(SCENE_TOPIC).context(&context).build(),
@@ -190,6 +194,7 @@ impl McapRecorder {
                     "vswarm.RobotStatus",
                     STATUS_SCHEMA,
                 ),
+                log: None,
                 vision: json_channel(
                     &self.context,
                     vision_topic(k),
@@ -342,6 +347,43 @@ impl Observer for McapRecorder {
         };
         let channel = self.robot(s.robot).status.clone();
         self.log_json(&channel, s.time, &msg);
+    }
+
+    fn fault(&mut self, robot: usize, time: f64, reason: &str) {
+        let context = self.context.clone();
+        let channel = self
+            .faults
+            .get_or_insert_with(|| {
+                json_channel(
+                    &context,
+                    FAULTS_TOPIC.into(),
+                    "vswarm.RobotFault",
+                    FAULT_SCHEMA,
+                )
+            })
+            .clone();
+        let msg = FaultMessage {
+            time,
+            robot,
+            reason: reason.into(),
+        };
+        self.log_json(&channel, time, &msg);
+    }
+
+    fn log(&mut self, robot: usize, time: f64, line: &str) {
+        let context = self.context.clone();
+        self.robot(robot);
+        let channel = self.robots[robot]
+            .log
+            .get_or_insert_with(|| {
+                json_channel(&context, log_topic(robot), "vswarm.RobotLog", LOG_SCHEMA)
+            })
+            .clone();
+        let msg = LogMessage {
+            time,
+            line: line.into(),
+        };
+        self.log_json(&channel, time, &msg);
     }
 
     fn vision(&mut self, v: &VisionSample) {

@@ -260,6 +260,14 @@ impl Simulation {
         onboard_config(&self.config.controller, &self.model)
     }
 
+    /// The first robot (by id) whose brain stopped answering, and why.
+    pub fn first_dead(&self) -> Option<(usize, &str)> {
+        self.robots
+            .iter()
+            .enumerate()
+            .find_map(|(id, r)| Some((id, r.as_ref()?.dead.as_deref()?)))
+    }
+
     /// Why robot `id`'s brain stopped answering, if it did.
     pub fn dead_reason(&self, id: usize) -> Option<&str> {
         self.robots.get(id)?.as_ref()?.dead.as_deref()

@@ -1,0 +1,193 @@
+//! The robot binary's configuration (command line and the onboard environment variables) and its
+//! main loop.
+
+use std::path::{Path, PathBuf};
+
+use clap::{Parser, ValueEnum};
+use vswarm_camera::{FrameCamera, RemapPlan, UnwarpMaps};
+use vswarm_controller::{ControllerConfig, VisionParams};
+use vswarm_detector::Detector;
+use vswarm_spec::load_calibration;
+
+use crate::hardware::{Actuation, Hardware, HardwareError};
+use crate::onboard::Onboard;
+use crate::sim_link::SimLink;
+
+/// Which hardware the program drives.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum Backend {
+    /// The twin's lockstep link (`--connect`).
+    Sim,
+    /// The real Thymio (Aseba over D-Bus) and Pi camera: not built yet.
+    Thymio,
+}
+
+/// A misbehaviour to show on purpose, for the twin's fault tests.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Fault {
+    /// Abort the process at this simulated time.
+    CrashAt(f64),
+    /// Stop answering at this simulated time.
+    HangAt(f64),
+    /// Send bytes that are no message at this simulated time.
+    GarbageAt(f64),
+}
+
+fn parse_fault(text: &str) -> Result<Fault, String> {
+    let (kind, time) = text
+        .split_once('@')
+        .ok_or_else(|| format!("'{text}': expected crash@T, hang@T or garbage@T"))?;
+    let t: f64 = time
+        .parse()
+        .map_err(|_| format!("'{time}' in '{text}': expected a time in seconds"))?;
+    match kind {
+        "crash" => Ok(Fault::CrashAt(t)),
+        "hang" => Ok(Fault::HangAt(t)),
+        "garbage" => Ok(Fault::GarbageAt(t)),
+        _ => Err(format!(
+            "'{kind}' in '{text}': expected crash, hang or garbage"
+        )),
+    }
+}
+
+/// The onboard program of one swarm robot.
+#[derive(Debug, Parser)]
+#[command(name = "vswarm-robot", version)]
+pub struct RobotArgs {
+    /// This robot's id in the swarm.
+    #[arg(long)]
+    pub robot_id: u32,
+
+    /// The hardware to drive.
+    #[arg(long, value_enum, default_value = "sim")]
+    pub backend: Backend,
+
+    /// The twin's address for the sim backend: unix:PATH or tcp:HOST:PORT.
+    #[arg(long)]
+    pub connect: Option<String>,
+
+    /// The controller's whole configuration as JSON (what the twin writes for its robots).
+    #[arg(long, conflicts_with = "params")]
+    pub controller_config: Option<PathBuf>,
+
+    /// Vision-model parameters as JSON with the onboard keys (GAM, V0, ALP0, ALP1, BET0, BET1,
+    /// KAP); the environment variables of the same names override them.
+    #[arg(long)]
+    pub params: Option<PathBuf>,
+
+    /// This robot's fitted cameras (robot_models/calibration/robotN.toml): the unwarp maps are
+    /// generated from them unless --maps is given.
+    #[arg(long)]
+    pub calibration: Option<PathBuf>,
+
+    /// This robot's onboard unwarp maps (.npz with map1, map2).
+    #[arg(long)]
+    pub maps: Option<PathBuf>,
+
+    /// The detector model (TFLite), needed when the camera delivers raw frames.
+    #[arg(long)]
+    pub model: Option<PathBuf>,
+
+    /// Misbehave on purpose (tests of the twin): crash@T, hang@T or garbage@T.
+    #[arg(long, hide = true, value_parser = parse_fault)]
+    pub fault: Option<Fault>,
+}
+
+fn read_to_string(path: &Path, what: &str) -> Result<String, String> {
+    std::fs::read_to_string(path)
+        .map_err(|e| format!("{what} {}: cannot read: {e}", path.display()))
+}
+
+fn controller_config(args: &RobotArgs) -> Result<ControllerConfig, String> {
+    if let Some(path) = &args.controller_config {
+        let text = read_to_string(path, "controller config")?;
+        return serde_json::from_str(&text)
+            .map_err(|e| format!("controller config {}: {e}", path.display()));
+    }
+    let mut config = ControllerConfig::default();
+    let mut params: VisionParams = config.vision;
+    if let Some(path) = &args.params {
+        params = params
+            .merged_with_json(&read_to_string(path, "parameter file")?)
+            .map_err(|e| format!("parameter file {}: {e}", path.display()))?;
+    }
+    config.vision = params
+        .merged_with_env(|key| std::env::var(key).ok())
+        .map_err(|e| format!("environment: {e}"))?;
+    Ok(config)
+}
+
+fn unwarp_plan(args: &RobotArgs) -> Result<Option<RemapPlan>, String> {
+    let maps = match (&args.maps, &args.calibration) {
+        (Some(path), _) => UnwarpMaps::load_npz(path).map_err(|e| e.to_string())?,
+        (None, Some(path)) => {
+            let c = load_calibration(path).map_err(|e| e.to_string())?;
+            let raw = FrameCamera::new(c.fisheye, 320, 200);
+            let unwarped = FrameCamera::new(c.unwarped, 320, 200);
+            UnwarpMaps::from_models(&raw, &unwarped)
+        }
+        (None, None) => return Ok(None),
+    };
+    Ok(Some(RemapPlan::new(&maps, 320, 200)))
+}
+
+/// Runs the robot until the hardware says stop; the error names what went wrong.
+pub fn run_robot(args: &RobotArgs) -> Result<(), String> {
+    let config = controller_config(args)?;
+    let unwarp = unwarp_plan(args)?;
+    let detector = match &args.model {
+        Some(path) => Some(Detector::load(path).map_err(|e| e.to_string())?),
+        None => None,
+    };
+    let mut onboard = Onboard::new(config, unwarp, detector);
+    let mut link = match args.backend {
+        Backend::Thymio => {
+            return Err(
+                "--backend thymio: the real robot's backend (Aseba over D-Bus, Pi camera) is not built yet"
+                    .into(),
+            );
+        }
+        Backend::Sim => {
+            let address = args
+                .connect
+                .as_deref()
+                .ok_or("--backend sim needs --connect unix:PATH or tcp:HOST:PORT")?;
+            SimLink::connect(address, args.robot_id).map_err(|e| e.to_string())?
+        }
+    };
+    eprintln!(
+        "vswarm-robot {}: robot {} connected",
+        env!("CARGO_PKG_VERSION"),
+        args.robot_id
+    );
+    loop {
+        let sensed = match link.sense().map_err(|e| e.to_string())? {
+            Some(s) => s,
+            None => return Ok(()),
+        };
+        let time = sensed.time;
+        match args.fault {
+            Some(Fault::CrashAt(t)) if time >= t => std::process::abort(),
+            Some(Fault::HangAt(t)) if time >= t => loop {
+                std::thread::sleep(std::time::Duration::from_secs(3600));
+            },
+            Some(Fault::GarbageAt(t)) if time >= t => {
+                link.write_raw(&[12, 0, 0, 0, 0xff, 0xfe, 0xfd, 0xfc, 1, 2, 3, 4, 5, 6, 7, 8])
+                    .map_err(|e: HardwareError| e.to_string())?;
+                continue;
+            }
+            _ => {}
+        }
+        let (step, detections, log) = onboard.step(sensed)?;
+        for line in &log {
+            eprintln!("robot {}: {line}", args.robot_id);
+        }
+        link.actuate(&Actuation {
+            step: &step,
+            detections: detections.as_deref(),
+            field: onboard.field(),
+            log,
+        })
+        .map_err(|e| e.to_string())?;
+    }
+}

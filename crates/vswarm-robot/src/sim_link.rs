@@ -1,0 +1,151 @@
+//! The `sim` backend: the twin's lockstep link over a Unix socket or TCP on loopback.
+
+use std::io::{BufReader, BufWriter, Read, Write};
+use std::net::TcpStream;
+use std::os::unix::net::UnixStream;
+
+use image::RgbImage;
+use vswarm_protocol::{
+    CameraInput, PROTOCOL_VERSION, Reply, RobotMessage, TwinMessage, read_message, write_message,
+};
+
+use crate::hardware::{Actuation, CameraFrame, Hardware, HardwareError, Sensed};
+
+/// A connection to the twin that has passed the handshake.
+pub struct SimLink {
+    reader: BufReader<Box<dyn Read + Send>>,
+    writer: BufWriter<Box<dyn Write + Send>>,
+}
+
+impl SimLink {
+    /// Connects to `address` (`unix:PATH` or `tcp:HOST:PORT`), announces robot `robot_id` and
+    /// checks the twin's protocol version.
+    pub fn connect(address: &str, robot_id: u32) -> Result<Self, HardwareError> {
+        let (reader, writer): (Box<dyn Read + Send>, Box<dyn Write + Send>) =
+            if let Some(path) = address.strip_prefix("unix:") {
+                let s = UnixStream::connect(path)
+                    .map_err(|e| HardwareError(format!("connecting to {address}: {e}")))?;
+                let w = s.try_clone().map_err(|e| HardwareError(e.to_string()))?;
+                (Box::new(s), Box::new(w))
+            } else if let Some(host) = address.strip_prefix("tcp:") {
+                let s = TcpStream::connect(host)
+                    .map_err(|e| HardwareError(format!("connecting to {address}: {e}")))?;
+                s.set_nodelay(true)
+                    .map_err(|e| HardwareError(e.to_string()))?;
+                let w = s.try_clone().map_err(|e| HardwareError(e.to_string()))?;
+                (Box::new(s), Box::new(w))
+            } else {
+                return Err(HardwareError(format!(
+                    "--connect {address}: expected unix:PATH or tcp:HOST:PORT"
+                )));
+            };
+        let mut link = Self {
+            reader: BufReader::new(reader),
+            writer: BufWriter::new(writer),
+        };
+        write_message(
+            &mut link.writer,
+            &RobotMessage::Hello {
+                robot_id,
+                protocol_version: PROTOCOL_VERSION,
+                binary_version: env!("CARGO_PKG_VERSION").into(),
+            },
+        )
+        .map_err(|e| HardwareError(format!("sending hello: {e}")))?;
+        match read_message::<TwinMessage>(&mut link.reader) {
+            Ok(TwinMessage::Welcome { protocol_version })
+                if protocol_version == PROTOCOL_VERSION =>
+            {
+                Ok(link)
+            }
+            Ok(TwinMessage::Welcome { protocol_version }) => Err(HardwareError(format!(
+                "the twin speaks protocol version {protocol_version}; this robot binary speaks only version {PROTOCOL_VERSION}"
+            ))),
+            Ok(TwinMessage::Refused { reason }) => Err(HardwareError(format!(
+                "the twin refused this robot: {reason}"
+            ))),
+            Ok(other) => Err(HardwareError(format!(
+                "expected the twin's welcome, got {}",
+                message_name(&other)
+            ))),
+            Err(e) => Err(HardwareError(format!(
+                "waiting for the twin's welcome: {e}"
+            ))),
+        }
+    }
+
+    /// Writes raw bytes on the link (fault injection for tests).
+    pub fn write_raw(&mut self, bytes: &[u8]) -> Result<(), HardwareError> {
+        self.writer
+            .write_all(bytes)
+            .and_then(|()| self.writer.flush())
+            .map_err(|e| HardwareError(e.to_string()))
+    }
+}
+
+fn message_name(m: &TwinMessage) -> &'static str {
+    match m {
+        TwinMessage::Welcome { .. } => "a welcome",
+        TwinMessage::Refused { .. } => "a refusal",
+        TwinMessage::Tick(_) => "a tick",
+        TwinMessage::Shutdown => "a shutdown",
+    }
+}
+
+impl Hardware for SimLink {
+    fn sense(&mut self) -> Result<Option<Sensed>, HardwareError> {
+        match read_message::<TwinMessage>(&mut self.reader) {
+            Ok(TwinMessage::Tick(tick)) => {
+                let camera = match tick.camera {
+                    None => None,
+                    Some(CameraInput::Detections(d)) => Some(CameraFrame::Detections(d)),
+                    Some(CameraInput::Frame { width, height, rgb }) => Some(CameraFrame::Raw(
+                        RgbImage::from_raw(width, height, rgb).ok_or_else(|| {
+                            HardwareError(format!(
+                                "a {width} x {height} frame with the wrong number of bytes"
+                            ))
+                        })?,
+                    )),
+                };
+                Ok(Some(Sensed {
+                    time: tick.time,
+                    prox: tick.prox,
+                    camera,
+                }))
+            }
+            Ok(TwinMessage::Shutdown) => Ok(None),
+            Ok(other) => Err(HardwareError(format!(
+                "expected a tick, got {}",
+                message_name(&other)
+            ))),
+            Err(e) => Err(HardwareError(format!("reading the twin's tick: {e}"))),
+        }
+    }
+
+    fn actuate(&mut self, a: &Actuation) -> Result<(), HardwareError> {
+        let mut runs = Vec::new();
+        let mut start = None;
+        for (i, &set) in a.field.iter().enumerate() {
+            match (set, start) {
+                (true, None) => start = Some(i as u32),
+                (false, Some(s)) => {
+                    runs.push([s, i as u32]);
+                    start = None;
+                }
+                _ => {}
+            }
+        }
+        if let Some(s) = start {
+            runs.push([s, a.field.len() as u32]);
+        }
+        let reply = Reply {
+            step: *a.step,
+            detections: a.detections.map(<[_]>::to_vec),
+            field_runs: runs,
+            field_len: a.field.len() as u32,
+            log: a.log.clone(),
+        };
+        write_message(&mut self.writer, &RobotMessage::Reply(reply))
+            .map_err(|e| HardwareError(format!("sending the reply: {e}")))
+    }
+}

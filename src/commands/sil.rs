@@ -1,0 +1,68 @@
+//! `vswarm-twin sil`: the `run` job with each robot's controller in its own process of the onboard
+//! binary.
+
+use std::path::PathBuf;
+use std::time::Duration;
+
+use vswarm_sil::{FleetOptions, RobotFleet};
+use vswarm_sim::{RemoteBrains, Simulation};
+
+use super::render_rig::{detector_model_path, robot_camera_files};
+use super::run::run_with;
+use crate::cli::{RunArgs, SilArgs, VisionArg};
+use crate::error::CliError;
+
+pub fn run(args: &SilArgs) -> Result<(), CliError> {
+    if !args.robot_bin.is_file() {
+        return Err(CliError::bad_input(format!(
+            "--robot-bin {}: no such file (build it with `cargo build --release`: target/release/vswarm-robot)",
+            args.robot_bin.display()
+        )));
+    }
+    let socket_dir = tempfile::tempdir()
+        .map_err(|e| CliError::failed(format!("a directory for the robots' socket: {e}")))?;
+    let attach = |sim: &Simulation, run: &RunArgs| -> Result<Box<dyn RemoteBrains>, CliError> {
+        let config_path = socket_dir.path().join("controller.json");
+        let config = serde_json::to_string(&sim.onboard_controller_config())
+            .map_err(|e| CliError::failed(format!("the controller config: {e}")))?;
+        std::fs::write(&config_path, config)
+            .map_err(|e| CliError::failed(format!("{}: {e}", config_path.display())))?;
+        let mut common_args = vec![
+            "--controller-config".to_string(),
+            config_path.display().to_string(),
+        ];
+        let mut robot_args = args.robot_arg.clone();
+        let frames = run.vision == VisionArg::RenderDetector;
+        if frames {
+            let model = detector_model_path(&run.render, sim.model());
+            common_args.push("--model".into());
+            common_args.push(model.display().to_string());
+            let cameras = robot_camera_files(&run.render)?;
+            if cameras.is_empty() {
+                return Err(CliError::bad_input(format!(
+                    "--calibrations {}: no robot calibration files",
+                    run.render.calibrations.display()
+                )));
+            }
+            for id in 0..sim.config().robots {
+                let (calibration, maps): &(PathBuf, Option<PathBuf>) = &cameras[id % cameras.len()];
+                robot_args.push((id, format!("--calibration={}", calibration.display())));
+                if let Some(maps) = maps {
+                    robot_args.push((id, format!("--maps={}", maps.display())));
+                }
+            }
+        }
+        let options = FleetOptions {
+            robot_bin: args.robot_bin.clone(),
+            common_args,
+            robot_args,
+            timeout: Duration::from_secs_f64(args.robot_timeout),
+            frames,
+            socket_dir: socket_dir.path().to_path_buf(),
+        };
+        let fleet = RobotFleet::start(sim.config().robots, options)
+            .map_err(|e| CliError::bad_input(format!("sil: {e}")))?;
+        Ok(Box::new(fleet))
+    };
+    run_with(&args.run, Some(&attach), args.fail_fast)
+}

@@ -1,0 +1,314 @@
+//! Software in the loop from the command line: the same trajectories as an in-process run, robot
+//! faults named and survived, no process left behind, versions checked.
+
+mod common;
+
+use std::io::{BufReader, BufWriter};
+use std::os::unix::net::UnixListener;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::time::Duration;
+
+use common::{json, vswarm};
+use vswarm_protocol::{RobotMessage, TwinMessage, read_message, write_message};
+use vswarm_record::{FaultMessage, Recording};
+use vswarm_spec::models::models_for_test;
+
+const MODEL: &str = "thymio_ssd_fpnlite320_unwarped_uint8.tflite";
+
+fn root() -> &'static Path {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// A copy of the robot binary at a path of this test's own, so that its processes can be told
+/// from those of tests running beside it.
+fn own_robot_bin(dir: &Path) -> PathBuf {
+    let bin = dir.join("vswarm-robot");
+    std::fs::copy(env!("CARGO_BIN_EXE_vswarm-robot"), &bin).unwrap();
+    bin
+}
+
+/// Processes whose command line starts with `bin`.
+fn processes_of(bin: &Path) -> Vec<String> {
+    let needle = bin.to_string_lossy().into_owned();
+    std::fs::read_dir("/proc")
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .filter_map(|e| {
+            let cmdline = std::fs::read(e.path().join("cmdline")).ok()?;
+            let first = cmdline.split(|b| *b == 0).next()?;
+            (String::from_utf8_lossy(first) == needle)
+                .then(|| e.file_name().to_string_lossy().into())
+        })
+        .collect()
+}
+
+/// The largest difference between two recordings' ground-truth poses (x, y, heading), which must
+/// cover the same instants.
+fn largest_pose_difference(a: &Recording, b: &Recording) -> f64 {
+    assert_eq!(a.poses.len(), b.poses.len());
+    let mut largest = 0.0f64;
+    for (fa, fb) in a.poses.iter().zip(&b.poses) {
+        assert_eq!(fa.time, fb.time);
+        assert_eq!(fa.robots.len(), fb.robots.len());
+        for ((ia, pa), (ib, pb)) in fa.robots.iter().zip(&fb.robots) {
+            assert_eq!(ia, ib);
+            for d in [pa.x - pb.x, pa.y - pb.y, pa.theta - pb.theta] {
+                largest = largest.max(d.abs());
+            }
+        }
+    }
+    largest
+}
+
+#[test]
+fn sil_gives_the_in_process_trajectories_exactly() {
+    let dir = tempfile::tempdir().unwrap();
+    let bin = own_robot_bin(dir.path());
+    let common = ["--duration", "30", "--seed", "4", "--json"];
+    let run = json(&vswarm(
+        &[&["run", "--out", "run.mcap"], &common[..]].concat(),
+        dir.path(),
+    ));
+    let sil = json(&vswarm(
+        &[
+            &[
+                "sil",
+                "--robot-bin",
+                bin.to_str().unwrap(),
+                "--out",
+                "sil.mcap",
+            ],
+            &common[..],
+        ]
+        .concat(),
+        dir.path(),
+    ));
+    let a = Recording::read(&dir.path().join("run.mcap")).unwrap();
+    let b = Recording::read(&dir.path().join("sil.mcap")).unwrap();
+    assert_eq!(a.poses.len(), 900, "30 s at 30 Hz");
+    let largest = largest_pose_difference(&a, &b);
+    assert_eq!(largest, 0.0, "largest pose difference {largest}");
+    assert_eq!(a.status, b.status, "prox, targets, wheels and modes");
+    assert_eq!(a.vision, b.vision, "boxes, fields, dv and dpsi");
+    assert_eq!(run["polarization"], sil["polarization"]);
+    assert!(processes_of(&bin).is_empty(), "robot processes left");
+}
+
+#[test]
+fn sil_with_the_real_detector_in_the_robots_matches_the_in_process_pipeline() {
+    let Some(models) = models_for_test(root(), MODEL, "render+detector sil") else {
+        return;
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let bin = own_robot_bin(dir.path());
+    let model = models.join(MODEL);
+    let common = [
+        "--vision",
+        "render+detector",
+        "--model",
+        model.to_str().unwrap(),
+        "--duration",
+        "2",
+        "--robots",
+        "3",
+        "--seed",
+        "2",
+        "--frame-record-hz",
+        "0",
+    ];
+    let o = vswarm(
+        &[&["run", "--out", "run.mcap"], &common[..]].concat(),
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = vswarm(
+        &[
+            &[
+                "sil",
+                "--robot-bin",
+                bin.to_str().unwrap(),
+                "--out",
+                "sil.mcap",
+            ],
+            &common[..],
+        ]
+        .concat(),
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let a = Recording::read(&dir.path().join("run.mcap")).unwrap();
+    let b = Recording::read(&dir.path().join("sil.mcap")).unwrap();
+    assert_eq!(largest_pose_difference(&a, &b), 0.0);
+    assert_eq!(
+        a.vision, b.vision,
+        "the robots' own detections equal the twin's"
+    );
+    let detections: usize = b
+        .vision
+        .values()
+        .flatten()
+        .map(|v| v.detections.len())
+        .sum();
+    assert!(detections > 0, "the detector found nothing in 2 s");
+}
+
+fn faults(recording: &Path) -> Vec<FaultMessage> {
+    Recording::read(recording).unwrap().faults
+}
+
+#[test]
+fn crashed_hung_and_garbled_robots_are_named_and_the_rest_go_on() {
+    let dir = tempfile::tempdir().unwrap();
+    let bin = own_robot_bin(dir.path());
+    let o = vswarm(
+        &[
+            "sil",
+            "--robot-bin",
+            bin.to_str().unwrap(),
+            "--robots",
+            "4",
+            "--duration",
+            "12",
+            "--robot-timeout",
+            "1",
+            "--robot-arg",
+            "1=--fault=crash@4",
+            "--robot-arg",
+            "2=--fault=hang@5",
+            "--robot-arg",
+            "3=--fault=garbage@6",
+            "--out",
+            "f.mcap",
+            "--json",
+        ],
+        dir.path(),
+    );
+    let report = json(&o);
+    assert_eq!(report["simulated_s"], 12.0);
+    let found = faults(&dir.path().join("f.mcap"));
+    let robots: Vec<usize> = found.iter().map(|f| f.robot).collect();
+    assert_eq!(robots, vec![1, 2, 3], "{found:?}");
+    assert!(found[0].reason.contains("exited"), "{}", found[0].reason);
+    assert!(found[1].reason.contains("no answer"), "{}", found[1].reason);
+    assert!(found[2].reason.contains("malformed"), "{}", found[2].reason);
+    assert!((found[0].time - 4.0).abs() < 0.05 && (found[2].time - 6.0).abs() < 0.05);
+    let r = Recording::read(&dir.path().join("f.mcap")).unwrap();
+    let last = |id: usize| r.status[&id].last().unwrap().targets;
+    assert_ne!(last(0), [0, 0], "the healthy robot still drives");
+    for id in 1..4 {
+        assert_eq!(last(id), [0, 0], "dead robot {id} stopped");
+    }
+    assert!(processes_of(&bin).is_empty(), "robot processes left");
+}
+
+#[test]
+fn fail_fast_ends_the_run_at_the_first_fault() {
+    let dir = tempfile::tempdir().unwrap();
+    let bin = own_robot_bin(dir.path());
+    let o = vswarm(
+        &[
+            "sil",
+            "--robot-bin",
+            bin.to_str().unwrap(),
+            "--robots",
+            "3",
+            "--duration",
+            "20",
+            "--robot-arg",
+            "2=--fault=crash@3",
+            "--fail-fast",
+            "--out",
+            "f.mcap",
+        ],
+        dir.path(),
+    );
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{stderr}");
+    assert!(
+        stderr.contains("robot 2") && stderr.contains("--fail-fast"),
+        "{stderr}"
+    );
+    assert!(processes_of(&bin).is_empty(), "robot processes left");
+}
+
+#[test]
+fn ctrl_c_leaves_a_valid_recording_and_no_robot_process() {
+    let dir = tempfile::tempdir().unwrap();
+    let bin = own_robot_bin(dir.path());
+    let child = Command::new(env!("CARGO_BIN_EXE_vswarm-twin"))
+        .args(["sil", "--robot-bin", bin.to_str().unwrap()])
+        .args(["--duration", "36000", "--json", "--out", "long.mcap"])
+        .current_dir(dir.path())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(Duration::from_millis(2000));
+    assert_eq!(
+        processes_of(&bin).len(),
+        10,
+        "ten robot processes while running"
+    );
+    Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    let o = child.wait_with_output().unwrap();
+    let report = json(&o);
+    assert_eq!(report["interrupted"], true);
+    let r = Recording::read(&dir.path().join("long.mcap")).unwrap();
+    assert!(!r.poses.is_empty());
+    assert!(processes_of(&bin).is_empty(), "robot processes left");
+}
+
+#[test]
+fn the_robot_refuses_a_protocol_version_it_does_not_speak() {
+    let dir = tempfile::tempdir().unwrap();
+    let socket = dir.path().join("fake-twin.sock");
+    let listener = UnixListener::bind(&socket).unwrap();
+    let robot = Command::new(env!("CARGO_BIN_EXE_vswarm-robot"))
+        .args(["--robot-id", "7", "--connect"])
+        .arg(format!("unix:{}", socket.display()))
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let (stream, _) = listener.accept().unwrap();
+    let mut reader = BufReader::new(stream.try_clone().unwrap());
+    let mut writer = BufWriter::new(stream);
+    let hello: RobotMessage = read_message(&mut reader).unwrap();
+    assert!(matches!(
+        hello,
+        RobotMessage::Hello {
+            robot_id: 7,
+            protocol_version: 1,
+            ..
+        }
+    ));
+    write_message(
+        &mut writer,
+        &TwinMessage::Welcome {
+            protocol_version: 99,
+        },
+    )
+    .unwrap();
+    let o = robot.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{stderr}");
+    assert!(
+        stderr.contains("protocol version 99") && stderr.contains("only version 1"),
+        "{stderr}"
+    );
+}
+
+#[test]
+fn a_missing_robot_binary_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    common::assert_refused(
+        &["sil", "--robot-bin", "no/such/vswarm-robot"],
+        &[],
+        "no/such/vswarm-robot",
+        dir.path(),
+        ".mcap",
+    );
+}
