@@ -43,7 +43,7 @@ fn main() {
                     "--controller-config".into(),
                     config_path.display().to_string(),
                 ],
-                robot_args: Vec::new(),
+                robot_args: std::sync::Arc::new(|_| Vec::new()),
                 timeout: Duration::from_secs(10),
                 frames: false,
                 socket_dir: dir.path().to_path_buf(),

@@ -236,6 +236,10 @@ pub struct RunArgs {
     #[arg(long, value_name = "PATH", default_value = "run.mcap")]
     pub out: PathBuf,
 
+    /// Scenario file (TOML): robots put down or taken out at given times.
+    #[arg(long, value_name = "FILE")]
+    pub scenario: Option<PathBuf>,
+
     /// Do not write a recording.
     #[arg(long)]
     pub no_record: bool,

@@ -194,6 +194,29 @@ fn bad_input_is_refused_with_one_line_and_no_file() {
     refused(&["--substep-hz", "100"], "substep rate 100", d);
     refused(&["--arena", "nowhere.toml"], "nowhere.toml", d);
     refused(&["--compression", "gzip"], "'gzip' for '--compression", d);
+    let scenario = |name: &str, text: &str| {
+        let path = d.join(name);
+        std::fs::write(&path, text).unwrap();
+        path.to_string_lossy().into_owned()
+    };
+    let typo = scenario("typo.toml", "[[event]]\ntime_s = 5\nremvoe = 2\n");
+    refused(&["--scenario", &typo], "unknown field `remvoe`", d);
+    let absent = scenario("absent.toml", "[[event]]\ntime_s = 5\nremove = 12\n");
+    refused(&["--scenario", &absent], "remove = 12: no robot 12", d);
+    let outside = scenario(
+        "outside.toml",
+        "[[event]]\ntime_s = 1\nadd = { x_m = 20.0, y_m = 1.0, heading_deg = 0.0 }\n",
+    );
+    refused(
+        &["--scenario", &outside],
+        "does not fit on the 9 x 6 m floor",
+        d,
+    );
+    let both = scenario(
+        "both.toml",
+        "[[event]]\ntime_s = 1\nremove = 1\nadd = { x_m = 2.0, y_m = 1.0, heading_deg = 0.0 }\n",
+    );
+    refused(&["--scenario", &both], "key `event[0]`: expected exactly one", d);
 }
 
 /// The official Python reader, when installed (CI installs it; elsewhere the test says why it skips).

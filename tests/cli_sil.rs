@@ -158,6 +158,58 @@ fn faults(recording: &Path) -> Vec<FaultMessage> {
 }
 
 #[test]
+fn robots_join_and_leave_alike_in_process_and_in_the_loop() {
+    let dir = tempfile::tempdir().unwrap();
+    let bin = own_robot_bin(dir.path());
+    let scenario = root().join("scenarios/join_and_leave.toml");
+    let common = [
+        "--duration",
+        "130",
+        "--scenario",
+        scenario.to_str().unwrap(),
+    ];
+    let o = vswarm(
+        &[&["run", "--out", "run.mcap"], &common[..]].concat(),
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = vswarm(
+        &[
+            &[
+                "sil",
+                "--robot-bin",
+                bin.to_str().unwrap(),
+                "--out",
+                "sil.mcap",
+            ],
+            &common[..],
+        ]
+        .concat(),
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let a = Recording::read(&dir.path().join("run.mcap")).unwrap();
+    let b = Recording::read(&dir.path().join("sil.mcap")).unwrap();
+    assert_eq!(largest_pose_difference(&a, &b), 0.0);
+    let ids_at = |t: f64| -> Vec<usize> {
+        let frame = a.poses.iter().find(|f| f.time >= t).unwrap();
+        frame.robots.iter().map(|(id, _)| *id).collect()
+    };
+    assert_eq!(ids_at(59.0), (0..10).collect::<Vec<_>>());
+    assert_eq!(ids_at(61.0), (0..11).collect::<Vec<_>>());
+    assert!(!ids_at(91.0).contains(&3) && ids_at(91.0).len() == 10);
+    assert!(ids_at(121.0).contains(&11) && ids_at(121.0).len() == 11);
+    // The newcomer drives off: it moved well away from where it was put down.
+    let newcomer = |t: f64| {
+        let frame = a.poses.iter().find(|f| f.time >= t).unwrap();
+        frame.robots.iter().find(|(id, _)| *id == 10).unwrap().1
+    };
+    let (p0, p1) = (newcomer(60.5), newcomer(89.0));
+    assert!((p1.x - p0.x).hypot(p1.y - p0.y) > 0.3, "{p0:?} -> {p1:?}");
+    assert!(processes_of(&bin).is_empty(), "robot processes left");
+}
+
+#[test]
 fn crashed_hung_and_garbled_robots_are_named_and_the_rest_go_on() {
     let dir = tempfile::tempdir().unwrap();
     let bin = own_robot_bin(dir.path());

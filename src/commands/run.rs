@@ -12,7 +12,7 @@ use vswarm_record::{Compression, McapRecorder, RunMetadata};
 use vswarm_sim::{
     NoObserver, Observer, RemoteBrains, SimConfig, Simulation, StartConfig, VisionSource,
 };
-use vswarm_spec::{load_arena, load_robot_model};
+use vswarm_spec::{load_arena, load_robot_model, load_scenario};
 
 use super::project_files::resolve;
 use super::render_rig::render_rig;
@@ -89,6 +89,13 @@ pub fn run_with(
         }
     }
     .map_err(|e| CliError::bad_input(format!("run: {e}")))?;
+    if let Some(path) = &args.scenario {
+        let path = resolve(path);
+        let scenario = load_scenario(&path).map_err(|e| CliError::bad_input(e.to_string()))?;
+        sim = sim
+            .with_scenario(&scenario)
+            .map_err(|e| CliError::bad_input(format!("{}: {e}", path.display())))?;
+    }
     if let Some(attach) = attach {
         let brains = attach(&sim, args)?;
         sim = sim.with_remote_brains(brains);

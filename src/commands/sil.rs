@@ -2,6 +2,7 @@
 //! binary.
 
 use std::path::PathBuf;
+use std::sync::Arc;
 use std::time::Duration;
 
 use vswarm_sil::{FleetOptions, RobotFleet};
@@ -31,27 +32,37 @@ pub fn run(args: &SilArgs) -> Result<(), CliError> {
             "--controller-config".to_string(),
             config_path.display().to_string(),
         ];
-        let mut robot_args = args.robot_arg.clone();
+        let extra = args.robot_arg.clone();
         let frames = run.vision == VisionArg::RenderDetector;
+        let mut cameras: Vec<(PathBuf, Option<PathBuf>)> = Vec::new();
         if frames {
             let model = detector_model_path(&run.render, sim.model());
             common_args.push("--model".into());
             common_args.push(model.display().to_string());
-            let cameras = robot_camera_files(&run.render)?;
+            cameras = robot_camera_files(&run.render)?;
             if cameras.is_empty() {
                 return Err(CliError::bad_input(format!(
                     "--calibrations {}: no robot calibration files",
                     run.render.calibrations.display()
                 )));
             }
-            for id in 0..sim.config().robots {
-                let (calibration, maps): &(PathBuf, Option<PathBuf>) = &cameras[id % cameras.len()];
-                robot_args.push((id, format!("--calibration={}", calibration.display())));
+        }
+        // Robot i uses the cameras the renderer gives it: those of calibration (i mod n).
+        let robot_args = Arc::new(move |id: usize| {
+            let mut a: Vec<String> = extra
+                .iter()
+                .filter(|(r, _)| *r == id)
+                .map(|(_, arg)| arg.clone())
+                .collect();
+            if !cameras.is_empty() {
+                let (calibration, maps) = &cameras[id % cameras.len()];
+                a.push(format!("--calibration={}", calibration.display()));
                 if let Some(maps) = maps {
-                    robot_args.push((id, format!("--maps={}", maps.display())));
+                    a.push(format!("--maps={}", maps.display()));
                 }
             }
-        }
+            a
+        });
         let options = FleetOptions {
             robot_bin: args.robot_bin.clone(),
             common_args,

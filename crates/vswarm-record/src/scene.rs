@@ -1,8 +1,8 @@
 //! Foxglove messages of the scene: arena and robot shapes, robot transforms and poses.
 
 use foxglove::messages::{
-    Color, CubePrimitive, FrameTransform, Pose, PosesInFrame, Quaternion, SceneEntity, SceneUpdate,
-    Timestamp, Vector3,
+    Color, CubePrimitive, FrameTransform, Pose, PosesInFrame, Quaternion, SceneEntity,
+    SceneEntityDeletion, SceneUpdate, Timestamp, Vector3, scene_entity_deletion,
 };
 use vswarm_physics::Pose2;
 use vswarm_spec::{Arena, RobotModel};
@@ -186,4 +186,25 @@ pub(crate) fn poses(robots: &[(usize, Pose2)], nanos: u64) -> PosesInFrame {
 /// A robot's heading from a yaw quaternion.
 pub(crate) fn heading_of(q: &Quaternion) -> f64 {
     2.0 * q.z.atan2(q.w)
+}
+
+/// The scene after robots entered or left: every present robot's entity again, and the removal
+/// of the entities of `gone`.
+pub(crate) fn scene_change(
+    arena: &Arena,
+    model: &RobotModel,
+    present: &[usize],
+    gone: &[usize],
+    nanos: u64,
+) -> SceneUpdate {
+    let mut update = scene(arena, model, present, nanos);
+    update.deletions = gone
+        .iter()
+        .map(|&id| SceneEntityDeletion {
+            timestamp: Some(timestamp(nanos)),
+            r#type: scene_entity_deletion::Type::MatchingId as i32,
+            id: robot_frame(id),
+        })
+        .collect();
+    update
 }

@@ -93,6 +93,8 @@ pub struct McapRecorder {
     frame_interval: Option<f64>,
     /// Reused for every JSON message.
     json_buffer: Vec<u8>,
+    /// The robots the scene shows.
+    scene_robots: Vec<usize>,
 }
 
 fn json_channel(
@@ -174,6 +176,7 @@ impl McapRecorder {
             frame_size: (1.0, 1.0),
             frame_interval: None,
             json_buffer: Vec::new(),
+            scene_robots: Vec::new(),
         })
     }
 
@@ -307,6 +310,7 @@ impl Observer for McapRecorder {
         let update = scene::scene(sim.arena(), sim.model(), &ids, 0);
         self.scene.log_with_time(&update, 0u64);
         self.messages += 1;
+        self.scene_robots = ids;
     }
 
     fn poses(&mut self, sample: &PoseSample) {
@@ -347,6 +351,24 @@ impl Observer for McapRecorder {
         };
         let channel = self.robot(s.robot).status.clone();
         self.log_json(&channel, s.time, &msg);
+    }
+
+    fn robots_changed(&mut self, sim: &Simulation) {
+        let ids: Vec<usize> = sim.poses().iter().map(|(id, _)| *id).collect();
+        for &id in &ids {
+            self.robot(id);
+        }
+        let gone: Vec<usize> = self
+            .scene_robots
+            .iter()
+            .copied()
+            .filter(|id| !ids.contains(id))
+            .collect();
+        let t = nanos(sim.time());
+        let update = scene::scene_change(sim.arena(), sim.model(), &ids, &gone, t);
+        self.scene.log_with_time(&update, t);
+        self.messages += 1;
+        self.scene_robots = ids;
     }
 
     fn fault(&mut self, robot: usize, time: f64, reason: &str) {

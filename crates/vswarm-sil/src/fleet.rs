@@ -16,15 +16,18 @@ use vswarm_protocol::{
 };
 use vswarm_sim::{BrainInput, BrainOutput, Delivery, RemoteBrains};
 
+/// Extra arguments for the robot of a given id.
+pub type RobotArgs = Arc<dyn Fn(usize) -> Vec<String> + Send + Sync>;
+
 /// How to start the robots.
-#[derive(Clone, Debug)]
+#[derive(Clone)]
 pub struct FleetOptions {
     /// The onboard binary.
     pub robot_bin: PathBuf,
     /// Arguments for every robot, after `--robot-id N --connect unix:PATH`.
     pub common_args: Vec<String>,
     /// Extra arguments per robot id.
-    pub robot_args: Vec<(usize, String)>,
+    pub robot_args: RobotArgs,
     /// How long a robot may take to connect and to answer a tick.
     pub timeout: Duration,
     /// Whether robots get raw frames (they run their detector) rather than detections.
@@ -50,6 +53,7 @@ struct RobotProcess {
     child: Child,
     link: Option<(BufReader<UnixStream>, BufWriter<UnixStream>)>,
     stderr: Arc<Mutex<VecDeque<String>>>,
+    gone: bool,
 }
 
 impl RobotProcess {
@@ -69,6 +73,12 @@ impl RobotProcess {
         self.link = None;
         let _ = self.child.kill();
         let _ = self.child.wait();
+        self.gone = true;
+    }
+
+    /// Whether the robot was taken out or killed.
+    fn gone(&self) -> bool {
+        self.gone
     }
 }
 
@@ -77,6 +87,7 @@ pub struct RobotFleet {
     robots: Vec<RobotProcess>,
     options: FleetOptions,
     socket: PathBuf,
+    listener: UnixListener,
 }
 
 impl RobotFleet {
@@ -92,66 +103,70 @@ impl RobotFleet {
             .map_err(|e| FleetError(e.to_string()))?;
         let mut fleet = Self {
             robots: Vec::new(),
-            options: options.clone(),
-            socket: socket.clone(),
+            options,
+            socket,
+            listener,
         };
         for id in 0..count {
-            let mut command = Command::new(&options.robot_bin);
-            command
-                .arg("--robot-id")
-                .arg(id.to_string())
-                .arg("--connect")
-                .arg(format!("unix:{}", socket.display()))
-                .args(&options.common_args)
-                .args(
-                    options
-                        .robot_args
-                        .iter()
-                        .filter(|(r, _)| *r == id)
-                        .map(|(_, a)| a),
-                )
-                .stdin(Stdio::null())
-                .stdout(Stdio::null())
-                .stderr(Stdio::piped())
-                // Its own process group: a Ctrl-C at the terminal reaches the twin, which then
-                // shuts the robots down.
-                .process_group(0);
-            let mut child = command.spawn().map_err(|e| {
-                FleetError(format!(
-                    "--robot-bin {}: cannot start robot {id}: {e}",
-                    options.robot_bin.display()
-                ))
-            })?;
-            let stderr = Arc::new(Mutex::new(VecDeque::new()));
-            if let Some(pipe) = child.stderr.take() {
-                let lines = stderr.clone();
-                std::thread::spawn(move || {
-                    for line in BufReader::new(pipe).lines().map_while(Result::ok) {
-                        if let Ok(mut l) = lines.lock() {
-                            l.push_back(line);
-                            if l.len() > 5 {
-                                l.pop_front();
-                            }
-                        }
-                    }
-                });
-            }
-            fleet.robots.push(RobotProcess {
-                child,
-                link: None,
-                stderr,
-            });
+            fleet.spawn(id)?;
         }
-        fleet.connect_all(&listener)?;
+        fleet.connect_all()?;
         Ok(fleet)
     }
 
-    fn connect_all(&mut self, listener: &UnixListener) -> Result<(), FleetError> {
+    /// Starts the process of robot `id` (the next id in turn).
+    fn spawn(&mut self, id: usize) -> Result<(), FleetError> {
+        let options = &self.options;
+        let mut command = Command::new(&options.robot_bin);
+        command
+            .arg("--robot-id")
+            .arg(id.to_string())
+            .arg("--connect")
+            .arg(format!("unix:{}", self.socket.display()))
+            .args(&options.common_args)
+            .args((options.robot_args)(id))
+            .stdin(Stdio::null())
+            .stdout(Stdio::null())
+            .stderr(Stdio::piped())
+            // Its own process group: a Ctrl-C at the terminal reaches the twin, which then shuts
+            // the robots down.
+            .process_group(0);
+        let mut child = command.spawn().map_err(|e| {
+            FleetError(format!(
+                "--robot-bin {}: cannot start robot {id}: {e}",
+                options.robot_bin.display()
+            ))
+        })?;
+        let stderr = Arc::new(Mutex::new(VecDeque::new()));
+        if let Some(pipe) = child.stderr.take() {
+            let lines = stderr.clone();
+            std::thread::spawn(move || {
+                for line in BufReader::new(pipe).lines().map_while(Result::ok) {
+                    if let Ok(mut l) = lines.lock() {
+                        l.push_back(line);
+                        if l.len() > 5 {
+                            l.pop_front();
+                        }
+                    }
+                }
+            });
+        }
+        self.robots.push(RobotProcess {
+            child,
+            link: None,
+            stderr,
+            gone: false,
+        });
+        Ok(())
+    }
+
+    /// Waits until every started robot has connected and passed the handshake.
+    fn connect_all(&mut self) -> Result<(), FleetError> {
         let deadline = Instant::now() + self.options.timeout;
-        let mut connected = 0;
-        while connected < self.robots.len() {
+        while self.robots.iter().any(|r| r.link.is_none() && !r.gone()) {
             for (id, robot) in self.robots.iter_mut().enumerate() {
                 if robot.link.is_none()
+                    && !robot.gone
                     && let Ok(Some(status)) = robot.child.try_wait()
                 {
                     std::thread::sleep(Duration::from_millis(50));
@@ -161,18 +176,15 @@ impl RobotFleet {
                     )));
                 }
             }
-            match listener.accept() {
-                Ok((stream, _)) => {
-                    self.handshake(stream)?;
-                    connected += 1;
-                }
+            match self.listener.accept() {
+                Ok((stream, _)) => self.handshake(stream)?,
                 Err(e) if e.kind() == std::io::ErrorKind::WouldBlock => {
                     if Instant::now() > deadline {
                         let missing: Vec<String> = self
                             .robots
                             .iter()
                             .enumerate()
-                            .filter(|(_, r)| r.link.is_none())
+                            .filter(|(_, r)| r.link.is_none() && !r.gone())
                             .map(|(i, _)| i.to_string())
                             .collect();
                         return Err(FleetError(format!(
@@ -341,6 +353,37 @@ impl RemoteBrains for RobotFleet {
 
     fn wants_frames(&self) -> bool {
         self.options.frames
+    }
+
+    fn add_robot(&mut self, robot: usize) -> Result<(), String> {
+        if robot != self.robots.len() {
+            return Err(format!(
+                "robot {robot}: the next robot's id is {}",
+                self.robots.len()
+            ));
+        }
+        let started = self.spawn(robot).and_then(|()| self.connect_all());
+        if let Err(e) = started {
+            if let Some(r) = self.robots.get_mut(robot) {
+                r.kill();
+            }
+            return Err(e.to_string());
+        }
+        Ok(())
+    }
+
+    fn remove_robot(&mut self, robot: usize) {
+        if let Some(r) = self.robots.get_mut(robot) {
+            if let Some((_, writer)) = r.link.as_mut() {
+                let _ = write_message(writer, &TwinMessage::Shutdown);
+            }
+            r.link = None;
+            let deadline = Instant::now() + Duration::from_secs(1);
+            while Instant::now() < deadline && matches!(r.child.try_wait(), Ok(None)) {
+                std::thread::sleep(Duration::from_millis(2));
+            }
+            r.kill();
+        }
     }
 }
 

@@ -43,4 +43,10 @@ pub trait RemoteBrains {
 
     /// Whether the robots want raw frames (they run the detector) rather than detections.
     fn wants_frames(&self) -> bool;
+
+    /// Brings up the brain of robot `robot`, which has just entered the arena.
+    fn add_robot(&mut self, robot: usize) -> Result<(), String>;
+
+    /// Shuts down the brain of robot `robot`, which has just left the arena.
+    fn remove_robot(&mut self, robot: usize);
 }

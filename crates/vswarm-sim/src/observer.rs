@@ -71,6 +71,8 @@ pub trait Observer {
     fn vision(&mut self, _sample: &VisionSample) {}
     /// Called at each camera frame of a rendered vision source, for each robot.
     fn frame(&mut self, _sample: &FrameSample) {}
+    /// Robots entered or left the arena (scenario events); `sim` holds the new set.
+    fn robots_changed(&mut self, _sim: &Simulation) {}
     /// Robot `robot`'s brain stopped answering at `time` (software in the loop), and why.
     fn fault(&mut self, _robot: usize, _time: f64, _reason: &str) {}
     /// A log line robot `robot`'s brain wrote (software in the loop).

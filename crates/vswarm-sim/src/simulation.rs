@@ -15,7 +15,7 @@ use vswarm_controller::{
 };
 use vswarm_metrics::{ClusterConfig, MetricSeries, Space, SwarmSummary};
 use vswarm_physics::{IrReading, IrTarget, Pose2, World};
-use vswarm_spec::{Arena, RobotModel};
+use vswarm_spec::{Arena, RobotModel, Scenario, ScenarioEvent};
 
 use crate::brains::{BrainInput, BrainOutput, Delivery, RemoteBrains};
 use crate::config::{SimConfig, VisionSource};
@@ -103,6 +103,9 @@ pub struct Simulation {
     wall_avoidance: Vec<bool>,
     /// Controllers running outside this process, when set.
     remote: Option<Box<dyn RemoteBrains>>,
+    /// Scenario events still to come, in time order.
+    events: VecDeque<ScenarioEvent>,
+    controller_config: ControllerConfig,
 }
 
 impl Simulation {
@@ -244,7 +247,104 @@ impl Simulation {
             metrics,
             wall_avoidance: Vec::new(),
             remote: None,
+            events: VecDeque::new(),
+            controller_config,
         })
+    }
+
+    /// Adds `scenario`'s events: robots put down or taken out at given times. Every removal must
+    /// name a robot in the arena at that time (robots entering get the next ids in turn).
+    pub fn with_scenario(mut self, scenario: &Scenario) -> Result<Self, SetupError> {
+        let mut present: Vec<bool> = self.robots.iter().map(Option::is_some).collect();
+        let (w, d) = (self.arena.floor.width_m, self.arena.floor.depth_m);
+        let clearance = self.model.bounding_radius();
+        for (k, e) in scenario.events.iter().enumerate() {
+            if let Some(p) = &e.add {
+                let inside = |v: f64, size: f64| v >= clearance && v <= size - clearance;
+                if !(inside(p.x_m, w) && inside(p.y_m, d)) {
+                    return Err(SetupError(format!(
+                        "scenario event[{k}]: a robot at ({}, {}) does not fit on the {w} x {d} m floor",
+                        p.x_m, p.y_m
+                    )));
+                }
+                present.push(true);
+            }
+            if let Some(id) = e.remove {
+                match present.get_mut(id) {
+                    Some(alive) if *alive => *alive = false,
+                    _ => {
+                        return Err(SetupError(format!(
+                            "scenario event[{k}]: remove = {id}: no robot {id} is in the arena at {} s",
+                            e.time_s
+                        )));
+                    }
+                }
+            }
+        }
+        self.events = scenario.events.iter().cloned().collect();
+        Ok(self)
+    }
+
+    /// Applies the scenario events due at the current time.
+    fn apply_events(&mut self, observer: &mut dyn Observer) {
+        let time = self.time();
+        let mut changed = false;
+        while self.events.front().is_some_and(|e| e.time_s <= time + 1e-9) {
+            let e = self.events.pop_front().expect("an event is due");
+            changed = true;
+            if let Some(p) = e.add {
+                let pose = Pose2::new(p.x_m, p.y_m, p.heading_deg.to_radians());
+                let reach = 2.0 * self.model.bounding_radius();
+                if let Some((other, _)) = self
+                    .poses()
+                    .into_iter()
+                    .find(|(_, q)| (q.x - pose.x).hypot(q.y - pose.y) < reach)
+                {
+                    self.failure = Some(format!(
+                        "scenario event at {} s: the robot put down at ({}, {}) would overlap robot {other}",
+                        e.time_s, p.x_m, p.y_m
+                    ));
+                    return;
+                }
+                let id = self.robots.len();
+                let mut setup = ChaCha8Rng::seed_from_u64(self.config.seed);
+                setup.set_stream(SETUP_STREAM - 1 - id as u64);
+                let spread = self.model.motors.calibration_spread;
+                let gain = 1.0 + spread * (2.0 * setup.random::<f64>() - 1.0);
+                self.world.add_robot(pose, gain);
+                let mut rng = ChaCha8Rng::seed_from_u64(self.config.seed);
+                rng.set_stream(id as u64);
+                self.robots.push(Some(SimRobot {
+                    controller: Controller::new(self.controller_config.clone()),
+                    prox: [0; PROX_COUNT],
+                    readings: Vec::new(),
+                    pending: VecDeque::new(),
+                    rng,
+                    cause: None,
+                    last: None,
+                    dead: None,
+                }));
+                if let Some(remote) = self.remote.as_mut()
+                    && let Err(reason) = remote.add_robot(id)
+                {
+                    observer.fault(id, time, &reason);
+                    self.world.set_motor_targets(id, 0, 0);
+                    if let Some(r) = self.robots[id].as_mut() {
+                        r.dead = Some(reason);
+                    }
+                }
+            }
+            if let Some(id) = e.remove {
+                self.world.remove_robot(id);
+                self.robots[id] = None;
+                if let Some(remote) = self.remote.as_mut() {
+                    remote.remove_robot(id);
+                }
+            }
+        }
+        if changed {
+            observer.robots_changed(self);
+        }
     }
 
     /// Runs the robots' controllers through `remote` (software in the loop) instead of in this
@@ -339,6 +439,10 @@ impl Simulation {
 
     /// Advances by one controller tick: sensing, vision, controllers, then the physics substeps.
     pub fn control_step(&mut self, observer: &mut dyn Observer) {
+        self.apply_events(observer);
+        if self.failure.is_some() {
+            return;
+        }
         let tick = self.control_tick;
         let time = self.time();
         if tick.is_multiple_of(self.rates.controls_per_ir as u64) {

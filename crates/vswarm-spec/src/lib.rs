@@ -11,15 +11,17 @@ mod error;
 mod load;
 pub mod models;
 mod robot;
+mod scenario;
 
 pub use arena::{Arena, Floor, Wall};
 pub use calibration::RobotCalibration;
 pub use error::SpecError;
 pub use load::{
-    load_arena, load_calibration, load_robot_model, parse_arena, parse_calibration,
-    parse_robot_model,
+    load_arena, load_calibration, load_robot_model, load_scenario, parse_arena, parse_calibration,
+    parse_robot_model, parse_scenario,
 };
 pub use robot::{
     Body, CameraMount, CameraSpec, ContactSpec, DetectorErrorSpec, DetectorReachSpec, DetectorSpec,
     IrResponse, IrSensorPose, IrSpec, MotorSpec, Projection, RobotModel, WheelSpec,
 };
+pub use scenario::{PlacedRobot, Scenario, ScenarioEvent};

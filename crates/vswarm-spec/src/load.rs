@@ -8,6 +8,7 @@ use crate::arena::Arena;
 use crate::calibration::RobotCalibration;
 use crate::error::SpecError;
 use crate::robot::RobotModel;
+use crate::scenario::Scenario;
 
 fn parse<T: DeserializeOwned>(text: &str) -> Result<T, SpecError> {
     toml::from_str(text).map_err(|e| {
@@ -68,4 +69,16 @@ pub fn parse_calibration(text: &str) -> Result<RobotCalibration, SpecError> {
 /// Reads, parses and validates a robot's camera calibration file.
 pub fn load_calibration(path: &Path) -> Result<RobotCalibration, SpecError> {
     parse_calibration(&read(path)?).map_err(|e| e.in_file(path))
+}
+
+/// Parses and validates a scenario.
+pub fn parse_scenario(text: &str) -> Result<Scenario, SpecError> {
+    let scenario: Scenario = parse(text)?;
+    scenario.validate()?;
+    Ok(scenario)
+}
+
+/// Reads, parses and validates a scenario file.
+pub fn load_scenario(path: &Path) -> Result<Scenario, SpecError> {
+    parse_scenario(&read(path)?).map_err(|e| e.in_file(path))
 }
