@@ -216,7 +216,11 @@ fn bad_input_is_refused_with_one_line_and_no_file() {
         "both.toml",
         "[[event]]\ntime_s = 1\nremove = 1\nadd = { x_m = 2.0, y_m = 1.0, heading_deg = 0.0 }\n",
     );
-    refused(&["--scenario", &both], "key `event[0]`: expected exactly one", d);
+    refused(
+        &["--scenario", &both],
+        "key `event[0]`: expected exactly one",
+        d,
+    );
 }
 
 /// The official Python reader, when installed (CI installs it; elsewhere the test says why it skips).

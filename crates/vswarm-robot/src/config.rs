@@ -9,7 +9,7 @@ use vswarm_controller::{ControllerConfig, VisionParams};
 use vswarm_detector::Detector;
 use vswarm_spec::load_calibration;
 
-use crate::hardware::{Actuation, Hardware, HardwareError};
+use crate::hardware::{Actuation, Hardware};
 use crate::onboard::Onboard;
 use crate::sim_link::SimLink;
 
@@ -18,7 +18,7 @@ use crate::sim_link::SimLink;
 pub enum Backend {
     /// The twin's lockstep link (`--connect`).
     Sim,
-    /// The real Thymio (Aseba over D-Bus) and Pi camera: not built yet.
+    /// The real Thymio (Aseba over D-Bus) and the Pi camera; needs the `thymio` feature.
     Thymio,
 }
 
@@ -91,6 +91,29 @@ pub struct RobotArgs {
     /// Misbehave on purpose (tests of the twin): crash@T, hang@T or garbage@T.
     #[arg(long, hide = true, value_parser = parse_fault)]
     pub fault: Option<Fault>,
+
+    /// The thymio backend's D-Bus address (default: the session bus asebamedulla serves on).
+    #[arg(long)]
+    pub dbus_address: Option<String>,
+
+    /// The thymio backend's Aseba node.
+    #[arg(long, default_value = "thymio-II")]
+    pub thymio_node: String,
+
+    /// The thymio backend's camera: a command writing raw 320 x 200 I420 frames to its output.
+    #[arg(
+        long,
+        default_value = "rpicam-vid -t 0 -n --codec yuv420 --width 320 --height 200 --framerate 5 -o -"
+    )]
+    pub camera_command: String,
+
+    /// The thymio backend without a camera (IR avoidance only).
+    #[arg(long)]
+    pub no_camera: bool,
+
+    /// Control instants per second of the thymio backend.
+    #[arg(long, default_value = "50")]
+    pub control_hz: f64,
 }
 
 fn read_to_string(path: &Path, what: &str) -> Result<String, String> {
@@ -139,55 +162,74 @@ pub fn run_robot(args: &RobotArgs) -> Result<(), String> {
         Some(path) => Some(Detector::load(path).map_err(|e| e.to_string())?),
         None => None,
     };
-    let mut onboard = Onboard::new(config, unwarp, detector);
-    let mut link = match args.backend {
-        Backend::Thymio => {
-            return Err(
-                "--backend thymio: the real robot's backend (Aseba over D-Bus, Pi camera) is not built yet"
-                    .into(),
-            );
-        }
+    let onboard = Onboard::new(config, unwarp, detector);
+    match args.backend {
+        Backend::Thymio => run_thymio(args, onboard),
         Backend::Sim => {
             let address = args
                 .connect
                 .as_deref()
                 .ok_or("--backend sim needs --connect unix:PATH or tcp:HOST:PORT")?;
-            SimLink::connect(address, args.robot_id).map_err(|e| e.to_string())?
+            let link = SimLink::connect(address, args.robot_id)
+                .map_err(|e| e.to_string())?
+                .with_fault(args.fault);
+            eprintln!(
+                "vswarm-robot {}: robot {} connected to the twin",
+                env!("CARGO_PKG_VERSION"),
+                args.robot_id
+            );
+            run_loop(link, onboard, args.robot_id)
         }
+    }
+}
+
+#[cfg(feature = "thymio")]
+fn run_thymio(args: &RobotArgs, onboard: Onboard) -> Result<(), String> {
+    use crate::thymio::{AsebaLink, PiCamera, ThymioHardware};
+    if !(args.control_hz > 0.0 && args.control_hz <= 1000.0) {
+        return Err(format!(
+            "--control-hz {}: expected 0 < rate <= 1000",
+            args.control_hz
+        ));
+    }
+    let aseba = AsebaLink::connect(args.dbus_address.as_deref(), &args.thymio_node)
+        .map_err(|e| e.to_string())?;
+    let camera = if args.no_camera {
+        None
+    } else {
+        Some(PiCamera::start(&args.camera_command, 320, 200).map_err(|e| e.to_string())?)
     };
-    eprintln!(
-        "vswarm-robot {}: robot {} connected",
-        env!("CARGO_PKG_VERSION"),
-        args.robot_id
-    );
-    loop {
-        let sensed = match link.sense().map_err(|e| e.to_string())? {
-            Some(s) => s,
-            None => return Ok(()),
-        };
-        let time = sensed.time;
-        match args.fault {
-            Some(Fault::CrashAt(t)) if time >= t => std::process::abort(),
-            Some(Fault::HangAt(t)) if time >= t => loop {
-                std::thread::sleep(std::time::Duration::from_secs(3600));
-            },
-            Some(Fault::GarbageAt(t)) if time >= t => {
-                link.write_raw(&[12, 0, 0, 0, 0xff, 0xfe, 0xfd, 0xfc, 1, 2, 3, 4, 5, 6, 7, 8])
-                    .map_err(|e: HardwareError| e.to_string())?;
-                continue;
-            }
-            _ => {}
-        }
+    run_loop(
+        ThymioHardware::new(aseba, camera, args.control_hz),
+        onboard,
+        args.robot_id,
+    )
+}
+
+#[cfg(not(feature = "thymio"))]
+fn run_thymio(_: &RobotArgs, _: Onboard) -> Result<(), String> {
+    Err("--backend thymio: this binary was built without the `thymio` feature (cargo build --release --features vswarm-robot/thymio)".into())
+}
+
+/// Senses, steps and actuates until the hardware says stop.
+fn run_loop(
+    mut hardware: impl Hardware,
+    mut onboard: Onboard,
+    robot_id: u32,
+) -> Result<(), String> {
+    while let Some(sensed) = hardware.sense().map_err(|e| e.to_string())? {
         let (step, detections, log) = onboard.step(sensed)?;
         for line in &log {
-            eprintln!("robot {}: {line}", args.robot_id);
+            eprintln!("robot {robot_id}: {line}");
         }
-        link.actuate(&Actuation {
-            step: &step,
-            detections: detections.as_deref(),
-            field: onboard.field(),
-            log,
-        })
-        .map_err(|e| e.to_string())?;
+        hardware
+            .actuate(&Actuation {
+                step: &step,
+                detections: detections.as_deref(),
+                field: onboard.field(),
+                log,
+            })
+            .map_err(|e| e.to_string())?;
     }
+    Ok(())
 }

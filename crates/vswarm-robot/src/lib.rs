@@ -3,15 +3,21 @@
 //! the detector) or ready detections, steps the unchanged controller, and sets the motors.
 //!
 //! Its hardware sits behind [`Hardware`], chosen at start-up by `--backend`: [`SimLink`] speaks the
-//! twin's lockstep protocol (all timing from the simulated clock). The real robot's backend
-//! (Aseba over D-Bus, the Pi camera) is not built yet.
+//! twin's lockstep protocol (all timing from the simulated clock); with the `thymio` feature,
+//! `ThymioHardware` drives the real robot (Aseba over D-Bus, the Pi camera through `rpicam-vid`).
 
+mod camera_stream;
 mod config;
 mod hardware;
 mod onboard;
 mod sim_link;
+#[cfg(feature = "thymio")]
+mod thymio;
 
+pub use camera_stream::{i420_frame_bytes, i420_to_rgb, read_i420_frame};
 pub use config::{Backend, Fault, RobotArgs, run_robot};
 pub use hardware::{Actuation, CameraFrame, Hardware, HardwareError, Sensed};
 pub use onboard::Onboard;
 pub use sim_link::SimLink;
+#[cfg(feature = "thymio")]
+pub use thymio::{AsebaLink, PiCamera, ThymioHardware};

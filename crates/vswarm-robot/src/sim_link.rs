@@ -9,12 +9,14 @@ use vswarm_protocol::{
     CameraInput, PROTOCOL_VERSION, Reply, RobotMessage, TwinMessage, read_message, write_message,
 };
 
+use crate::config::Fault;
 use crate::hardware::{Actuation, CameraFrame, Hardware, HardwareError, Sensed};
 
 /// A connection to the twin that has passed the handshake.
 pub struct SimLink {
     reader: BufReader<Box<dyn Read + Send>>,
     writer: BufWriter<Box<dyn Write + Send>>,
+    fault: Option<Fault>,
 }
 
 impl SimLink {
@@ -42,6 +44,7 @@ impl SimLink {
         let mut link = Self {
             reader: BufReader::new(reader),
             writer: BufWriter::new(writer),
+            fault: None,
         };
         write_message(
             &mut link.writer,
@@ -74,12 +77,31 @@ impl SimLink {
         }
     }
 
-    /// Writes raw bytes on the link (fault injection for tests).
-    pub fn write_raw(&mut self, bytes: &[u8]) -> Result<(), HardwareError> {
-        self.writer
-            .write_all(bytes)
-            .and_then(|()| self.writer.flush())
-            .map_err(|e| HardwareError(e.to_string()))
+    /// Makes the link misbehave as `fault` says once its time has come (the twin's fault tests).
+    pub fn with_fault(mut self, fault: Option<Fault>) -> Self {
+        self.fault = fault;
+        self
+    }
+
+    /// Acts out the fault due at simulated `time`, if any; true when the tick is to be left
+    /// unanswered.
+    fn misbehave(&mut self, time: f64) -> Result<bool, HardwareError> {
+        match self.fault {
+            Some(Fault::CrashAt(t)) if time >= t => std::process::abort(),
+            Some(Fault::HangAt(t)) if time >= t => loop {
+                std::thread::sleep(std::time::Duration::from_secs(3600));
+            },
+            Some(Fault::GarbageAt(t)) if time >= t => {
+                // A length prefix and bytes that decode to no message.
+                let garbage = [12, 0, 0, 0, 0xff, 0xfe, 0xfd, 0xfc, 1, 2, 3, 4, 5, 6, 7, 8];
+                self.writer
+                    .write_all(&garbage)
+                    .and_then(|()| self.writer.flush())
+                    .map_err(|e| HardwareError(e.to_string()))?;
+                Ok(true)
+            }
+            _ => Ok(false),
+        }
     }
 }
 
@@ -95,6 +117,7 @@ fn message_name(m: &TwinMessage) -> &'static str {
 impl Hardware for SimLink {
     fn sense(&mut self) -> Result<Option<Sensed>, HardwareError> {
         match read_message::<TwinMessage>(&mut self.reader) {
+            Ok(TwinMessage::Tick(tick)) if self.misbehave(tick.time)? => self.sense(),
             Ok(TwinMessage::Tick(tick)) => {
                 let camera = match tick.camera {
                     None => None,

@@ -1,0 +1,160 @@
+//! The real robot's backend without the robot: a fake asebamedulla on a private D-Bus daemon
+//! stands in for the Thymio, a file of raw frames for the camera. Needs `dbus-daemon`; under CI
+//! a missing one is a failure, elsewhere a skip.
+#![cfg(feature = "thymio")]
+
+use std::io::{BufRead, BufReader, Write};
+use std::process::{Child, Command, Stdio};
+use std::sync::{Arc, Mutex};
+
+use vswarm_controller::{ControllerConfig, Mode, StepOutput};
+use vswarm_robot::{Actuation, AsebaLink, CameraFrame, Hardware, PiCamera, ThymioHardware};
+
+/// What the fake Thymio holds.
+#[derive(Default)]
+struct Thymio {
+    prox: Vec<i16>,
+    motors: Vec<(String, i16)>,
+}
+
+struct FakeAseba(Arc<Mutex<Thymio>>);
+
+#[zbus::interface(name = "ch.epfl.mobots.AsebaNetwork")]
+impl FakeAseba {
+    fn get_variable(&self, node: &str, variable: &str) -> zbus::fdo::Result<Vec<i16>> {
+        match (node, variable) {
+            ("thymio-II", "prox.horizontal") => Ok(self.0.lock().unwrap().prox.clone()),
+            _ => Err(zbus::fdo::Error::InvalidArgs(format!("{node}.{variable}"))),
+        }
+    }
+
+    fn set_variable(&self, node: &str, variable: &str, data: Vec<i16>) -> zbus::fdo::Result<()> {
+        if node != "thymio-II" || data.len() != 1 {
+            return Err(zbus::fdo::Error::InvalidArgs(format!("{node}.{variable}")));
+        }
+        self.0
+            .lock()
+            .unwrap()
+            .motors
+            .push((variable.into(), data[0]));
+        Ok(())
+    }
+}
+
+/// A private session bus daemon, stopped when dropped (also when a test fails).
+struct Bus(Child);
+
+impl Drop for Bus {
+    fn drop(&mut self) {
+        let _ = self.0.kill();
+        let _ = self.0.wait();
+    }
+}
+
+/// A private session bus: the daemon and its address.
+fn private_bus() -> Option<(Bus, String)> {
+    let daemon = Command::new("dbus-daemon")
+        .args(["--session", "--nofork", "--print-address=1"])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::null())
+        .spawn();
+    let Ok(mut daemon) = daemon else {
+        assert!(
+            std::env::var("CI").is_err(),
+            "CI must have dbus-daemon (apt-get install dbus-daemon)"
+        );
+        eprintln!("skipped: dbus-daemon is not installed");
+        return None;
+    };
+    let mut line = String::new();
+    BufReader::new(daemon.stdout.take().unwrap())
+        .read_line(&mut line)
+        .unwrap();
+    Some((Bus(daemon), line.trim().to_string()))
+}
+
+#[test]
+fn the_backend_reads_prox_and_sets_motors_over_dbus_and_reads_camera_frames() {
+    let Some((_bus, address)) = private_bus() else {
+        return;
+    };
+    let thymio = Arc::new(Mutex::new(Thymio {
+        prox: vec![0, 100, 2500, 100, 0, 0, 4000],
+        motors: Vec::new(),
+    }));
+    let _service = zbus::blocking::connection::Builder::address(address.as_str())
+        .unwrap()
+        .name("ch.epfl.mobots.Aseba")
+        .unwrap()
+        .serve_at("/", FakeAseba(thymio.clone()))
+        .unwrap()
+        .build()
+        .unwrap();
+
+    let dir = tempfile::tempdir().unwrap();
+    let frames = dir.path().join("frames.i420");
+    let mut file = std::fs::File::create(&frames).unwrap();
+    for y in [16u8, 235] {
+        file.write_all(&vec![y; 320 * 200]).unwrap();
+        file.write_all(&vec![128u8; 2 * 160 * 100]).unwrap();
+    }
+    drop(file);
+    // Two frames, then a camera that stays on without delivering more.
+    let command = format!("cat {}; exec sleep 60", frames.display());
+    let camera = PiCamera::start(&command, 320, 200).unwrap();
+    let aseba = AsebaLink::connect(Some(&address), "thymio-II").unwrap();
+    let mut robot = ThymioHardware::new(aseba, Some(camera), 100.0);
+
+    let mut controller = vswarm_controller::Controller::new(ControllerConfig::default());
+    let mut frames_seen = Vec::new();
+    let mut times = Vec::new();
+    for _ in 0..20 {
+        let sensed = robot.sense().unwrap().unwrap();
+        assert_eq!(sensed.prox, [0, 100, 2500, 100, 0, 0, 4000]);
+        times.push(sensed.time);
+        if let Some(CameraFrame::Raw(f)) = &sensed.camera {
+            frames_seen.push(f.get_pixel(10, 10).0);
+        }
+        let step: StepOutput = controller.step(sensed.time, &sensed.prox, None);
+        robot
+            .actuate(&Actuation {
+                step: &step,
+                detections: None,
+                field: controller.field(),
+                log: Vec::new(),
+            })
+            .unwrap();
+        assert!(matches!(step.mode, Mode::Vision | Mode::Avoiding(_)));
+    }
+    // Instants 10 ms apart on the wall clock; the camera's two frames arrived (the newest wins
+    // when both are waiting).
+    assert!(times.windows(2).all(|w| w[1] - w[0] > 0.005), "{times:?}");
+    assert!(
+        frames_seen.last() == Some(&[255, 255, 255]),
+        "{frames_seen:?}"
+    );
+    let motors = thymio.lock().unwrap().motors.clone();
+    assert_eq!(motors.len(), 40, "two targets per instant");
+    assert_eq!(motors[0].0, "motor.left.target");
+    assert_eq!(motors[1].0, "motor.right.target");
+    drop(robot);
+    let motors = thymio.lock().unwrap().motors.clone();
+    assert_eq!(
+        &motors[40..],
+        &[
+            ("motor.left.target".to_string(), 0),
+            ("motor.right.target".to_string(), 0)
+        ],
+        "stopped when dropped"
+    );
+}
+
+#[test]
+fn a_node_that_does_not_answer_is_named() {
+    let Some((_bus, address)) = private_bus() else {
+        return;
+    };
+    let aseba = AsebaLink::connect(Some(&address), "thymio-II").unwrap();
+    let e = aseba.prox().unwrap_err().to_string();
+    assert!(e.contains("prox.horizontal of thymio-II"), "{e}");
+}
