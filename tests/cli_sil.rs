@@ -255,6 +255,46 @@ fn crashed_hung_and_garbled_robots_are_named_and_the_rest_go_on() {
 }
 
 #[test]
+fn a_robot_process_killed_from_outside_is_named_and_the_rest_go_on() {
+    let dir = tempfile::tempdir().unwrap();
+    let bin = own_robot_bin(dir.path());
+    let child = Command::new(env!("CARGO_BIN_EXE_vswarm-twin"))
+        .args(["sil", "--robot-bin", bin.to_str().unwrap(), "--robots", "3"])
+        .args(["--duration", "1200", "--json", "--out", "k.mcap"])
+        .current_dir(dir.path())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(Duration::from_millis(700));
+    let victim = processes_of(&bin)
+        .into_iter()
+        .find(|pid| {
+            let cmdline = std::fs::read(format!("/proc/{pid}/cmdline")).unwrap_or_default();
+            let args: Vec<&[u8]> = cmdline.split(|b| *b == 0).collect();
+            args.windows(2)
+                .any(|w| w[0] == b"--robot-id" && w[1] == b"1")
+        })
+        .expect("robot 1 runs");
+    Command::new("kill")
+        .args(["-KILL", &victim])
+        .status()
+        .unwrap();
+    let o = child.wait_with_output().unwrap();
+    let report = json(&o);
+    assert_eq!(report["simulated_s"], 1200.0);
+    let found = faults(&dir.path().join("k.mcap"));
+    assert_eq!(found.len(), 1, "{found:?}");
+    assert_eq!(found[0].robot, 1);
+    assert!(
+        found[0].reason.contains("exited") && found[0].reason.contains("signal: 9"),
+        "{}",
+        found[0].reason
+    );
+    assert!(processes_of(&bin).is_empty(), "robot processes left");
+}
+
+#[test]
 fn fail_fast_ends_the_run_at_the_first_fault() {
     let dir = tempfile::tempdir().unwrap();
     let bin = own_robot_bin(dir.path());

@@ -2,7 +2,8 @@
 //! robots do it with asebamedulla: `prox.horizontal` in, `motor.left.target` and
 //! `motor.right.target` out) and the Pi camera through `rpicam-vid` writing raw I420 frames. Time
 //! is the wall clock since start; control instants come at a fixed rate, prox readings at 10 Hz,
-//! and camera frames whenever one has arrived.
+//! and camera frames whenever one has arrived. The top LEDs show the mode (green vision, red
+//! avoidance).
 
 use std::io::BufReader;
 use std::process::{Child, Command, Stdio};
@@ -10,7 +11,7 @@ use std::sync::mpsc::{Receiver, TryRecvError, channel};
 use std::time::{Duration, Instant};
 
 use image::RgbImage;
-use vswarm_controller::{PROX_COUNT, Prox};
+use vswarm_controller::{Mode, PROX_COUNT, Prox};
 use zbus::blocking::{Connection, Proxy};
 
 use crate::camera_stream::read_i420_frame;
@@ -23,6 +24,10 @@ const ASEBA_INTERFACE: &str = "ch.epfl.mobots.AsebaNetwork";
 
 /// Interval between prox readings, s (the Thymio updates them at 10 Hz).
 const PROX_INTERVAL_S: f64 = 0.1;
+
+/// The top LEDs' colour (Aseba's 0-32 per channel) while following vision and while avoiding.
+const LEDS_VISION: [i16; 3] = [0, 32, 0];
+const LEDS_AVOIDING: [i16; 3] = [32, 0, 0];
 
 /// One Thymio node on the Aseba network.
 pub struct AsebaLink {
@@ -155,6 +160,7 @@ pub struct ThymioHardware {
     next_instant: Instant,
     prox: Prox,
     next_prox: f64,
+    leds: Option<[i16; 3]>,
 }
 
 impl ThymioHardware {
@@ -169,6 +175,7 @@ impl ThymioHardware {
             next_instant: now,
             prox: [0; PROX_COUNT],
             next_prox: 0.0,
+            leds: None,
         }
     }
 }
@@ -207,7 +214,17 @@ impl Hardware for ThymioHardware {
                 t.left, t.right
             );
         }
-        self.aseba.set_motors(t.left, t.right)
+        self.aseba.set_motors(t.left, t.right)?;
+        // The top LEDs show the mode: green following vision, red avoiding.
+        let leds = match a.step.mode {
+            Mode::Vision => LEDS_VISION,
+            Mode::Avoiding(_) => LEDS_AVOIDING,
+        };
+        if self.leds != Some(leds) {
+            self.aseba.set("leds.top", &leds)?;
+            self.leds = Some(leds);
+        }
+        Ok(())
     }
 }
 

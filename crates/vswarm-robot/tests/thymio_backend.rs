@@ -15,6 +15,7 @@ use vswarm_robot::{Actuation, AsebaLink, CameraFrame, Hardware, PiCamera, Thymio
 struct Thymio {
     prox: Vec<i16>,
     motors: Vec<(String, i16)>,
+    leds: Vec<[i16; 3]>,
 }
 
 struct FakeAseba(Arc<Mutex<Thymio>>);
@@ -29,14 +30,19 @@ impl FakeAseba {
     }
 
     fn set_variable(&self, node: &str, variable: &str, data: Vec<i16>) -> zbus::fdo::Result<()> {
-        if node != "thymio-II" || data.len() != 1 {
-            return Err(zbus::fdo::Error::InvalidArgs(format!("{node}.{variable}")));
+        let mut thymio = self.0.lock().unwrap();
+        match (node, variable, data.len()) {
+            ("thymio-II", "motor.left.target" | "motor.right.target", 1) => {
+                thymio.motors.push((variable.into(), data[0]));
+            }
+            ("thymio-II", "leds.top", 3) => thymio.leds.push([data[0], data[1], data[2]]),
+            _ => {
+                return Err(zbus::fdo::Error::InvalidArgs(format!(
+                    "{node}.{variable} with {} values",
+                    data.len()
+                )));
+            }
         }
-        self.0
-            .lock()
-            .unwrap()
-            .motors
-            .push((variable.into(), data[0]));
         Ok(())
     }
 }
@@ -80,7 +86,7 @@ fn the_backend_reads_prox_and_sets_motors_over_dbus_and_reads_camera_frames() {
     };
     let thymio = Arc::new(Mutex::new(Thymio {
         prox: vec![0, 100, 2500, 100, 0, 0, 4000],
-        motors: Vec::new(),
+        ..Thymio::default()
     }));
     let _service = zbus::blocking::connection::Builder::address(address.as_str())
         .unwrap()
@@ -108,7 +114,8 @@ fn the_backend_reads_prox_and_sets_motors_over_dbus_and_reads_camera_frames() {
     let mut controller = vswarm_controller::Controller::new(ControllerConfig::default());
     let mut frames_seen = Vec::new();
     let mut times = Vec::new();
-    for _ in 0..20 {
+    const INSTANTS: usize = 60;
+    for _ in 0..INSTANTS {
         let sensed = robot.sense().unwrap().unwrap();
         assert_eq!(sensed.prox, [0, 100, 2500, 100, 0, 0, 4000]);
         times.push(sensed.time);
@@ -134,13 +141,16 @@ fn the_backend_reads_prox_and_sets_motors_over_dbus_and_reads_camera_frames() {
         "{frames_seen:?}"
     );
     let motors = thymio.lock().unwrap().motors.clone();
-    assert_eq!(motors.len(), 40, "two targets per instant");
+    assert_eq!(motors.len(), 2 * INSTANTS, "two targets per instant");
     assert_eq!(motors[0].0, "motor.left.target");
     assert_eq!(motors[1].0, "motor.right.target");
+    // Prox 2 at 2500 for three samples (0.6 s of instants at 100 Hz) triggers avoidance: the LEDs went from green to red, each
+    // set once.
+    assert_eq!(thymio.lock().unwrap().leds, vec![[0, 32, 0], [32, 0, 0]]);
     drop(robot);
     let motors = thymio.lock().unwrap().motors.clone();
     assert_eq!(
-        &motors[40..],
+        &motors[2 * INSTANTS..],
         &[
             ("motor.left.target".to_string(), 0),
             ("motor.right.target".to_string(), 0)
