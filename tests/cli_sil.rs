@@ -61,36 +61,41 @@ fn largest_pose_difference(a: &Recording, b: &Recording) -> f64 {
     largest
 }
 
+/// Runs `common` once in process (`run.mcap`) and once in the loop (`sil.mcap`) in `dir`, checks
+/// both succeeded and returns their JSON reports (empty objects without `--json`) and recordings.
+fn run_and_sil(
+    dir: &Path,
+    bin: &Path,
+    common: &[&str],
+) -> ([serde_json::Value; 2], [Recording; 2]) {
+    let sil_prefix = [
+        "sil",
+        "--robot-bin",
+        bin.to_str().unwrap(),
+        "--out",
+        "sil.mcap",
+    ];
+    let reports = [&["run", "--out", "run.mcap"][..], &sil_prefix[..]].map(|prefix| {
+        let o = vswarm(&[prefix, common].concat(), dir);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        serde_json::from_slice(&o.stdout).unwrap_or(serde_json::Value::Null)
+    });
+    let recordings = ["run.mcap", "sil.mcap"].map(|f| Recording::read(&dir.join(f)).unwrap());
+    (reports, recordings)
+}
+
 #[test]
 fn sil_gives_the_in_process_trajectories_exactly() {
     let dir = tempfile::tempdir().unwrap();
     let bin = own_robot_bin(dir.path());
     let common = ["--duration", "30", "--seed", "4", "--json"];
-    let run = json(&vswarm(
-        &[&["run", "--out", "run.mcap"], &common[..]].concat(),
-        dir.path(),
-    ));
-    let sil = json(&vswarm(
-        &[
-            &[
-                "sil",
-                "--robot-bin",
-                bin.to_str().unwrap(),
-                "--out",
-                "sil.mcap",
-            ],
-            &common[..],
-        ]
-        .concat(),
-        dir.path(),
-    ));
-    let a = Recording::read(&dir.path().join("run.mcap")).unwrap();
-    let b = Recording::read(&dir.path().join("sil.mcap")).unwrap();
+    let ([run, sil], [a, b]) = run_and_sil(dir.path(), &bin, &common);
     assert_eq!(a.poses.len(), 900, "30 s at 30 Hz");
     let largest = largest_pose_difference(&a, &b);
     assert_eq!(largest, 0.0, "largest pose difference {largest}");
     assert_eq!(a.status, b.status, "prox, targets, wheels and modes");
     assert_eq!(a.vision, b.vision, "boxes, fields, dv and dpsi");
+    assert!(run["polarization"].is_object(), "{run}");
     assert_eq!(run["polarization"], sil["polarization"]);
     assert!(processes_of(&bin).is_empty(), "robot processes left");
 }
@@ -117,28 +122,7 @@ fn sil_with_the_real_detector_in_the_robots_matches_the_in_process_pipeline() {
         "--frame-record-hz",
         "0",
     ];
-    let o = vswarm(
-        &[&["run", "--out", "run.mcap"], &common[..]].concat(),
-        dir.path(),
-    );
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let o = vswarm(
-        &[
-            &[
-                "sil",
-                "--robot-bin",
-                bin.to_str().unwrap(),
-                "--out",
-                "sil.mcap",
-            ],
-            &common[..],
-        ]
-        .concat(),
-        dir.path(),
-    );
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let a = Recording::read(&dir.path().join("run.mcap")).unwrap();
-    let b = Recording::read(&dir.path().join("sil.mcap")).unwrap();
+    let (_, [a, b]) = run_and_sil(dir.path(), &bin, &common);
     assert_eq!(largest_pose_difference(&a, &b), 0.0);
     assert_eq!(
         a.vision, b.vision,
@@ -168,28 +152,7 @@ fn robots_join_and_leave_alike_in_process_and_in_the_loop() {
         "--scenario",
         scenario.to_str().unwrap(),
     ];
-    let o = vswarm(
-        &[&["run", "--out", "run.mcap"], &common[..]].concat(),
-        dir.path(),
-    );
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let o = vswarm(
-        &[
-            &[
-                "sil",
-                "--robot-bin",
-                bin.to_str().unwrap(),
-                "--out",
-                "sil.mcap",
-            ],
-            &common[..],
-        ]
-        .concat(),
-        dir.path(),
-    );
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let a = Recording::read(&dir.path().join("run.mcap")).unwrap();
-    let b = Recording::read(&dir.path().join("sil.mcap")).unwrap();
+    let (_, [a, b]) = run_and_sil(dir.path(), &bin, &common);
     assert_eq!(largest_pose_difference(&a, &b), 0.0);
     let ids_at = |t: f64| -> Vec<usize> {
         let frame = a.poses.iter().find(|f| f.time >= t).unwrap();

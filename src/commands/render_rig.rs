@@ -9,7 +9,7 @@ use vswarm_detector::DetectorPool;
 use vswarm_render::{Look, RobotCamera, Scene, SceneOptions};
 use vswarm_sim::RenderRig;
 use vswarm_spec::models::{MODELS_ENV, models_dir};
-use vswarm_spec::{Arena, RobotModel, load_calibration};
+use vswarm_spec::{Arena, RobotCalibration, RobotModel, load_calibration};
 
 use super::project_files::resolve;
 use crate::cli::RenderArgs;
@@ -32,9 +32,16 @@ pub fn detector_model_path(args: &RenderArgs, model: &RobotModel) -> PathBuf {
     }
 }
 
-/// The robots' camera files in the order [`robot_cameras`] uses them: each calibration file
-/// and the robot's onboard maps when the model directory has them.
-pub fn robot_camera_files(args: &RenderArgs) -> Result<Vec<(PathBuf, Option<PathBuf>)>, CliError> {
+/// One robot's camera files: its fitted calibration and, when the model directory has them, its
+/// onboard unwarp maps.
+pub struct CameraFiles {
+    pub calibration: RobotCalibration,
+    pub file: PathBuf,
+    pub maps: Option<PathBuf>,
+}
+
+/// The robots' camera files, ordered by robot number: the order [`robot_cameras`] uses them in.
+pub fn robot_camera_files(args: &RenderArgs) -> Result<Vec<CameraFiles>, CliError> {
     let dir = resolve(&args.calibrations);
     let maps_dir = args
         .models
@@ -49,62 +56,51 @@ pub fn robot_camera_files(args: &RenderArgs) -> Result<Vec<(PathBuf, Option<Path
         Err(_) => Vec::new(),
     };
     files.sort();
-    let mut numbered = files
+    let mut cameras = files
         .into_iter()
-        .map(|f| {
-            let k = load_calibration(&f).map_err(|e| CliError::bad_input(e.to_string()))?;
-            let npz = maps_dir.join(format!("robot{}_unwarp_maps.npz", k.robot));
-            Ok((k.robot, f, npz.exists().then_some(npz)))
+        .map(|file| {
+            let calibration =
+                load_calibration(&file).map_err(|e| CliError::bad_input(e.to_string()))?;
+            let npz = maps_dir.join(format!("robot{}_unwarp_maps.npz", calibration.robot));
+            Ok(CameraFiles {
+                calibration,
+                file,
+                maps: npz.exists().then_some(npz),
+            })
         })
         .collect::<Result<Vec<_>, CliError>>()?;
-    numbered.sort_by_key(|(robot, _, _)| *robot);
-    Ok(numbered.into_iter().map(|(_, f, m)| (f, m)).collect())
+    cameras.sort_by_key(|c| c.calibration.robot);
+    Ok(cameras)
 }
 
 /// The robots' cameras: one per calibration file, with the robot's real unwarp maps when the
 /// model directory has them; the robot model's generic camera when there are no calibrations.
 pub fn robot_cameras(args: &RenderArgs, model: &RobotModel) -> Result<Vec<RobotCamera>, CliError> {
     let c = &model.camera;
-    let dir = resolve(&args.calibrations);
-    let maps_dir = args
-        .models
-        .clone()
-        .unwrap_or_else(|| models_dir(project_root()))
-        .join("calibration");
-    let mut files: Vec<PathBuf> = match std::fs::read_dir(&dir) {
-        Ok(entries) => entries
-            .filter_map(|e| e.ok().map(|e| e.path()))
-            .filter(|p| p.extension().is_some_and(|x| x == "toml"))
-            .collect(),
-        Err(_) => Vec::new(),
-    };
-    files.sort();
-    let mut calibrations = files
-        .iter()
-        .map(|f| load_calibration(f).map_err(|e| CliError::bad_input(e.to_string())))
-        .collect::<Result<Vec<_>, _>>()?;
-    calibrations.sort_by_key(|k| k.robot);
-    if calibrations.is_empty() {
+    let files = robot_camera_files(args)?;
+    if files.is_empty() {
         let raw = FrameCamera::new(c.fisheye, c.width_px, c.height_px);
         let unwarped = FrameCamera::new(c.unwarped, c.width_px, c.height_px);
         let maps = UnwarpMaps::from_models(&raw, &unwarped);
         return Ok(vec![RobotCamera::new(raw, unwarped, maps, c.mount)]);
     }
-    calibrations
+    files
         .iter()
-        .map(|k| {
+        .map(|f| {
+            let k = &f.calibration;
             let raw = FrameCamera::new(k.fisheye, c.width_px, c.height_px);
             let unwarped = FrameCamera::new(k.unwarped, c.width_px, c.height_px);
-            let npz = maps_dir.join(format!("robot{}_unwarp_maps.npz", k.robot));
-            let maps = if npz.exists() {
-                UnwarpMaps::load_npz(&npz).map_err(|e| CliError::bad_input(e.to_string()))?
-            } else {
-                UnwarpMaps::from_models(&raw, &unwarped)
+            let maps = match &f.maps {
+                Some(npz) => {
+                    UnwarpMaps::load_npz(npz).map_err(|e| CliError::bad_input(e.to_string()))?
+                }
+                None => UnwarpMaps::from_models(&raw, &unwarped),
             };
             if (maps.width, maps.height) != (c.width_px as usize, c.height_px as usize) {
+                let source = f.maps.as_ref().unwrap_or(&f.file);
                 return Err(CliError::bad_input(format!(
                     "{}: maps are {} x {}, the camera {} x {}",
-                    npz.display(),
+                    source.display(),
                     maps.width,
                     maps.height,
                     c.width_px,

@@ -1,7 +1,6 @@
 //! `vswarm-twin sil`: the `run` job with each robot's controller in its own process of the onboard
 //! binary.
 
-use std::path::PathBuf;
 use std::sync::Arc;
 use std::time::Duration;
 
@@ -34,7 +33,7 @@ pub fn run(args: &SilArgs) -> Result<(), CliError> {
         ];
         let extra = args.robot_arg.clone();
         let frames = run.vision == VisionArg::RenderDetector;
-        let mut cameras: Vec<(PathBuf, Option<PathBuf>)> = Vec::new();
+        let mut cameras = Vec::new();
         if frames {
             let model = detector_model_path(&run.render, sim.model());
             common_args.push("--model".into());
@@ -55,9 +54,9 @@ pub fn run(args: &SilArgs) -> Result<(), CliError> {
                 .map(|(_, arg)| arg.clone())
                 .collect();
             if !cameras.is_empty() {
-                let (calibration, maps) = &cameras[id % cameras.len()];
-                a.push(format!("--calibration={}", calibration.display()));
-                if let Some(maps) = maps {
+                let files = &cameras[id % cameras.len()];
+                a.push(format!("--calibration={}", files.file.display()));
+                if let Some(maps) = &files.maps {
                     a.push(format!("--maps={}", maps.display()));
                 }
             }

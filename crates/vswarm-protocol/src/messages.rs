@@ -76,3 +76,37 @@ pub struct Reply {
     /// Log lines written since the last reply.
     pub log: Vec<String>,
 }
+
+impl Reply {
+    /// The runs of set samples of `field`, as [`Reply::field_runs`] holds them.
+    pub fn runs_of(field: &[bool]) -> Vec<[u32; 2]> {
+        let mut runs = Vec::new();
+        let mut start = None;
+        for (i, &set) in field.iter().enumerate() {
+            match (set, start) {
+                (true, None) => start = Some(i as u32),
+                (false, Some(s)) => {
+                    runs.push([s, i as u32]);
+                    start = None;
+                }
+                _ => {}
+            }
+        }
+        if let Some(s) = start {
+            runs.push([s, field.len() as u32]);
+        }
+        runs
+    }
+
+    /// The field the reply describes (runs reaching past its length are cut there).
+    pub fn field(&self) -> Vec<bool> {
+        let mut field = vec![false; self.field_len as usize];
+        for &[a, b] in &self.field_runs {
+            let (a, b) = (a as usize, (b as usize).min(field.len()));
+            if a < b {
+                field[a..b].fill(true);
+            }
+        }
+        field
+    }
+}

@@ -94,6 +94,22 @@ fn cut_oversized_and_trailing_input_is_refused() {
     ));
 }
 
+#[test]
+fn fields_survive_their_runs() {
+    let field: Vec<bool> = (0..718).map(|i| (i / 7) % 3 == 1 || i == 717).collect();
+    let reply = Reply {
+        step: Controller::new(ControllerConfig::default()).step(0.0, &[0; 7], None),
+        detections: None,
+        field_runs: Reply::runs_of(&field),
+        field_len: field.len() as u32,
+        log: Vec::new(),
+    };
+    assert_eq!(reply.field_runs[0], [7, 14]);
+    assert_eq!(*reply.field_runs.last().unwrap(), [717, 718]);
+    assert_eq!(reply.field(), field);
+    assert!(Reply::runs_of(&[false; 5]).is_empty());
+}
+
 /// Property: whatever the bytes, the decoder returns (a message or an error) without panicking,
 /// and anything it accepts encodes back to the same bytes.
 #[test]

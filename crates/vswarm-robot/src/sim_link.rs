@@ -146,25 +146,10 @@ impl Hardware for SimLink {
     }
 
     fn actuate(&mut self, a: &Actuation) -> Result<(), HardwareError> {
-        let mut runs = Vec::new();
-        let mut start = None;
-        for (i, &set) in a.field.iter().enumerate() {
-            match (set, start) {
-                (true, None) => start = Some(i as u32),
-                (false, Some(s)) => {
-                    runs.push([s, i as u32]);
-                    start = None;
-                }
-                _ => {}
-            }
-        }
-        if let Some(s) = start {
-            runs.push([s, a.field.len() as u32]);
-        }
         let reply = Reply {
             step: *a.step,
             detections: a.detections.map(<[_]>::to_vec),
-            field_runs: runs,
+            field_runs: Reply::runs_of(a.field),
             field_len: a.field.len() as u32,
             log: a.log.clone(),
         };

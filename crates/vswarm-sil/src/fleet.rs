@@ -323,21 +323,12 @@ impl RemoteBrains for RobotFleet {
                 continue;
             };
             results[k] = Some(match read_message::<RobotMessage>(reader) {
-                Ok(RobotMessage::Reply(reply)) => {
-                    let mut field = vec![false; reply.field_len as usize];
-                    for [a, b] in reply.field_runs {
-                        let (a, b) = (a as usize, (b as usize).min(field.len()));
-                        if a < b {
-                            field[a..b].fill(true);
-                        }
-                    }
-                    Ok(BrainOutput {
-                        step: reply.step,
-                        detections: reply.detections,
-                        field,
-                        log: reply.log,
-                    })
-                }
+                Ok(RobotMessage::Reply(reply)) => Ok(BrainOutput {
+                    field: reply.field(),
+                    step: reply.step,
+                    detections: reply.detections,
+                    log: reply.log,
+                }),
                 Ok(RobotMessage::Hello { .. }) => {
                     let e = ProtocolError::Malformed("a second hello instead of a reply".into());
                     Err(self.failure(id, &e))

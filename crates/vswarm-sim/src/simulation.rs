@@ -2,7 +2,6 @@
 
 use std::collections::VecDeque;
 use std::fmt;
-use std::sync::Arc;
 
 use image::RgbImage;
 
@@ -67,7 +66,7 @@ struct Pending {
     detections: Vec<Detection>,
     truth: Vec<[f64; 4]>,
     /// The raw frame, for robots that run their own detector.
-    raw: Option<Arc<RgbImage>>,
+    raw: Option<RgbImage>,
 }
 
 struct SimRobot {
@@ -80,6 +79,30 @@ struct SimRobot {
     last: Option<StepOutput>,
     /// Why the robot's brain stopped answering, if it did: its motors are then held at 0.
     dead: Option<String>,
+}
+
+impl SimRobot {
+    /// Robot `id` of a run seeded `seed`, at rest, with its own random stream.
+    fn new(config: &ControllerConfig, seed: u64, id: usize) -> Self {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        rng.set_stream(id as u64);
+        Self {
+            controller: Controller::new(config.clone()),
+            prox: [0; PROX_COUNT],
+            readings: Vec::new(),
+            pending: VecDeque::new(),
+            rng,
+            cause: None,
+            last: None,
+            dead: None,
+        }
+    }
+}
+
+/// A robot's speed gain, drawn within the model's calibration spread.
+fn motor_gain(model: &RobotModel, rng: &mut ChaCha8Rng) -> f64 {
+    let spread = model.motors.calibration_spread;
+    1.0 + spread * (2.0 * rng.random::<f64>() - 1.0)
 }
 
 /// A twin run: the physics world with one onboard controller per robot on a common clock.
@@ -199,21 +222,8 @@ impl Simulation {
         let controller_config = onboard_config(&config.controller, model);
         let mut robots = Vec::with_capacity(poses.len());
         for (id, pose) in poses.iter().enumerate() {
-            let spread = model.motors.calibration_spread;
-            let gain = 1.0 + spread * (2.0 * setup_rng.random::<f64>() - 1.0);
-            world.add_robot(*pose, gain);
-            let mut rng = ChaCha8Rng::seed_from_u64(config.seed);
-            rng.set_stream(id as u64);
-            robots.push(Some(SimRobot {
-                controller: Controller::new(controller_config.clone()),
-                prox: [0; PROX_COUNT],
-                readings: Vec::new(),
-                pending: VecDeque::new(),
-                rng,
-                cause: None,
-                last: None,
-                dead: None,
-            }));
+            world.add_robot(*pose, motor_gain(model, &mut setup_rng));
+            robots.push(Some(SimRobot::new(&controller_config, config.seed, id)));
         }
         let space = Space::Bounded {
             width: arena.floor.width_m,
@@ -309,21 +319,13 @@ impl Simulation {
                 let id = self.robots.len();
                 let mut setup = ChaCha8Rng::seed_from_u64(self.config.seed);
                 setup.set_stream(SETUP_STREAM - 1 - id as u64);
-                let spread = self.model.motors.calibration_spread;
-                let gain = 1.0 + spread * (2.0 * setup.random::<f64>() - 1.0);
-                self.world.add_robot(pose, gain);
-                let mut rng = ChaCha8Rng::seed_from_u64(self.config.seed);
-                rng.set_stream(id as u64);
-                self.robots.push(Some(SimRobot {
-                    controller: Controller::new(self.controller_config.clone()),
-                    prox: [0; PROX_COUNT],
-                    readings: Vec::new(),
-                    pending: VecDeque::new(),
-                    rng,
-                    cause: None,
-                    last: None,
-                    dead: None,
-                }));
+                self.world
+                    .add_robot(pose, motor_gain(&self.model, &mut setup));
+                self.robots.push(Some(SimRobot::new(
+                    &self.controller_config,
+                    self.config.seed,
+                    id,
+                )));
                 if let Some(remote) = self.remote.as_mut()
                     && let Err(reason) = remote.add_robot(id)
                 {
@@ -510,7 +512,7 @@ impl Simulation {
                 robot.pending.push_back(Pending {
                     deliver_tick,
                     capture_time: time,
-                    raw: wants_frames.then(|| Arc::new(frame.raw.clone())),
+                    raw: wants_frames.then_some(frame.raw),
                     detections: frame.detections,
                     truth: frame
                         .truth
