@@ -1,19 +1,22 @@
 //! The swarm robot as 3D shapes with their surface colours: the Thymio's white body with its dark
 //! front sensor strip and its wheels, the scaffold carrying Pi, battery and camera.
 
-use parry3d_f64::math::{Pose, Vector};
+use parry3d_f64::math::Vector;
 use vswarm_spec::RobotModel;
 
-use crate::solid::Solid;
+use crate::solid::{Column, Solid};
 
-/// One rigid part of a robot in body coordinates (x forward, y left, z up, metres).
+/// One rigid part of a robot in body coordinates (x forward, y left, z up, metres), placed
+/// without turning.
 #[derive(Clone)]
 pub struct Part {
     pub shape: Solid,
-    pub offset: Pose,
+    pub offset: Vector,
     pub kind: PartKind,
     /// Bounding radius around the body origin, m.
     pub reach: f64,
+    /// The vertical cylinder holding the part, body frame.
+    pub column: Column,
 }
 
 /// What a part is, for its colouring.
@@ -54,37 +57,40 @@ impl Default for RobotColours {
 /// full height, and the camera block at the mount.
 pub fn robot_parts(model: &RobotModel) -> Vec<Part> {
     let thymio_top = model.body.thymio_height_m;
-    let footprint = &model.body.footprint;
-    let body_reach = footprint
-        .iter()
-        .map(|p| p[0].hypot(p[1]).hypot(thymio_top))
-        .fold(0.0, f64::max);
-
     let scaffold_half = Vector::new(0.04, 0.035, 0.5 * (model.body.height_m - thymio_top - 0.02));
     let scaffold_centre = Vector::new(-0.005, 0.0, thymio_top + scaffold_half.z);
     let m = &model.camera.mount;
     let camera_half = Vector::new(0.012, 0.015, 0.012);
     let camera_centre = Vector::new(m.x_m - camera_half.x, m.y_m, m.height_m);
     vec![
-        Part {
-            shape: Solid::prism(footprint, 0.0, thymio_top),
-            offset: Pose::IDENTITY,
-            kind: PartKind::Body,
-            reach: body_reach,
-        },
-        Part {
-            shape: Solid::cuboid(scaffold_half),
-            offset: Pose::from_translation(scaffold_centre),
-            kind: PartKind::Scaffold,
-            reach: (scaffold_centre.abs() + scaffold_half).length(),
-        },
-        Part {
-            shape: Solid::cuboid(camera_half),
-            offset: Pose::from_translation(camera_centre),
-            kind: PartKind::Camera,
-            reach: (camera_centre.abs() + camera_half).length(),
-        },
+        Part::new(
+            Solid::prism(&model.body.footprint, 0.0, thymio_top),
+            Vector::ZERO,
+            PartKind::Body,
+        ),
+        Part::new(
+            Solid::cuboid(scaffold_half),
+            scaffold_centre,
+            PartKind::Scaffold,
+        ),
+        Part::new(Solid::cuboid(camera_half), camera_centre, PartKind::Camera),
     ]
+}
+
+impl Part {
+    fn new(shape: Solid, offset: Vector, kind: PartKind) -> Self {
+        let column = shape.column().shifted(offset);
+        let around = column.around_axis();
+        Self {
+            reach: around
+                .radius
+                .hypot(column.bottom.abs().max(column.top.abs())),
+            column,
+            shape,
+            offset,
+            kind,
+        }
+    }
 }
 
 /// The colour of a part at a hit point in body coordinates, with its outward normal.

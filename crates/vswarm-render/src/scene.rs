@@ -10,7 +10,7 @@ use vswarm_spec::{Arena, RobotModel};
 use crate::FloorPose;
 use crate::robot_parts::{Part, RobotColours, part_colour, robot_parts};
 use crate::shell::{Shell, ShellSurface};
-use crate::solid::Solid;
+use crate::solid::{Column, Solid};
 
 /// What a pixel shows, for the instance buffer.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -85,7 +85,9 @@ enum Surface {
         inside: [f64; 3],
         width: f64,
         depth: f64,
-        tile: f64,
+        /// Tiles per metre, and the half-width of a tile's joint-free middle in tiles.
+        tiles_per_m: f64,
+        joint_free_half: f64,
         joint_shade: f64,
     },
     /// Curtains with vertical folds of this period, m.
@@ -128,6 +130,8 @@ pub struct Scene {
     parts: Vec<Part>,
     /// Radius around a robot's floor point that holds all its parts, m.
     robot_reach: f64,
+    /// The vertical cylinder around a robot's axis that holds all its parts.
+    robot_column: Column,
     colours: RobotColours,
     model: RobotModel,
 }
@@ -137,8 +141,25 @@ pub struct Scene {
 pub struct FrameObjects {
     spheres: Vec<(Vector, f64)>,
     robots: Vec<FloorPose>,
-    part_poses: Vec<Pose>,
+    /// Each robot's heading as (sin, cos).
+    headings: Vec<(f64, f64)>,
     skip_robot: Option<usize>,
+}
+
+impl FrameObjects {
+    /// `ray` in robot `i`'s body frame: origin and direction.
+    fn in_body(&self, i: usize, ray: &Ray) -> (Vector, Vector) {
+        let ([x, y, _], (s, c)) = (self.robots[i], self.headings[i]);
+        let (dx, dy) = (ray.origin.x - x, ray.origin.y - y);
+        (
+            Vector::new(c * dx + s * dy, -s * dx + c * dy, ray.origin.z),
+            Vector::new(
+                c * ray.dir.x + s * ray.dir.y,
+                -s * ray.dir.x + c * ray.dir.y,
+                ray.dir.z,
+            ),
+        )
+    }
 }
 
 impl FrameObjects {
@@ -172,11 +193,14 @@ impl Scene {
         let (w, d) = (arena.floor.width_m, arena.floor.depth_m);
         let margin = options.room_margin_m;
         let mut objects = Vec::new();
+        let tile_m = options.floor_tile_m.max(0.01);
         let floor = Surface::Floor {
             inside: arena.floor.colour,
             width: w,
             depth: d,
-            tile: options.floor_tile_m.max(0.01),
+            tiles_per_m: 1.0 / tile_m,
+            // Joints 5 mm wide between the tiles.
+            joint_free_half: 0.5 - 0.005 / tile_m,
             joint_shade: options.floor_joint_shade,
         };
         // People between the outer wall and the curtains: two legs and two feet each.
@@ -228,6 +252,11 @@ impl Scene {
             wall_grain: options.wall_grain.clamp(0.0, 1.0),
             distractors: objects,
             robot_reach: parts.iter().map(|p| p.reach).fold(0.0, f64::max),
+            robot_column: parts
+                .iter()
+                .map(|p| p.column)
+                .reduce(Column::union_on_axis)
+                .expect("a robot has parts"),
             parts,
             colours: options.robot_colours,
             model: model.clone(),
@@ -246,17 +275,10 @@ impl Scene {
             .map(|p| (Vector::new(p[0], p[1], 0.0), self.robot_reach))
             .collect();
         spheres.extend(self.distractors.iter().map(|o| (o.centre, o.radius)));
-        let part_poses = robots
-            .iter()
-            .flat_map(|p| {
-                let robot = Pose::new(Vector::new(p[0], p[1], 0.0), Vector::new(0.0, 0.0, p[2]));
-                self.parts.iter().map(move |part| robot * part.offset)
-            })
-            .collect();
         FrameObjects {
             spheres,
             robots: robots.to_vec(),
-            part_poses,
+            headings: robots.iter().map(|p| p[2].sin_cos()).collect(),
             skip_robot,
         }
     }
@@ -270,16 +292,25 @@ impl Scene {
 
     /// The first surface along `ray` among the shell and the objects `candidates` (indices into
     /// `frame`'s spheres): the fast path, for callers that cull objects per ray bundle.
+    #[inline]
     pub fn cast_among(&self, ray: &Ray, frame: &FrameObjects, candidates: &[usize]) -> Option<Hit> {
         enum Found {
             Shell(ShellSurface),
-            Part(usize, usize),
+            /// Robot, part, and the hit's point and normal in the robot's body frame.
+            Part(usize, usize, Vector, Vector),
             Distractor(usize),
         }
         let shell = self.shell.cast(ray);
         let mut best: Option<(f64, Vector, Found)> =
             shell.map(|h| (h.distance, h.normal, Found::Shell(h.surface)));
         let robot_count = frame.robots.len();
+        let planar_inverse = if candidates.is_empty() {
+            0.0
+        } else {
+            1.0 / (ray.dir.x * ray.dir.x + ray.dir.y * ray.dir.y)
+                .sqrt()
+                .max(1e-9)
+        };
         for &i in candidates {
             let limit = best.as_ref().map_or(f64::MAX, |b| b.0);
             if i < robot_count {
@@ -287,19 +318,20 @@ impl Scene {
                     continue;
                 }
                 let pose = frame.robots[i];
-                // Cheap rejection against each part's bounding cylinder's circle in the plane.
-                let (dx, dy) = (pose[0] - ray.origin.x, pose[1] - ray.origin.y);
-                let along = dx * ray.dir.x + dy * ray.dir.y;
-                let planar = (ray.dir.x * ray.dir.x + ray.dir.y * ray.dir.y).max(1e-12);
-                let closest = (dx * dx + dy * dy - along * along / planar).max(0.0);
+                let column = self
+                    .robot_column
+                    .shifted(Vector::new(pose[0], pose[1], 0.0));
+                if !column.admits(ray.origin, ray.dir, planar_inverse, limit) {
+                    continue;
+                }
+                let (o, d) = frame.in_body(i, ray);
                 for (p, part) in self.parts.iter().enumerate() {
-                    if closest > part.reach * part.reach {
+                    let limit = best.as_ref().map_or(limit, |b| b.0);
+                    if !part.column.admits(o, d, planar_inverse, limit) {
                         continue;
                     }
-                    let limit = best.as_ref().map_or(limit, |b| b.0);
-                    let part_pose = &frame.part_poses[i * self.parts.len() + p];
-                    if let Some((t, n)) = part.shape.cast(part_pose, ray, limit) {
-                        best = Some((t, n, Found::Part(i, p)));
+                    if let Some((t, n)) = part.shape.cast_local(o - part.offset, d, limit) {
+                        best = Some((t, n, Found::Part(i, p, o + d * t, n)));
                     }
                 }
             } else {
@@ -317,19 +349,15 @@ impl Scene {
                 }
             }
         }
-        let (distance, normal, found) = best?;
+        let (distance, mut normal, found) = best?;
         let point = ray.origin + ray.dir * distance;
-        let n = [normal.x, normal.y, normal.z];
         let (colour, instance) = match found {
-            Found::Part(r, p) => {
-                let pose = frame.robots[r];
-                let (s, c) = pose[2].sin_cos();
-                let (dx, dy) = (point.x - pose[0], point.y - pose[1]);
-                let local = Vector::new(c * dx + s * dy, -s * dx + c * dy, point.z);
-                let local_n = Vector::new(
-                    c * normal.x + s * normal.y,
-                    -s * normal.x + c * normal.y,
-                    normal.z,
+            Found::Part(r, p, local, local_n) => {
+                let (s, c) = frame.headings[r];
+                normal = Vector::new(
+                    c * local_n.x - s * local_n.y,
+                    s * local_n.x + c * local_n.y,
+                    local_n.z,
                 );
                 let kind = self.parts[p].kind;
                 (
@@ -344,14 +372,12 @@ impl Scene {
             Found::Shell(surface) => {
                 let colour = match surface {
                     ShellSurface::Floor => surface_colour(self.floor, point),
-                    ShellSurface::Wall(k) => {
+                    ShellSurface::Wall(k) if self.wall_grain > 0.0 => {
                         let grain = self.wall_grain
-                            * (0.5
-                                + 0.5
-                                    * (std::f64::consts::TAU * (point.x + point.y) / WALL_GRAIN_M)
-                                        .cos());
+                            * (0.5 + 0.5 * periodic_cos((point.x + point.y) / WALL_GRAIN_M));
                         self.wall_colours[k].map(|c| c * (1.0 - grain))
                     }
+                    ShellSurface::Wall(k) => self.wall_colours[k],
                     ShellSurface::Curtain => {
                         surface_colour(Surface::Curtain(CURTAIN.0, CURTAIN.1), point)
                     }
@@ -363,7 +389,7 @@ impl Scene {
         Some(Hit {
             distance,
             colour,
-            normal: n,
+            normal: [normal.x, normal.y, normal.z],
             instance,
         })
     }
@@ -384,9 +410,11 @@ impl Scene {
                 if Some(i) == frame.skip_robot {
                     continue;
                 }
-                let hit = self.parts.iter().enumerate().any(|(p, part)| {
-                    let pose = &frame.part_poses[i * self.parts.len() + p];
-                    part.shape.cast(pose, ray, f64::MAX).is_some()
+                let (o, d) = frame.in_body(i, ray);
+                let hit = self.parts.iter().any(|part| {
+                    part.shape
+                        .cast_local(o - part.offset, d, f64::MAX)
+                        .is_some()
                 });
                 hit.then(|| Instance::Robot(i).code())
             } else {
@@ -404,6 +432,7 @@ impl Scene {
     }
 }
 
+#[inline]
 fn surface_colour(surface: Surface, p: Vector) -> [f64; 3] {
     match surface {
         Surface::Plain(c) => c,
@@ -411,31 +440,63 @@ fn surface_colour(surface: Surface, p: Vector) -> [f64; 3] {
             inside,
             width,
             depth,
-            tile,
+            tiles_per_m,
+            joint_free_half,
             joint_shade,
         } => {
             let within = (0.0..=width).contains(&p.x) && (0.0..=depth).contains(&p.y);
             let base = if within { inside } else { [0.3, 0.28, 0.26] };
-            // Joints 5 mm wide between the tiles.
-            let joint = |v: f64| ((v / tile).fract() - 0.5).abs() > 0.5 - 0.005 / tile;
-            let f = if joint(p.x.abs()) || joint(p.y.abs()) {
-                joint_shade
+            let joint = |v: f64| (positive_fract(v * tiles_per_m) - 0.5).abs() > joint_free_half;
+            if joint(p.x.abs()) || joint(p.y.abs()) {
+                [
+                    base[0] * joint_shade,
+                    base[1] * joint_shade,
+                    base[2] * joint_shade,
+                ]
             } else {
-                1.0
-            };
-            base.map(|x| x * f)
+                base
+            }
         }
         Surface::Curtain(c, period) => {
             let u = p.x + p.y;
-            let fold = 0.8 + 0.2 * (std::f64::consts::TAU * u / period).cos();
-            c.map(|x| x * fold)
+            let fold = 0.8 + 0.2 * periodic_cos(u / period);
+            [c[0] * fold, c[1] * fold, c[2] * fold]
         }
     }
+}
+
+/// The fractional part of a non-negative `x` (a truncating cast, not a libm call).
+fn positive_fract(x: f64) -> f64 {
+    x - (x as i64) as f64
+}
+
+/// cos(2 pi x) from a table of one period, for surface patterns (within 2e-4 of the exact value).
+fn periodic_cos(x: f64) -> f64 {
+    const STEPS: usize = 4096;
+    static TABLE: std::sync::OnceLock<Vec<f64>> = std::sync::OnceLock::new();
+    let table = TABLE.get_or_init(|| {
+        (0..=STEPS)
+            .map(|k| (std::f64::consts::TAU * k as f64 / STEPS as f64).cos())
+            .collect()
+    });
+    let whole = x as i64 - i64::from(x < 0.0);
+    let at = (x - whole as f64) * STEPS as f64;
+    let k = (at as usize).min(STEPS - 1);
+    table[k] + (table[k + 1] - table[k]) * (at - k as f64)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_pattern_cosine_matches_cos() {
+        for k in -3000..3000 {
+            let x = k as f64 * 0.00173;
+            let exact = (std::f64::consts::TAU * x).cos();
+            assert!((periodic_cos(x) - exact).abs() < 2e-6, "{x}");
+        }
+    }
 
     #[test]
     fn instance_codes_round_trip() {

@@ -44,23 +44,41 @@ impl Rect {
     }
 
     /// Where a ray from inside leaves the rectangle: distance and the inward normal of that side.
-    fn exit(&self, ray: &Ray) -> (f64, Vector) {
-        let (o, d) = (ray.origin, ray.dir);
-        let along = |o: f64, d: f64, lo: f64, hi: f64| {
+    fn exit(&self, ray: &Probe) -> (f64, Vector) {
+        let along = |o: f64, d: f64, inverse: f64, lo: f64, hi: f64| {
             if d > 0.0 {
-                ((hi - o) / d, -1.0)
+                ((hi - o) * inverse, -1.0)
             } else if d < 0.0 {
-                ((lo - o) / d, 1.0)
+                ((lo - o) * inverse, 1.0)
             } else {
                 (f64::INFINITY, 0.0)
             }
         };
-        let (tx, nx) = along(o.x, d.x, self.min[0], self.max[0]);
-        let (ty, ny) = along(o.y, d.y, self.min[1], self.max[1]);
+        let (o, d) = (ray.origin, ray.dir);
+        let (tx, nx) = along(o.x, d.x, ray.inverse[0], self.min[0], self.max[0]);
+        let (ty, ny) = along(o.y, d.y, ray.inverse[1], self.min[1], self.max[1]);
         if tx <= ty {
             (tx, Vector::new(nx, 0.0, 0.0))
         } else {
             (ty, Vector::new(0.0, ny, 0.0))
+        }
+    }
+}
+
+/// A ray with its direction's reciprocals, worked out once for all the shell's planes.
+struct Probe {
+    origin: Vector,
+    dir: Vector,
+    inverse: [f64; 3],
+}
+
+impl Probe {
+    fn new(ray: &Ray) -> Self {
+        let d = ray.dir;
+        Self {
+            origin: ray.origin,
+            dir: d,
+            inverse: [1.0 / d.x, 1.0 / d.y, 1.0 / d.z],
         }
     }
 }
@@ -74,14 +92,14 @@ struct Ring {
 
 impl Ring {
     /// The ring's inner face or top along a ray starting inside its inner rectangle.
-    fn hit(&self, ray: &Ray) -> Option<(f64, Vector)> {
+    fn hit(&self, ray: &Probe) -> Option<(f64, Vector)> {
         let (t_in, normal) = self.inner.exit(ray);
         let z_in = ray.origin.z + t_in * ray.dir.z;
         if (0.0..=self.height).contains(&z_in) {
             return Some((t_in, normal));
         }
         if z_in > self.height && ray.dir.z < 0.0 {
-            let t_top = (self.height - ray.origin.z) / ray.dir.z;
+            let t_top = (self.height - ray.origin.z) * ray.inverse[2];
             let (t_out, _) = self.outer.exit(ray);
             if t_top <= t_out {
                 return Some((t_top, Vector::new(0.0, 0.0, 1.0)));
@@ -168,6 +186,7 @@ impl Shell {
     }
 
     /// The first shell surface along `ray` (unit direction); `None` only for rays leaving the room.
+    #[inline]
     pub fn cast(&self, ray: &Ray) -> Option<ShellHit> {
         let mut best: Option<ShellHit> = None;
         let mut offer = |distance: f64, normal: Vector, surface: ShellSurface| {
@@ -181,18 +200,35 @@ impl Shell {
         };
         let (o, d) = (ray.origin, ray.dir);
         if d.z < 0.0 && o.z >= 0.0 {
-            offer(-o.z / d.z, Vector::new(0.0, 0.0, 1.0), ShellSurface::Floor);
+            let t = -o.z / d.z;
+            // A floor point inside the innermost wall, seen from inside it: nothing between.
+            if let Some(first) = self.walls.first()
+                && first.inner.contains(o)
+                && first.inner.contains(o + d * t)
+            {
+                return Some(ShellHit {
+                    distance: t,
+                    normal: Vector::new(0.0, 0.0, 1.0),
+                    surface: ShellSurface::Floor,
+                });
+            }
+            offer(t, Vector::new(0.0, 0.0, 1.0), ShellSurface::Floor);
         }
+        let probe = Probe::new(ray);
         if d.z > 0.0 && o.z <= self.ceiling_m {
             offer(
-                (self.ceiling_m - o.z) / d.z,
+                (self.ceiling_m - o.z) * probe.inverse[2],
                 Vector::new(0.0, 0.0, -1.0),
                 ShellSurface::Ceiling,
             );
         }
         for (k, ring) in self.walls.iter().enumerate() {
+            // Rising from above a wall's top, a ray cannot meet it.
+            if o.z > ring.height && d.z >= 0.0 {
+                continue;
+            }
             let hit = if ring.inner.contains(o) {
-                ring.hit(ray)
+                ring.hit(&probe)
             } else {
                 ring.hit_from_anywhere(ray)
             };
@@ -201,7 +237,7 @@ impl Shell {
             }
         }
         if self.room.contains(o) {
-            let (t, n) = self.room.exit(ray);
+            let (t, n) = self.room.exit(&probe);
             let z = o.z + t * d.z;
             if (0.0..=self.ceiling_m).contains(&z) {
                 offer(t, n, ShellSurface::Curtain);
@@ -277,7 +313,7 @@ mod tests {
             let dir = [a.cos(), a.sin(), -0.2 + 0.3 * ((k * 7) % 13) as f64 / 13.0];
             let r = ray(eye, dir);
             for ring in &shell.walls {
-                let (fast, boxes) = (ring.hit(&r), ring.hit_from_anywhere(&r));
+                let (fast, boxes) = (ring.hit(&Probe::new(&r)), ring.hit_from_anywhere(&r));
                 assert_eq!(fast.is_some(), boxes.is_some(), "{dir:?}");
                 if let (Some(f), Some(b)) = (fast, boxes) {
                     assert!((f.0 - b.0).abs() < 1e-9, "{dir:?}: {f:?} vs {b:?}");

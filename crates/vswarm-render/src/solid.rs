@@ -60,6 +60,44 @@ impl Solid {
         }
     }
 
+    /// The vertical cylinder holding the solid, in its own frame.
+    pub fn column(&self) -> Column {
+        match self {
+            Solid::Prism { sides, bottom, top } => {
+                let corners = prism_corners(sides);
+                let (mut lo, mut hi) = ([f64::MAX; 2], [f64::MIN; 2]);
+                for c in &corners {
+                    for k in 0..2 {
+                        lo[k] = lo[k].min(c[k]);
+                        hi[k] = hi[k].max(c[k]);
+                    }
+                }
+                let centre = [0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1])];
+                let radius = corners
+                    .iter()
+                    .map(|c| (c[0] - centre[0]).hypot(c[1] - centre[1]))
+                    .fold(0.0, f64::max);
+                Column {
+                    centre,
+                    // A hair wider than the corners, for rounding.
+                    radius: radius * (1.0 + 1e-9) + 1e-12,
+                    bottom: *bottom,
+                    top: *top,
+                }
+            }
+            Solid::Cylinder {
+                radius,
+                bottom,
+                top,
+            } => Column {
+                centre: [0.0, 0.0],
+                radius: *radius,
+                bottom: *bottom,
+                top: *top,
+            },
+        }
+    }
+
     /// Centre and radius of a sphere holding the solid placed at `pose`.
     pub fn bounding_sphere(&self, pose: &Pose) -> (Vector, f64) {
         let (planar, bottom, top) = match self {
@@ -84,7 +122,13 @@ impl Solid {
     /// with the solid at `pose`, if nearer than `limit`. A ray starting inside hits nothing.
     pub fn cast(&self, pose: &Pose, ray: &Ray, limit: f64) -> Option<(f64, Vector)> {
         let local = ray.inverse_transform_by(pose);
-        let (o, d) = (local.origin, local.dir);
+        self.cast_local(local.origin, local.dir, limit)
+            .map(|(t, n)| (t, pose.rotation * n))
+    }
+
+    /// [`cast`](Self::cast) for a ray already in the solid's own frame; the normal is in that
+    /// frame too.
+    pub fn cast_local(&self, o: Vector, d: Vector, limit: f64) -> Option<(f64, Vector)> {
         let (bottom, top) = match self {
             Solid::Prism { bottom, top, .. } | Solid::Cylinder { bottom, top, .. } => {
                 (*bottom, *top)
@@ -104,6 +148,9 @@ impl Solid {
                 normal = Some(n);
             }
             far = far.min(exit);
+            if near > far {
+                return None;
+            }
         } else if o.z < bottom || o.z > top {
             return None;
         }
@@ -112,20 +159,19 @@ impl Solid {
                 for &(n, offset) in sides {
                     let towards = n[0] * d.x + n[1] * d.y;
                     let room = offset - (n[0] * o.x + n[1] * o.y);
-                    if towards == 0.0 {
-                        if room < 0.0 {
-                            return None;
-                        }
-                        continue;
-                    }
-                    let t = room / towards;
+                    // The side's crossing t = room / towards, divided out only where it moves
+                    // the entry or exit.
                     if towards < 0.0 {
-                        if t > near {
-                            near = t;
+                        if room < near * towards {
+                            near = room / towards;
                             normal = Some(Vector::new(n[0], n[1], 0.0));
                         }
-                    } else {
-                        far = far.min(t);
+                    } else if towards > 0.0 {
+                        if room < far * towards {
+                            far = room / towards;
+                        }
+                    } else if room < 0.0 {
+                        return None;
                     }
                     if near > far {
                         return None;
@@ -159,7 +205,77 @@ impl Solid {
                 }
             }
         }
-        normal.map(|n| (near, pose.rotation * n))
+        normal.map(|n| (near, n))
+    }
+}
+
+/// A vertical cylinder holding a solid, for rejecting rays before the exact test.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Column {
+    pub centre: [f64; 2],
+    pub radius: f64,
+    pub bottom: f64,
+    pub top: f64,
+}
+
+impl Column {
+    /// The column moved by `by`.
+    pub fn shifted(self, by: Vector) -> Self {
+        Self {
+            centre: [self.centre[0] + by.x, self.centre[1] + by.y],
+            bottom: self.bottom + by.z,
+            top: self.top + by.z,
+            ..self
+        }
+    }
+
+    /// The smallest column around the origin's axis that holds `self`.
+    pub fn around_axis(self) -> Self {
+        Self {
+            centre: [0.0, 0.0],
+            radius: self.radius + self.centre[0].hypot(self.centre[1]),
+            ..self
+        }
+    }
+
+    /// The smallest column of this kind holding both.
+    pub fn union_on_axis(self, other: Self) -> Self {
+        let (a, b) = (self.around_axis(), other.around_axis());
+        Self {
+            centre: [0.0, 0.0],
+            radius: a.radius.max(b.radius),
+            bottom: a.bottom.min(b.bottom),
+            top: a.top.max(b.top),
+        }
+    }
+
+    /// Whether the ray from `o` along unit `d` may enter the column before `limit` (may: the
+    /// test is conservative). `planar_inverse` is 1 / |(d.x, d.y)|, worked out once per ray.
+    pub fn admits(&self, o: Vector, d: Vector, planar_inverse: f64, limit: f64) -> bool {
+        let (dx, dy) = (self.centre[0] - o.x, self.centre[1] - o.y);
+        let planar = d.x * d.x + d.y * d.y;
+        let squared = dx * dx + dy * dy;
+        let radius2 = self.radius * self.radius;
+        let (t_in, t_out) = if planar < 1e-12 {
+            if squared > radius2 {
+                return false;
+            }
+            (0.0, limit)
+        } else {
+            let along = (dx * d.x + dy * d.y) / planar;
+            if radius2 < squared - along * along * planar {
+                return false;
+            }
+            // The chord's half-length bounded by the radius, so no square root per column.
+            let half = self.radius * planar_inverse;
+            (along - half, along + half)
+        };
+        let (t0, t1) = (t_in.max(0.0), t_out.min(limit));
+        if t0 > t1 {
+            return false;
+        }
+        let (z0, z1) = (o.z + t0 * d.z, o.z + t1 * d.z);
+        z0.min(z1) <= self.top && z0.max(z1) >= self.bottom
     }
 }
 
@@ -271,6 +387,37 @@ mod tests {
         let (centre, radius) = prism.bounding_sphere(&pose);
         assert!((centre - Vector::new(1.0, 2.0, 0.0265)).length() < 1e-12);
         assert!((radius - 0.08f64.hypot(0.0265)).abs() < 1e-9, "{radius}");
+    }
+
+    #[test]
+    fn columns_admit_every_ray_that_hits() {
+        let footprint = [[-0.03, -0.055], [0.08, -0.04], [0.08, 0.04], [-0.03, 0.055]];
+        let solids = [
+            Solid::prism(&footprint, 0.0, 0.053),
+            Solid::cuboid(Vector::new(0.04, 0.035, 0.06)),
+            Solid::cylinder(0.065, 0.45),
+        ];
+        for solid in &solids {
+            let column = solid.column();
+            let (mut hits, mut turned_away) = (0, 0);
+            for ray in rays_around(Vector::new(0.02, 0.0, 0.03), 0.4, 4000) {
+                let (o, d) = (ray.origin, ray.dir);
+                let planar_inverse = 1.0 / d.x.hypot(d.y);
+                for limit in [f64::MAX, 0.5] {
+                    let admitted = column.admits(o, d, planar_inverse, limit);
+                    if solid.cast_local(o, d, limit).is_some() {
+                        hits += 1;
+                        assert!(admitted, "{solid:?}: {ray:?} up to {limit}");
+                    } else if !admitted {
+                        turned_away += 1;
+                    }
+                }
+            }
+            assert!(
+                hits > 100 && turned_away > 1000,
+                "{hits} hits, {turned_away} rejected"
+            );
+        }
     }
 
     #[test]

@@ -24,14 +24,15 @@ pub struct RobotCamera {
     pub mount: CameraMount,
     /// The maps' remap of raw frames, worked out once.
     plan: RemapPlan,
-    /// Square tiles of the raw frame with the cones that hold their pixels' directions.
+    /// Square tiles of the raw frame with the cones that hold their pixels' directions, in the
+    /// level frame (the robot's heading along +x, z up): a pose only turns them about z.
     tiles: Vec<Tile>,
 }
 
 /// Side of a raw-frame tile, px.
 const TILE_PX: usize = 8;
 
-/// A tile of the raw frame: its pixels' directions lie within `half_angle` of `axis` (camera
+/// A tile of the raw frame: its pixels' directions lie within `half_angle` of `axis` (level
 /// frame), so objects outside that cone need no ray test there.
 #[derive(Clone, Debug)]
 struct Tile {
@@ -89,27 +90,48 @@ fn tiles_of(directions: &[Option<[f64; 3]>], width: usize, height: usize) -> Vec
     tiles
 }
 
-impl Tile {
-    /// Indices of the objects of `frame` whose bounding spheres may meet this tile's rays from
-    /// `origin`, the tile's axis being `axis` in the world.
-    fn candidates(&self, frame: &FrameObjects, origin: Vector, axis: Vector, out: &mut Vec<usize>) {
-        out.clear();
-        for (i, centre, radius) in frame.spheres() {
+/// An object's bounding sphere as seen from the camera: its direction and angular radius.
+struct SeenSphere {
+    index: usize,
+    /// Unit vector towards the centre (world frame); unused when `around_eye`.
+    towards: Vector,
+    sin_b: f64,
+    cos_b: f64,
+    /// The eye lies inside the sphere: every ray may meet the object.
+    around_eye: bool,
+}
+
+/// The bounding spheres of `frame`'s objects as seen from `origin`.
+fn seen_spheres(frame: &FrameObjects, origin: Vector) -> Vec<SeenSphere> {
+    frame
+        .spheres()
+        .map(|(index, centre, radius)| {
             let to = centre - origin;
             let distance = to.length();
-            if distance <= radius {
-                out.push(i);
-                continue;
+            let around_eye = distance <= radius;
+            let sin_b = if around_eye { 1.0 } else { radius / distance };
+            SeenSphere {
+                index,
+                towards: if around_eye { to } else { to / distance },
+                sin_b,
+                cos_b: (1.0 - sin_b * sin_b).sqrt(),
+                around_eye,
             }
-            let (sin_b, cos_b) = (
-                radius / distance,
-                (1.0 - (radius / distance).powi(2)).sqrt(),
-            );
+        })
+        .collect()
+}
+
+impl Tile {
+    /// Indices of the objects among `seen` that may meet this tile's rays, the tile's axis being
+    /// `axis` in the world.
+    fn candidates(&self, seen: &[SeenSphere], axis: Vector, out: &mut Vec<usize>) {
+        out.clear();
+        for s in seen {
             // Within the cone widened by the sphere's angular radius: cos(angle) >= cos(half + b).
-            let cos_sum = self.cos_half * cos_b - self.sin_half * sin_b;
-            let widened_past_half_turn = self.sin_half * cos_b + self.cos_half * sin_b < 0.0;
-            if widened_past_half_turn || to.dot(axis) >= cos_sum * distance {
-                out.push(i);
+            let cos_sum = self.cos_half * s.cos_b - self.sin_half * s.sin_b;
+            let widened_past_half_turn = self.sin_half * s.cos_b + self.cos_half * s.sin_b < 0.0;
+            if s.around_eye || widened_past_half_turn || s.towards.dot(axis) >= cos_sum {
+                out.push(s.index);
             }
         }
     }
@@ -141,9 +163,15 @@ impl RobotCamera {
         maps: UnwarpMaps,
         mount: CameraMount,
     ) -> Self {
+        let [right, down, forward] = level_axes(&mount);
         let directions: Vec<Option<[f64; 3]>> = (0..raw.height)
             .flat_map(|v| (0..raw.width).map(move |u| (u, v)))
-            .map(|(u, v)| raw.unproject([u as f64, v as f64]).map(|d| [d.x, d.y, d.z]))
+            .map(|(u, v)| {
+                raw.unproject([u as f64, v as f64]).map(|d| {
+                    let w = right * d.x + down * d.y + forward * d.z;
+                    [w.x, w.y, w.z]
+                })
+            })
             .collect();
         let plan = RemapPlan::new(&maps, raw.width as usize, raw.height as usize);
         let tiles = tiles_of(&directions, raw.width as usize, raw.height as usize);
@@ -157,8 +185,9 @@ impl RobotCamera {
         }
     }
 
-    /// The camera's origin and axes (right, down, forward) in the world for a robot pose.
-    fn frame(&self, pose: FloorPose) -> (Vector, [Vector; 3]) {
+    /// The camera's origin in the world for a robot pose, and the turn from the level frame to
+    /// the world.
+    fn frame(&self, pose: FloorPose) -> (Vector, Heading) {
         let m = &self.mount;
         let (s, c) = pose[2].sin_cos();
         let origin = Vector::new(
@@ -166,11 +195,32 @@ impl RobotCamera {
             pose[1] + s * m.x_m + c * m.y_m,
             m.height_m,
         );
-        let (sp, cp) = m.pitch_deg.to_radians().sin_cos();
-        let forward = Vector::new(c * cp, s * cp, sp);
-        let right = Vector::new(s, -c, 0.0);
-        let down = forward.cross(right);
-        (origin, [right, down, forward])
+        (origin, Heading { sin: s, cos: c })
+    }
+}
+
+/// The camera's axes (right, down, forward) for a robot heading along +x.
+fn level_axes(mount: &CameraMount) -> [Vector; 3] {
+    let (sp, cp) = mount.pitch_deg.to_radians().sin_cos();
+    let forward = Vector::new(cp, 0.0, sp);
+    let right = Vector::new(0.0, -1.0, 0.0);
+    [right, forward.cross(right), forward]
+}
+
+/// A robot's heading as the turn about z from the level frame to the world.
+#[derive(Clone, Copy, Debug)]
+struct Heading {
+    sin: f64,
+    cos: f64,
+}
+
+impl Heading {
+    fn turn(self, d: [f64; 3]) -> Vector {
+        Vector::new(
+            self.cos * d[0] - self.sin * d[1],
+            self.sin * d[0] + self.cos * d[1],
+            d[2],
+        )
     }
 }
 
@@ -245,22 +295,17 @@ pub fn render_labelled_view(
     for &code in raw_instances.iter().filter(|&&c| c != 0) {
         coverage.entry(code).or_default().0 += 1;
     }
-    let (origin, [right, down, forward]) = camera.frame(robots[viewer]);
+    let (origin, heading) = camera.frame(robots[viewer]);
     let frame = scene.place(robots, Some(viewer));
+    let seen = seen_spheres(&frame, origin);
     let (mut candidates, mut along) = (Vec::new(), Vec::new());
     for tile in &camera.tiles {
-        let a = tile.axis;
-        tile.candidates(
-            &frame,
-            origin,
-            right * a[0] + down * a[1] + forward * a[2],
-            &mut candidates,
-        );
+        tile.candidates(&seen, heading.turn(tile.axis), &mut candidates);
         if candidates.is_empty() {
             continue;
         }
         for &(_, d) in &tile.pixels {
-            let ray = Ray::new(origin, right * d[0] + down * d[1] + forward * d[2]);
+            let ray = Ray::new(origin, heading.turn(d));
             scene.instances_along(&ray, &frame, &candidates, &mut along);
             for &code in &along {
                 coverage.entry(code).or_default().1 += 1;
@@ -294,11 +339,12 @@ fn render_raw(
     look: &Look,
     noise_seed: u64,
 ) -> (RgbImage, Vec<u16>) {
-    let (origin, [right, down, forward]) = camera.frame(robots[viewer]);
+    let (origin, heading) = camera.frame(robots[viewer]);
     let (w, h) = (camera.raw.width as usize, camera.raw.height as usize);
     let mut pixels = vec![0u8; w * h * 3];
     let mut raw_instances = vec![0u16; w * h];
     let frame = scene.place(robots, Some(viewer));
+    let seen = seen_spheres(&frame, origin);
     let response = look.sensor_response();
     let light = look.light_unit();
     let noise = noise_table();
@@ -309,12 +355,10 @@ fn render_raw(
     let mut covered = vec![false; w * h];
     let (mut last_radiance, mut last_values) = ([f64::NAN; 3], [0.0; 3]);
     for tile in &camera.tiles {
-        let a = tile.axis;
-        let axis = right * a[0] + down * a[1] + forward * a[2];
-        tile.candidates(&frame, origin, axis, &mut candidates);
+        tile.candidates(&seen, heading.turn(tile.axis), &mut candidates);
         for &(i, d) in &tile.pixels {
             covered[i] = true;
-            let ray = Ray::new(origin, right * d[0] + down * d[1] + forward * d[2]);
+            let ray = Ray::new(origin, heading.turn(d));
             let (colour, shade) = match scene.cast_among(&ray, &frame, &candidates) {
                 Some(hit) => {
                     raw_instances[i] = hit.instance.code();
@@ -324,10 +368,14 @@ fn render_raw(
                 None => ([0.0; 3], 0.0),
             };
             // Flat surfaces repeat their radiance from pixel to pixel: respond once.
-            let radiance = colour.map(|x| x * shade);
+            let radiance = [colour[0] * shade, colour[1] * shade, colour[2] * shade];
             if radiance != last_radiance {
                 last_radiance = radiance;
-                last_values = radiance.map(|x| response.value(x));
+                last_values = [
+                    response.value(radiance[0]),
+                    response.value(radiance[1]),
+                    response.value(radiance[2]),
+                ];
             }
             for c in 0..3 {
                 pixels[3 * i + c] = grey_level(last_values[c] + noise_at(3 * i + c));
@@ -372,10 +420,10 @@ mod tests {
             [6.0, 2.0, 0.0],
         ];
         let (_, instances) = render_raw(&scene, &robots, 0, &camera, &Look::default(), 0);
-        let (origin, [right, down, forward]) = camera.frame(robots[0]);
+        let (origin, heading) = camera.frame(robots[0]);
         let mut robot_pixels = 0;
         for &(i, d) in camera.tiles.iter().flat_map(|t| &t.pixels) {
-            let dir = right * d[0] + down * d[1] + forward * d[2];
+            let dir = heading.turn(d);
             let every = scene
                 .cast(&Ray::new(origin, dir), &robots, Some(0))
                 .map_or(0, |hit| hit.instance.code());
