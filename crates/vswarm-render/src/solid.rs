@@ -137,7 +137,8 @@ impl Solid {
         let (mut near, mut far) = (0.0f64, limit);
         let mut normal = None;
         if d.z != 0.0 {
-            let (a, b) = ((bottom - o.z) / d.z, (top - o.z) / d.z);
+            let inverse = 1.0 / d.z;
+            let (a, b) = ((bottom - o.z) * inverse, (top - o.z) * inverse);
             let (entry, exit, n) = if a <= b {
                 (a, b, Vector::new(0.0, 0.0, -1.0))
             } else {
@@ -262,7 +263,7 @@ impl Column {
             }
             (0.0, limit)
         } else {
-            let along = (dx * d.x + dy * d.y) / planar;
+            let along = (dx * d.x + dy * d.y) * planar_inverse * planar_inverse;
             if radius2 < squared - along * along * planar {
                 return false;
             }
