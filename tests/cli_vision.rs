@@ -126,6 +126,17 @@ fn vision_eval_reports_precision_recall_and_iou_by_band() {
         totals["true_positives"].as_u64().unwrap() + totals["false_negatives"].as_u64().unwrap()
     );
     assert!(robots > 6, "scenes place robots in view: {r}");
+    // The realism target's figure: robots in full view within 2 m, a subset of both rows it
+    // narrows.
+    let near = &r["whole_within_2m"];
+    assert_eq!(near["to_m"], 2.0);
+    let near_count = near["count"].as_u64().unwrap();
+    let within_2m = bands[0]["count"].as_u64().unwrap() + bands[1]["count"].as_u64().unwrap();
+    assert!(near_count > 0 && near_count <= within_2m, "{r}");
+    assert!(
+        near_count <= r["untruncated"]["count"].as_u64().unwrap(),
+        "{r}"
+    );
     for key in ["precision", "recall", "mean_iou"] {
         let v = &r[key];
         assert!(

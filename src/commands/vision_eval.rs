@@ -91,6 +91,7 @@ fn print_table(out: &mut impl Write, r: &EvalReport) -> std::io::Result<()> {
     }
     row(out, "truncated", &r.truncated)?;
     row(out, "whole", &r.untruncated)?;
+    row(out, "whole, < 2 m", &r.whole_within_2m)?;
     writeln!(
         out,
         "  false positives on people beyond the walls: {:.3} per frame; feet detections: {:.3} per frame",

@@ -38,12 +38,14 @@ pub fn remap(raw: &RgbImage, maps: &UnwarpMaps) -> RgbImage {
     RemapPlan::new(maps, raw.width() as usize, raw.height() as usize).apply(raw)
 }
 
-/// One output pixel's four source taps: byte offsets of the top-left, top-right, bottom-left and
-/// bottom-right source pixels and their 15-bit weights (zero for taps outside the source).
+/// One output pixel's four source taps: the byte offset of the top-left tap (the others follow
+/// one pixel right and one row down, all inside the source) and the 15-bit weights of the
+/// top-left, top-right, bottom-left and bottom-right taps. Taps past the source's edge have weight
+/// zero (black, as OpenCV's constant border), shifted inside so that no offset leaves the image.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 struct Taps {
-    offsets: [u32; 4],
-    weights: [i32; 4],
+    top_left: u32,
+    weights: [u16; 4],
 }
 
 /// The remap of one source size through one pair of maps, worked out once: every output pixel's
@@ -59,9 +61,25 @@ pub struct RemapPlan {
     nearest: Vec<u32>,
 }
 
+/// The first of two neighbouring source columns (or rows) `first` and `first + 1`, with weights
+/// `near` and `far`, moved inside `0..size` (at least 2): a pixel past the edge drops its weight.
+fn inside_pair(first: i32, size: i32, near: u16, far: u16) -> (i32, [u16; 2]) {
+    if first < 0 {
+        (0, [far, 0])
+    } else if first + 1 >= size {
+        (size - 2, [0, near])
+    } else {
+        (first, [near, far])
+    }
+}
+
 impl RemapPlan {
     /// Plans the remap of `source_width x source_height` images through `maps`.
     pub fn new(maps: &UnwarpMaps, source_width: usize, source_height: usize) -> Self {
+        assert!(
+            source_width >= 2 && source_height >= 2,
+            "the source has two columns and rows to blend"
+        );
         let table = WeightTable::new();
         let (w, h) = (source_width as i32, source_height as i32);
         let mut taps = Vec::with_capacity(maps.width * maps.height);
@@ -84,15 +102,17 @@ impl RemapPlan {
                 let (fx, fy) = (fx as i32, fy as i32);
                 let (x0, y0) = (fx >> FRACTION_BITS, fy >> FRACTION_BITS);
                 if x0 >= -1 && y0 >= -1 && x0 < w && y0 < h {
-                    let weights = &table.0
-                        [(((fy & (FRACTIONS - 1)) * FRACTIONS) + (fx & (FRACTIONS - 1))) as usize];
-                    for (k, (dx, dy)) in [(0, 0), (1, 0), (0, 1), (1, 1)].into_iter().enumerate() {
-                        let (x, y) = (x0 + dx, y0 + dy);
-                        if x >= 0 && y >= 0 && x < w && y < h {
-                            t.offsets[k] = 3 * (y * w + x) as u32;
-                            t.weights[k] = weights[k];
-                        }
-                    }
+                    let [w00, w10, w01, w11] = table.0
+                        [(((fy & (FRACTIONS - 1)) * FRACTIONS) + (fx & (FRACTIONS - 1))) as usize]
+                        .map(|v| v as u16);
+                    // Split into columns, then rows: each weight is a column share times a row share.
+                    let (x, [left_top, right_top]) = inside_pair(x0, w, w00, w10);
+                    let (_, [left_bottom, right_bottom]) = inside_pair(x0, w, w01, w11);
+                    let (y, [top_left, bottom_left]) = inside_pair(y0, h, left_top, left_bottom);
+                    let (_, [top_right, bottom_right]) =
+                        inside_pair(y0, h, right_top, right_bottom);
+                    t.top_left = 3 * (y * w + x) as u32;
+                    t.weights = [top_left, top_right, bottom_left, bottom_right];
                 }
             }
             taps.push(t);
@@ -115,18 +135,20 @@ impl RemapPlan {
             "the image has the size the remap was planned for"
         );
         let src = raw.as_raw();
+        let row = 3 * self.source_width;
         let mut out = vec![0u8; self.width * self.height * 3];
         for (pixel, t) in out.chunks_exact_mut(3).zip(&self.taps) {
-            let mut sum = [1i32 << (WEIGHT_BITS - 1); 3];
-            for (&offset, &weight) in t.offsets.iter().zip(&t.weights) {
-                let at = offset as usize;
-                let tap: &[u8; 3] = src[at..at + 3].try_into().expect("three channels");
-                for c in 0..3 {
-                    sum[c] += weight * tap[c] as i32;
-                }
-            }
+            let at = t.top_left as usize;
+            let top: &[u8; 6] = src[at..at + 6].try_into().expect("two taps");
+            let bottom: &[u8; 6] = src[at + row..at + row + 6].try_into().expect("two taps");
+            let [w00, w10, w01, w11] = t.weights.map(i32::from);
             for c in 0..3 {
-                pixel[c] = (sum[c] >> WEIGHT_BITS).clamp(0, 255) as u8;
+                let sum = (1i32 << (WEIGHT_BITS - 1))
+                    + w00 * i32::from(top[c])
+                    + w10 * i32::from(top[3 + c])
+                    + w01 * i32::from(bottom[c])
+                    + w11 * i32::from(bottom[3 + c]);
+                pixel[c] = (sum >> WEIGHT_BITS).clamp(0, 255) as u8;
             }
         }
         RgbImage::from_raw(self.width as u32, self.height as u32, out)

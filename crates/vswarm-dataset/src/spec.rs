@@ -92,8 +92,8 @@ pub struct AppearanceSpec {
 impl Default for AppearanceSpec {
     fn default() -> Self {
         Self {
-            exposure: [0.8, 1.25],
-            ambient: [0.35, 0.55],
+            exposure: [0.8, 1.8],
+            ambient: [0.02, 0.55],
             noise_sigma: [1.0, 3.0],
             motion_blur_px: [0.0, 3.0],
             floor_shade: [0.8, 1.2],

@@ -1,149 +1,255 @@
-//! Random search over the scene's appearance (robot, floor and wall colours, exposure, ambient
-//! light) for the one the real detector recognises best: recall of fully visible robots within
-//! 2 m and overall precision on a few search scenes. The detector was trained on real frames
-//! only, so what it recognises is evidence of what the real robots and arena look like.
+//! Search over the appearance the facts leave open (floor and wall shades, lighting, exposure,
+//! the scaffold's size, the add-ons' colours; the Thymio stays white) for the one the real
+//! detector recognises best. The detector was trained on real frames only, so what it recognises
+//! is evidence of what the real robots and arena look like.
+//!
+//! The objective is a soft recall of robots in full view within 2 m: the mean over them of the
+//! best robot-class score among the model's raw detections with IoU >= 0.5 (0 if none), which
+//! moves before any robot crosses the onboard threshold. Half the candidates are drawn at random,
+//! the rest perturb three numbers of the best so far.
 //!
 //! `cargo run --release -p vswarm-eval --example appearance_search -- [CANDIDATES] [SCENES]`
-//! prints every candidate's figures and the best one as TOML-ready numbers. Needs the shared
-//! models. Search scenes are seeded from 1000 on, apart from `vision-eval`'s default seed 0.
+//! prints every candidate's figures and the best one. Needs the shared models. Search scenes are
+//! seeded from 1000 on, apart from `vision-eval`'s default seed 0.
 
 use std::path::Path;
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, Normal};
 use vswarm_camera::{FrameCamera, UnwarpMaps};
-use vswarm_controller::DetectionConfig;
 use vswarm_detector::DetectorPool;
-use vswarm_eval::EvalReport;
-use vswarm_render::{Look, RobotCamera, RobotColours, Scene, SceneOptions};
-use vswarm_spec::{Arena, load_arena, load_calibration, load_robot_model};
+use vswarm_eval::{iou, random_scene};
+use vswarm_render::{Instance, Look, RobotCamera, RobotColours, Scene, SceneOptions, render_view};
+use vswarm_spec::{Arena, RobotModel, load_arena, load_calibration, load_robot_model};
 
-#[derive(Clone, Debug)]
-struct Candidate {
-    colours: RobotColours,
-    floor: [f64; 3],
-    inner_wall: [f64; 3],
-    outer_wall: [f64; 3],
-    exposure: f64,
-    ambient: f64,
-}
+/// The searched numbers with their ranges, by name.
+const RANGES: [(&str, f64, f64); 14] = [
+    ("floor", 0.3, 1.0),
+    ("inner_wall", 0.1, 0.9),
+    ("outer_wall", 0.03, 0.8),
+    ("exposure", 0.6, 2.0),
+    ("ambient", 0.0, 0.8),
+    ("light_elevation_deg", 40.0, 88.0),
+    ("scaffold_half_length", 0.015, 0.056),
+    ("scaffold_half_width", 0.015, 0.056),
+    ("body", 0.75, 0.95),
+    ("scaffold", 0.01, 0.95),
+    ("battery", 0.01, 0.95),
+    ("camera", 0.01, 0.5),
+    ("sensor_strip", 0.01, 0.6),
+    ("wheel", 0.01, 0.6),
+];
 
-fn grey(rng: &mut impl Rng, lo: f64, hi: f64) -> [f64; 3] {
-    [rng.random_range(lo..hi); 3]
-}
-
-fn colour(rng: &mut impl Rng) -> [f64; 3] {
-    [(); 3].map(|_| rng.random_range(0.02..0.9))
-}
-
-fn random_candidate(rng: &mut impl Rng) -> Candidate {
-    Candidate {
-        colours: RobotColours {
-            body: grey(rng, 0.5, 0.95),
-            sensor_strip: grey(rng, 0.02, 0.2),
-            wheel: grey(rng, 0.02, 0.2),
-            scaffold: colour(rng),
-            pi_board: colour(rng),
-            battery: colour(rng),
-            camera: grey(rng, 0.02, 0.3),
-        },
-        floor: grey(rng, 0.08, 0.7),
-        inner_wall: grey(rng, 0.1, 0.8),
-        outer_wall: grey(rng, 0.03, 0.8),
-        exposure: rng.random_range(0.6..1.6),
-        ambient: rng.random_range(0.3..0.8),
-    }
-}
+type Candidate = [f64; RANGES.len()];
 
 fn current(arena: &Arena) -> Candidate {
-    Candidate {
-        colours: RobotColours::default(),
-        floor: arena.floor.colour,
-        inner_wall: arena.inner_wall.as_ref().unwrap().colour,
-        outer_wall: arena.outer_wall.as_ref().unwrap().colour,
-        exposure: Look::default().exposure,
-        ambient: Look::default().ambient,
-    }
+    let (look, colours, scene) = (
+        Look::default(),
+        RobotColours::default(),
+        SceneOptions::default(),
+    );
+    let l = look.light_direction;
+    [
+        arena.floor.colour[0],
+        arena.inner_wall.as_ref().map_or(0.45, |w| w.colour[0]),
+        arena.outer_wall.as_ref().map_or(0.2, |w| w.colour[0]),
+        look.exposure,
+        look.ambient,
+        l[2].atan2(l[0].hypot(l[1])).to_degrees(),
+        scene.scaffold_half_m[0],
+        scene.scaffold_half_m[1],
+        colours.body[0],
+        colours.scaffold[0],
+        colours.battery[0],
+        colours.camera[0],
+        colours.sensor_strip[0],
+        colours.wheel[0],
+    ]
 }
 
-fn score(r: &EvalReport) -> (f64, f64, f64) {
-    let near = [&r.bands[0], &r.bands[1]];
-    let (found, count) = near.iter().fold((0.0, 0), |(f, c), b| {
-        (f + b.recall.unwrap_or(0.0) * b.count as f64, c + b.count)
-    });
-    let recall_near = found / count.max(1) as f64;
-    let precision = r.precision.unwrap_or(0.0);
-    (0.5 * recall_near + 0.5 * precision, recall_near, precision)
+/// The scene and look of a candidate.
+fn build(c: &Candidate, base: &Arena, model: &RobotModel) -> (Arena, Scene, Look) {
+    let mut arena = base.clone();
+    arena.floor.colour = [c[0]; 3];
+    if let Some(w) = arena.inner_wall.as_mut() {
+        w.colour = [c[1]; 3];
+    }
+    if let Some(w) = arena.outer_wall.as_mut() {
+        w.colour = [c[2]; 3];
+    }
+    let elevation = c[5].to_radians();
+    let look = Look {
+        exposure: c[3],
+        ambient: c[4],
+        light_direction: [
+            0.83 * elevation.cos(),
+            0.55 * elevation.cos(),
+            elevation.sin(),
+        ],
+        ..Look::default()
+    };
+    let colours = RobotColours {
+        body: [c[8]; 3],
+        scaffold: [c[9]; 3],
+        battery: [c[10]; 3],
+        camera: [c[11]; 3],
+        sensor_strip: [c[12]; 3],
+        wheel: [c[13]; 3],
+        ..RobotColours::default()
+    };
+    let options = SceneOptions {
+        robot_colours: colours,
+        scaffold_half_m: [c[6], c[7]],
+        ..SceneOptions::default()
+    };
+    let scene = Scene::new(&arena, model, &options);
+    (arena, scene, look)
+}
+
+/// Soft recall, recall at the onboard threshold, precision of robot detections.
+struct Scores {
+    soft: f64,
+    recall: f64,
+    precision: f64,
+}
+
+const THRESHOLD: f64 = 0.32;
+
+fn score(
+    arena: &Arena,
+    scene: &Scene,
+    look: &Look,
+    cameras: &[RobotCamera],
+    pool: &DetectorPool,
+    scenes: usize,
+) -> Scores {
+    let mut rng = ChaCha8Rng::seed_from_u64(1000);
+    let (mut robots, mut soft, mut found, mut detections, mut wrong) = (0, 0.0, 0, 0, 0);
+    for _ in 0..scenes.div_ceil(4) {
+        let jobs: Vec<_> = (0..4)
+            .map(|_| {
+                let others = rng.random_range(1..=9);
+                let layout = random_scene(arena, others, &mut rng);
+                (
+                    layout,
+                    rng.random_range(0..cameras.len()),
+                    rng.random::<u64>(),
+                )
+            })
+            .collect();
+        let views: Vec<_> = jobs
+            .iter()
+            .map(|(l, c, noise)| render_view(scene, &l.robots, 0, &cameras[*c], look, *noise))
+            .collect();
+        let frames: Vec<_> = views.iter().map(|v| &v.unwarped).collect();
+        let raw = pool.detect_all(&frames).expect("the shared model runs");
+        for ((view, raw), (layout, _, _)) in views.iter().zip(raw).zip(&jobs) {
+            let (w, h) = (view.unwarped.width() as f64, view.unwarped.height() as f64);
+            let boxes: Vec<([f64; 4], f64)> = raw
+                .iter()
+                .filter(|d| d.class == 0)
+                .map(|d| ([d.xmin * w, d.ymin * h, d.xmax * w, d.ymax * h], d.score))
+                .collect();
+            let truth: Vec<_> = view
+                .boxes
+                .iter()
+                .filter(|b| matches!(b.instance, Instance::Robot(_)) && b.pixels >= 4)
+                .collect();
+            for (b, s) in boxes.iter().filter(|(_, s)| *s > THRESHOLD) {
+                detections += 1;
+                let hit = truth
+                    .iter()
+                    .any(|t| iou([t.xmin, t.ymin, t.xmax, t.ymax], *b) >= 0.5);
+                wrong += usize::from(!hit && *s > THRESHOLD);
+            }
+            let me = layout.robots[0];
+            for t in &truth {
+                let Instance::Robot(r) = t.instance else {
+                    continue;
+                };
+                let there = layout.robots[r];
+                if t.truncated || (there[0] - me[0]).hypot(there[1] - me[1]) >= 2.0 {
+                    continue;
+                }
+                let tb = [t.xmin, t.ymin, t.xmax, t.ymax];
+                let best = boxes
+                    .iter()
+                    .filter(|(b, _)| iou(tb, *b) >= 0.5)
+                    .map(|(_, s)| *s)
+                    .fold(0.0, f64::max);
+                robots += 1;
+                soft += best;
+                found += usize::from(best > THRESHOLD);
+            }
+        }
+    }
+    Scores {
+        soft: soft / robots.max(1) as f64,
+        recall: found as f64 / robots.max(1) as f64,
+        precision: 1.0 - wrong as f64 / detections.max(1) as f64,
+    }
 }
 
 fn main() {
     let root = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."));
-    let base_arena = load_arena(&root.join("arenas/vswarm_9x6.toml")).unwrap();
+    let base = load_arena(&root.join("arenas/vswarm_9x6.toml")).unwrap();
     let model = load_robot_model(&root.join("robot_models/thymio2.toml")).unwrap();
+    let models = root.join("../shared/models");
     let cameras: Vec<RobotCamera> = (1..=10)
         .map(|r| {
             let c = load_calibration(&root.join(format!("robot_models/calibration/robot{r}.toml")))
                 .unwrap();
             let raw = FrameCamera::new(c.fisheye, 320, 200);
             let unwarped = FrameCamera::new(c.unwarped, 320, 200);
-            let maps = UnwarpMaps::from_models(&raw, &unwarped);
+            let maps = models.join(format!("calibration/robot{r}_unwarp_maps.npz"));
+            let maps = UnwarpMaps::load_npz(&maps).unwrap();
             RobotCamera::new(raw, unwarped, maps, model.camera.mount)
         })
         .collect();
     let pool = DetectorPool::load(
-        &root.join("../shared/models/thymio_ssd_fpnlite320_unwarped_uint8.tflite"),
+        &models.join("thymio_ssd_fpnlite320_unwarped_uint8.tflite"),
         2,
     )
     .unwrap();
     let mut args = std::env::args().skip(1);
-    let candidates: usize = args.next().map_or(40, |a| a.parse().unwrap());
-    let scenes: usize = args.next().map_or(30, |a| a.parse().unwrap());
+    let candidates: usize = args.next().map_or(60, |a| a.parse().unwrap());
+    let scenes: usize = args.next().map_or(80, |a| a.parse().unwrap());
     let mut rng = ChaCha8Rng::seed_from_u64(42);
+    let step = Normal::new(0.0, 0.25).unwrap();
     let mut best: Option<(f64, Candidate)> = None;
     for k in 0..=candidates {
-        let c = if k == 0 {
-            current(&base_arena)
-        } else {
-            random_candidate(&mut rng)
+        let c: Candidate = match &best {
+            None => current(&base),
+            Some(_) if k <= candidates / 2 => RANGES.map(|(_, lo, hi)| rng.random_range(lo..hi)),
+            Some((_, b)) => {
+                let mut c = *b;
+                for _ in 0..3 {
+                    let i = rng.random_range(0..RANGES.len());
+                    let (_, lo, hi) = RANGES[i];
+                    c[i] = (c[i] + step.sample(&mut rng) * (hi - lo)).clamp(lo, hi);
+                }
+                c
+            }
         };
-        let mut arena = base_arena.clone();
-        arena.floor.colour = c.floor;
-        arena.inner_wall.as_mut().unwrap().colour = c.inner_wall;
-        arena.outer_wall.as_mut().unwrap().colour = c.outer_wall;
-        let scene = Scene::new(
-            &arena,
-            &model,
-            &SceneOptions {
-                robot_colours: c.colours,
-                ..SceneOptions::default()
-            },
-        );
-        let look = Look {
-            exposure: c.exposure,
-            ambient: c.ambient,
-            ..Look::default()
-        };
-        let report = vswarm_eval::evaluate(
-            &arena,
-            &scene,
-            &cameras,
-            &look,
-            &pool,
-            &DetectionConfig::default(),
-            scenes,
-            1000,
-            |_| {},
-        )
-        .unwrap();
-        let (s, recall_near, precision) = score(&report);
+        let (arena, scene, look) = build(&c, &base, &model);
+        let s = score(&arena, &scene, &look, &cameras, &pool, scenes);
+        let named: Vec<String> = RANGES
+            .iter()
+            .zip(&c)
+            .map(|((name, _, _), v)| format!("{name} {v:.3}"))
+            .collect();
         println!(
-            "{k:>3} score {s:.3} recall<=2m {recall_near:.3} precision {precision:.3} feet/frame {:.2} {c:?}",
-            report.feet_detections_per_frame
+            "{k:>3} soft {:.3} recall<2m {:.3} precision {:.3}: {}",
+            s.soft,
+            s.recall,
+            s.precision,
+            named.join(", ")
         );
-        if best.as_ref().is_none_or(|(b, _)| s > *b) {
-            best = Some((s, c));
+        if best.as_ref().is_none_or(|(b, _)| s.soft > *b) {
+            best = Some((s.soft, c));
         }
     }
     let (s, c) = best.unwrap();
-    println!("best score {s:.3}: {c:#?}");
+    println!("best soft recall {s:.3}: {c:.3?}");
 }

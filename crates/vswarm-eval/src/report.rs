@@ -15,6 +15,8 @@ use crate::scenes::random_scene;
 pub const IOU_THRESHOLD: f64 = 0.5;
 /// Distance bands of the report, m (the last is open).
 pub const BANDS_M: [(f64, f64); 4] = [(0.0, 1.0), (1.0, 2.0), (2.0, 4.0), (4.0, f64::INFINITY)];
+/// Range of the realism target's recall of robots in full view, m.
+pub const NEAR_M: f64 = 2.0;
 /// True boxes with fewer visible pixels are not counted (too small for anyone to label).
 pub const MIN_TRUTH_PIXELS: usize = 4;
 
@@ -66,6 +68,8 @@ pub struct EvalReport {
     /// Robots cut by the frame's edge, and the others.
     pub truncated: BandReport,
     pub untruncated: BandReport,
+    /// Robots in full view closer than [`NEAR_M`]: the realism target's figure.
+    pub whole_within_2m: BandReport,
     /// Robot detections lying mostly on people beyond the walls, per frame.
     pub false_positives_beyond_walls_per_frame: f64,
     /// Detections of the second class (feet), per frame.
@@ -89,6 +93,7 @@ struct FrameOutcome {
     bands: [Tally; 4],
     truncated: Tally,
     untruncated: Tally,
+    whole_near: Tally,
     total: Tally,
     beyond: usize,
     feet: usize,
@@ -145,7 +150,7 @@ pub fn evaluate(
         progress(outcomes.len());
     }
     let mut bands = [Tally::default(); 4];
-    let (mut truncated, mut untruncated, mut total) = Default::default();
+    let (mut truncated, mut untruncated, mut whole_near, mut total) = Default::default();
     let (mut beyond, mut feet) = (0, 0);
     for o in &outcomes {
         for (b, t) in bands.iter_mut().zip(&o.bands) {
@@ -153,6 +158,7 @@ pub fn evaluate(
         }
         add(&mut truncated, &o.truncated);
         add(&mut untruncated, &o.untruncated);
+        add(&mut whole_near, &o.whole_near);
         add(&mut total, &o.total);
         beyond += o.beyond;
         feet += o.feet;
@@ -171,6 +177,7 @@ pub fn evaluate(
             .collect(),
         truncated: band(0.0, f64::INFINITY, &truncated),
         untruncated: band(0.0, f64::INFINITY, &untruncated),
+        whole_within_2m: band(0.0, NEAR_M, &whole_near),
         false_positives_beyond_walls_per_frame: beyond as f64 / frames,
         feet_detections_per_frame: feet as f64 / frames,
         totals: total,
@@ -221,6 +228,7 @@ fn score_frame(
         bands: [Tally::default(); 4],
         truncated: Tally::default(),
         untruncated: Tally::default(),
+        whole_near: Tally::default(),
         total: Tally::default(),
         beyond: 0,
         feet,
@@ -229,6 +237,10 @@ fn score_frame(
     for m in &matches {
         found[m.truth] = true;
         let (_, d, cut) = truth[m.truth];
+        if !cut && d < NEAR_M {
+            o.whole_near.true_positives += 1;
+            o.whole_near.iou_sum += m.iou;
+        }
         for t in [
             &mut o.bands[band_of(d)],
             if cut {
@@ -245,6 +257,7 @@ fn score_frame(
     for (k, &(_, d, cut)) in truth.iter().enumerate() {
         if !found[k] {
             o.bands[band_of(d)].false_negatives += 1;
+            o.whole_near.false_negatives += usize::from(!cut && d < NEAR_M);
             if cut {
                 &mut o.truncated
             } else {
@@ -267,6 +280,7 @@ fn score_frame(
             .max_by(|a, b| a.0.total_cmp(&b.0));
         if let Some((_, d, cut)) = nearest {
             o.bands[band_of(d)].false_positives += 1;
+            o.whole_near.false_positives += usize::from(!cut && d < NEAR_M);
             if cut {
                 &mut o.truncated
             } else {

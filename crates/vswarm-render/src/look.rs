@@ -16,12 +16,15 @@ pub struct Look {
     pub motion_blur_px: f64,
 }
 
+/// The default look is calibrated against the real detector (see the README's realism section):
+/// strong overhead light with little fill, exposed for the bright floor, so that the robots'
+/// upright faces stand dark against it.
 impl Default for Look {
     fn default() -> Self {
         Self {
-            light_direction: [0.3, 0.2, 1.0],
-            ambient: 0.45,
-            exposure: 1.0,
+            light_direction: [0.3, 0.2, 1.66],
+            ambient: 0.04,
+            exposure: 1.5,
             noise_sigma: 2.0,
             motion_blur_px: 0.0,
         }
@@ -76,23 +79,28 @@ pub fn motion_blur(image: &mut image::RgbImage, length: f64) {
     if half < 1 {
         return;
     }
-    let (w, h) = (image.width() as i64, image.height() as i64);
+    let (w, half) = (image.width() as usize, half as usize);
     let taps = (2 * half + 1) as u32;
-    let mut row = vec![[0u8; 3]; w as usize];
-    for y in 0..h as u32 {
-        for (x, px) in row.iter_mut().enumerate() {
-            *px = image.get_pixel(x as u32, y).0;
+    // A row padded with its edge pixels, summed over a window sliding along it.
+    let mut padded = vec![[0u8; 3]; w + 2 * half];
+    for row in image.as_mut().chunks_exact_mut(3 * w) {
+        for (x, px) in padded.iter_mut().enumerate() {
+            let at = 3 * x.saturating_sub(half).min(w - 1);
+            *px = [row[at], row[at + 1], row[at + 2]];
+        }
+        let mut sum = [0u32; 3];
+        for p in &padded[..2 * half] {
+            for c in 0..3 {
+                sum[c] += u32::from(p[c]);
+            }
         }
         for x in 0..w {
-            let mut sum = [0u32; 3];
-            for dx in -half..=half {
-                let p = row[(x + dx).clamp(0, w - 1) as usize];
-                for c in 0..3 {
-                    sum[c] += u32::from(p[c]);
-                }
+            let (enter, leave) = (padded[x + 2 * half], padded[x]);
+            for c in 0..3 {
+                sum[c] += u32::from(enter[c]);
+                row[3 * x + c] = ((sum[c] + taps / 2) / taps) as u8;
+                sum[c] -= u32::from(leave[c]);
             }
-            let out = sum.map(|s| ((s + taps / 2) / taps) as u8);
-            image.put_pixel(x as u32, y, image::Rgb(out));
         }
     }
 }

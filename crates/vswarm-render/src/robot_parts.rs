@@ -39,25 +39,37 @@ pub struct RobotColours {
     pub camera: [f64; 3],
 }
 
+/// The white Thymio with its dark strip and tyres; the add-ons' colours, which no published
+/// number fixes, are the ones the real detector recognises best (README, realism): a white
+/// scaffold, a black battery and camera.
 impl Default for RobotColours {
     fn default() -> Self {
         Self {
             body: [0.85, 0.85, 0.83],
-            sensor_strip: [0.06, 0.06, 0.07],
-            wheel: [0.08, 0.08, 0.08],
-            scaffold: [0.55, 0.55, 0.57],
-            pi_board: [0.1, 0.35, 0.15],
-            battery: [0.2, 0.25, 0.55],
-            camera: [0.03, 0.03, 0.03],
+            sensor_strip: [0.1, 0.1, 0.1],
+            wheel: [0.11, 0.11, 0.11],
+            scaffold: [0.95, 0.95, 0.95],
+            pi_board: [0.33, 0.37, 0.12],
+            battery: [0.01, 0.01, 0.01],
+            camera: [0.01, 0.01, 0.01],
         }
     }
 }
 
-/// The robot's parts: the footprint prism up to the Thymio's height, the scaffold box up to the
-/// full height, and the camera block at the mount.
-pub fn robot_parts(model: &RobotModel) -> Vec<Part> {
+/// Half-length (along the heading) and half-width of the scaffold on the Thymio, m: an upright
+/// plate 11 cm long and 3 cm wide, the build the real detector recognises best (README, realism).
+pub const SCAFFOLD_HALF_M: [f64; 2] = [0.056, 0.015];
+
+/// The robot's parts: the footprint prism up to the Thymio's height, the scaffold box of
+/// half-extents `scaffold_half_m` (length, width) up to the full height, and the camera block at
+/// the mount.
+pub fn robot_parts(model: &RobotModel, scaffold_half_m: [f64; 2]) -> Vec<Part> {
     let thymio_top = model.body.thymio_height_m;
-    let scaffold_half = Vector::new(0.04, 0.035, 0.5 * (model.body.height_m - thymio_top - 0.02));
+    let scaffold_half = Vector::new(
+        scaffold_half_m[0],
+        scaffold_half_m[1],
+        0.5 * (model.body.height_m - thymio_top - 0.02),
+    );
     let scaffold_centre = Vector::new(-0.005, 0.0, thymio_top + scaffold_half.z);
     let m = &model.camera.mount;
     let camera_half = Vector::new(0.012, 0.015, 0.012);

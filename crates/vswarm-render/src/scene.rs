@@ -8,7 +8,7 @@ use rand_chacha::ChaCha8Rng;
 use vswarm_spec::{Arena, RobotModel};
 
 use crate::FloorPose;
-use crate::robot_parts::{Part, RobotColours, part_colour, robot_parts};
+use crate::robot_parts::{Part, RobotColours, SCAFFOLD_HALF_M, part_colour, robot_parts};
 use crate::shell::{Shell, ShellSurface};
 use crate::solid::{Column, Solid};
 
@@ -53,6 +53,8 @@ pub struct SceneOptions {
     /// Seed of the people's places and the curtains' folds.
     pub seed: u64,
     pub robot_colours: RobotColours,
+    /// Half-length and half-width of the robots' scaffold, m.
+    pub scaffold_half_m: [f64; 2],
     /// The floor's tiles: side, m, and the shade of the joints between them (1: invisible).
     pub floor_tile_m: f64,
     pub floor_joint_shade: f64,
@@ -68,6 +70,7 @@ impl Default for SceneOptions {
             people: 6,
             seed: 0,
             robot_colours: RobotColours::default(),
+            scaffold_half_m: SCAFFOLD_HALF_M,
             floor_tile_m: 0.5,
             floor_joint_shade: 0.85,
             wall_grain: 0.0,
@@ -244,7 +247,7 @@ impl Scene {
                 ));
             }
         }
-        let parts = robot_parts(model);
+        let parts = robot_parts(model, options.scaffold_half_m);
         Self {
             shell: Shell::new(arena, margin, options.room_height_m),
             floor,
