@@ -156,12 +156,12 @@ fn score(
                 .iter()
                 .filter(|b| matches!(b.instance, Instance::Robot(_)) && b.pixels >= 4)
                 .collect();
-            for (b, s) in boxes.iter().filter(|(_, s)| *s > THRESHOLD) {
+            for (b, _) in boxes.iter().filter(|(_, s)| *s > THRESHOLD) {
                 detections += 1;
                 let hit = truth
                     .iter()
                     .any(|t| iou([t.xmin, t.ymin, t.xmax, t.ymax], *b) >= 0.5);
-                wrong += usize::from(!hit && *s > THRESHOLD);
+                wrong += usize::from(!hit);
             }
             let me = layout.robots[0];
             for t in &truth {

@@ -163,9 +163,7 @@ impl FrameObjects {
             ),
         )
     }
-}
 
-impl FrameObjects {
     /// Bounding spheres (centre, radius) of every object a ray may hit, by object index; the
     /// skipped robot (the viewer) is left out.
     pub fn spheres(&self) -> impl Iterator<Item = (usize, Vector, f64)> + '_ {
