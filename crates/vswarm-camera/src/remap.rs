@@ -3,12 +3,15 @@
 //! pixels outside the image read as black (`BORDER_CONSTANT`).
 
 use image::RgbImage;
+use wide::{i16x8, i32x4, u8x16};
 
 use crate::UnwarpMaps;
 
 const FRACTION_BITS: u32 = 5;
 const FRACTIONS: i32 = 1 << FRACTION_BITS;
 const WEIGHT_BITS: u32 = 15;
+/// The full weight 2^15 as stored: (2^15 - 1) v + 2^14 >> 15 = v for every byte v.
+const FULL_WEIGHT_IN_LANES: u16 = (1 << WEIGHT_BITS) - 1;
 
 /// Integer bilinear weights for every 1/32 px fraction pair; exact, as (a/32)(b/32) 2^15 = 32 a b.
 struct WeightTable([[i32; 4]; (FRACTIONS * FRACTIONS) as usize]);
@@ -40,7 +43,8 @@ pub fn remap(raw: &RgbImage, maps: &UnwarpMaps) -> RgbImage {
 
 /// One output pixel's four source taps: the byte offset of the top-left tap (the others follow
 /// one pixel right and one row down, all inside the source) and the 15-bit weights of the
-/// top-left, top-right, bottom-left and bottom-right taps. Taps past the source's edge have weight
+/// top-left, top-right, bottom-left and bottom-right taps (at most 2^15 - 1, see
+/// [`FULL_WEIGHT_IN_LANES`]). Taps past the source's edge have weight
 /// zero (black, as OpenCV's constant border), shifted inside so that no offset leaves the image.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 struct Taps {
@@ -57,6 +61,8 @@ pub struct RemapPlan {
     source_width: usize,
     source_height: usize,
     taps: Vec<Taps>,
+    /// Per output row, the columns `first..end` outside which every tap weighs nothing.
+    blended_columns: Vec<(usize, usize)>,
     /// Index of the nearest source pixel, `u32::MAX` outside the source.
     nearest: Vec<u32>,
 }
@@ -112,17 +118,30 @@ impl RemapPlan {
                     let (_, [top_right, bottom_right]) =
                         inside_pair(y0, h, right_top, right_bottom);
                     t.top_left = 3 * (y * w + x) as u32;
-                    t.weights = [top_left, top_right, bottom_left, bottom_right];
+                    // A full weight, 2^15, stands alone (the others are zero), and 2^15 - 1
+                    // rounds every byte to itself: so weights fit signed 16-bit lanes.
+                    t.weights = [top_left, top_right, bottom_left, bottom_right]
+                        .map(|w| w.min(FULL_WEIGHT_IN_LANES));
                 }
             }
             taps.push(t);
         }
+        let blended_columns = taps
+            .chunks_exact(maps.width)
+            .map(|row| {
+                let blends = |t: &Taps| t.weights != [0; 4];
+                let first = row.iter().position(blends).unwrap_or(0);
+                let end = row.iter().rposition(blends).map_or(0, |last| last + 1);
+                (first, end.max(first))
+            })
+            .collect();
         Self {
             width: maps.width,
             height: maps.height,
             source_width,
             source_height,
             taps,
+            blended_columns,
             nearest,
         }
     }
@@ -137,19 +156,17 @@ impl RemapPlan {
         let src = raw.as_raw();
         let row = 3 * self.source_width;
         let mut out = vec![0u8; self.width * self.height * 3];
-        for (pixel, t) in out.chunks_exact_mut(3).zip(&self.taps) {
-            let at = t.top_left as usize;
-            let top: &[u8; 6] = src[at..at + 6].try_into().expect("two taps");
-            let bottom: &[u8; 6] = src[at + row..at + row + 6].try_into().expect("two taps");
-            let [w00, w10, w01, w11] = t.weights.map(i32::from);
-            for c in 0..3 {
-                let sum = (1i32 << (WEIGHT_BITS - 1))
-                    + w00 * i32::from(top[c])
-                    + w10 * i32::from(top[3 + c])
-                    + w01 * i32::from(bottom[c])
-                    + w11 * i32::from(bottom[3 + c]);
-                pixel[c] = (sum >> WEIGHT_BITS).clamp(0, 255) as u8;
-            }
+        let rows = out
+            .chunks_exact_mut(3 * self.width)
+            .zip(self.taps.chunks_exact(self.width))
+            .zip(&self.blended_columns);
+        for ((out_row, taps), &(first, end)) in rows {
+            remap_row(
+                src,
+                row,
+                &mut out_row[3 * first..3 * end],
+                &taps[first..end],
+            );
         }
         RgbImage::from_raw(self.width as u32, self.height as u32, out)
             .expect("buffer fits the maps")
@@ -170,6 +187,52 @@ impl RemapPlan {
             })
             .collect()
     }
+}
+
+/// One output row's pixels `out` (RGB) blended from `src` (rows `row` bytes long) with their taps.
+fn remap_row(src: &[u8], row: usize, out: &mut [u8], taps: &[Taps]) {
+    for (pixel, t) in out.chunks_exact_mut(3).zip(taps) {
+        let at = t.top_left as usize;
+        let sums = match (src.get(at..at + 11), src.get(at + row..at + row + 11)) {
+            (Some(top), Some(bottom)) => blend_wide(top, bottom, t.weights),
+            _ => blend(&src[at..at + 6], &src[at + row..at + row + 6], t.weights),
+        };
+        // The weights sum to 2^15 or less, so every blend fits a byte.
+        let level = |sum: i32| ((sum + (1 << (WEIGHT_BITS - 1))) >> WEIGHT_BITS) as u8;
+        pixel.copy_from_slice(&sums.map(level));
+    }
+}
+
+/// The three channel sums of a pixel's taps: `top` and `bottom` hold the left and right source
+/// pixels (RGB) of its two rows, `weights` as in [`Taps`].
+fn blend(top: &[u8], bottom: &[u8], weights: [u16; 4]) -> [i32; 3] {
+    let [w00, w10, w01, w11] = weights.map(i32::from);
+    [0, 1, 2].map(|c| {
+        w00 * i32::from(top[c])
+            + w10 * i32::from(top[3 + c])
+            + w01 * i32::from(bottom[c])
+            + w11 * i32::from(bottom[3 + c])
+    })
+}
+
+/// [`blend`] in SIMD lanes, for taps with eleven readable bytes in each row: the two rows
+/// interleaved byte by byte, so that one multiply-add per column takes a channel's top and bottom
+/// tap with their weights.
+fn blend_wide(top: &[u8], bottom: &[u8], weights: [u16; 4]) -> [i32; 3] {
+    let eight = |row: &[u8], from: usize| -> u8x16 {
+        let bytes = u64::from_le_bytes(row[from..from + 8].try_into().expect("eight bytes"));
+        bytemuck::cast([bytes, 0u64])
+    };
+    let column = |from: usize| {
+        i16x8::from_u8x16_low(u8x16::unpack_low(eight(top, from), eight(bottom, from)))
+    };
+    let pair = |upper: u16, lower: u16| -> i16x8 {
+        bytemuck::cast(i32x4::splat(i32::from(upper) | (i32::from(lower) << 16)))
+    };
+    let sums =
+        column(0).dot(pair(weights[0], weights[2])) + column(3).dot(pair(weights[1], weights[3]));
+    let [c0, c1, c2, _] = sums.to_array();
+    [c0, c1, c2]
 }
 
 #[cfg(test)]
@@ -217,6 +280,33 @@ mod tests {
         assert_eq!(out.get_pixel(0, 0).0, [0, 0, 0]);
         assert_eq!(out.get_pixel(1, 0).0, [100, 50, 25]);
         assert_eq!(out.get_pixel(2, 0).0, [200, 100, 50]);
+    }
+
+    #[test]
+    fn the_lanes_blend_as_the_scalar_sum_does() {
+        let bytes: Vec<u8> = (0..22u32).map(|k| ((k * 97 + 13) % 256) as u8).collect();
+        let (top, bottom) = bytes.split_at(11);
+        for weights in [
+            [32767, 0, 0, 0],
+            [0, 0, 0, 32767],
+            [8192, 8192, 8192, 8192],
+            [31, 1000, 30000, 1737],
+        ] {
+            assert_eq!(
+                blend_wide(top, bottom, weights),
+                blend(top, bottom, weights),
+                "{weights:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn a_full_weight_copies_every_byte() {
+        let raw = RgbImage::from_fn(3, 3, |x, y| {
+            image::Rgb([(x * 127) as u8, 255, (y * 100) as u8])
+        });
+        let same = remap(&raw, &maps_of(|u, v| [u as f32, v as f32], 3, 3));
+        assert_eq!(same, raw);
     }
 
     #[test]

@@ -39,17 +39,9 @@ impl Look {
 
     /// [`sensor_value`](Self::sensor_value) as a table, for rendering many pixels.
     pub fn sensor_response(&self) -> SensorResponse {
-        // Indexed by the square root of the exposed radiance, where the gamma curve is nearly
-        // straight, so that linear interpolation is exact to a hundredth of a grey level.
-        let table = (0..=SensorResponse::STEPS)
-            .map(|k| {
-                let root = k as f64 / SensorResponse::STEPS as f64;
-                255.0 * (root * root).powf(1.0 / 2.2)
-            })
-            .collect();
         SensorResponse {
             exposure: self.exposure,
-            table,
+            table: power_table(),
         }
     }
 
@@ -109,18 +101,83 @@ pub fn motion_blur(image: &mut image::RgbImage, length: f64) {
 #[derive(Clone, Debug, PartialEq)]
 pub struct SensorResponse {
     exposure: f64,
-    table: Vec<f64>,
+    /// x^GAMMA at x = (ROOT_RANGE k / STEPS)^2.
+    table: &'static [f64],
+}
+
+/// The display gamma's power law, tabulated once: indexed by the square root of its argument,
+/// where the curve is nearly straight, so that linear interpolation is exact to a hundredth of a
+/// grey level.
+fn power_table() -> &'static [f64] {
+    static TABLE: std::sync::OnceLock<Vec<f64>> = std::sync::OnceLock::new();
+    TABLE.get_or_init(|| {
+        (0..=SensorResponse::STEPS)
+            .map(|k| {
+                let root = SensorResponse::ROOT_RANGE * k as f64 / SensorResponse::STEPS as f64;
+                (root * root).powf(SensorResponse::GAMMA)
+            })
+            .collect()
+    })
 }
 
 impl SensorResponse {
-    const STEPS: usize = 1024;
+    const STEPS: usize = 2048;
+    const ROOT_RANGE: f64 = 2.0;
+    const GAMMA: f64 = 1.0 / 2.2;
+
+    /// x^(1/2.2) for x >= 0.
+    fn power(&self, x: f64) -> f64 {
+        let root = x.max(0.0).sqrt() * (Self::STEPS as f64 / Self::ROOT_RANGE);
+        if root >= Self::STEPS as f64 {
+            return x.powf(Self::GAMMA);
+        }
+        let k = root as usize;
+        let f = root - k as f64;
+        self.table[k] + (self.table[k + 1] - self.table[k]) * f
+    }
 
     /// The 8-bit sensor value of linear radiance `x`, as [`Look::sensor_value`].
     pub fn value(&self, x: f64) -> f64 {
-        let root = (self.exposure * x).clamp(0.0, 1.0).sqrt() * Self::STEPS as f64;
-        let k = (root as usize).min(Self::STEPS - 1);
-        let f = root - k as f64;
-        self.table[k] + (self.table[k + 1] - self.table[k]) * f
+        255.0 * self.power(self.exposure * x).min(1.0)
+    }
+
+    /// The sensor values of a surface of `colour` lit by `shade`, remembering the last colour's
+    /// and the last shade's power laws: as the response is a power law clipped at full scale,
+    /// value(c s) = 255 min(1, c^g (e s)^g), so a change of shade alone costs one evaluation.
+    pub fn values(&self, last: &mut LastResponse, colour: [f64; 3], shade: f64) -> [f32; 3] {
+        if colour != last.colour {
+            last.colour = colour;
+            last.colour_power = colour.map(|c| self.power(c));
+            last.shade = f64::NAN;
+        }
+        if shade != last.shade {
+            last.shade = shade;
+            let lit = self.power(self.exposure * shade);
+            last.values = last
+                .colour_power
+                .map(|p| (255.0 * (p * lit).min(1.0)) as f32);
+        }
+        last.values
+    }
+}
+
+/// What [`SensorResponse::values`] worked out last.
+#[derive(Clone, Copy, Debug)]
+pub struct LastResponse {
+    colour: [f64; 3],
+    colour_power: [f64; 3],
+    shade: f64,
+    values: [f32; 3],
+}
+
+impl Default for LastResponse {
+    fn default() -> Self {
+        Self {
+            colour: [f64::NAN; 3],
+            colour_power: [0.0; 3],
+            shade: f64::NAN,
+            values: [0.0; 3],
+        }
     }
 }
 
@@ -150,6 +207,29 @@ mod tests {
             let x = k as f64 / 1500.0;
             let (exact, tabled) = (look.sensor_value(x), response.value(x));
             assert!((exact - tabled).abs() < 0.02, "{x}: {exact} vs {tabled}");
+        }
+    }
+
+    #[test]
+    fn colour_and_shade_factor_out_of_the_response() {
+        let look = Look {
+            exposure: 1.7,
+            ..Look::default()
+        };
+        let response = look.sensor_response();
+        let mut last = LastResponse::default();
+        for k in 0..3000 {
+            let colour = [0.9, 0.35 + (k / 100) as f64 * 0.02, 0.05];
+            let shade = 0.04 + (k % 100) as f64 * 0.0097;
+            let values = response.values(&mut last, colour, shade);
+            for c in 0..3 {
+                let exact = look.sensor_value(colour[c] * shade);
+                assert!(
+                    (exact - f64::from(values[c])).abs() < 0.02,
+                    "{colour:?} x {shade}: {exact} vs {}",
+                    values[c]
+                );
+            }
         }
     }
 }

@@ -184,7 +184,10 @@ const WALL_GRAIN_M: f64 = 0.12;
 /// A ray's first hit: distance, colour, unit normal and instance.
 pub struct Hit {
     pub distance: f64,
+    /// The surface's colour, and the brightness of its pattern there (folds, joints, grain):
+    /// the surface reflects `colour * tint`.
     pub colour: [f64; 3],
+    pub tint: f64,
     pub normal: [f64; 3],
     pub instance: Instance,
 }
@@ -352,7 +355,7 @@ impl Scene {
         }
         let (distance, mut normal, found) = best?;
         let point = ray.origin + ray.dir * distance;
-        let (colour, instance) = match found {
+        let ((colour, tint), instance) = match found {
             Found::Part(r, p, local, local_n) => {
                 let (s, c) = frame.headings[r];
                 normal = Vector::new(
@@ -362,7 +365,10 @@ impl Scene {
                 );
                 let kind = self.parts[p].kind;
                 (
-                    part_colour(kind, local, local_n, &self.model, &self.colours),
+                    (
+                        part_colour(kind, local, local_n, &self.model, &self.colours),
+                        1.0,
+                    ),
                     Instance::Robot(r),
                 )
             }
@@ -376,13 +382,13 @@ impl Scene {
                     ShellSurface::Wall(k) if self.wall_grain > 0.0 => {
                         let grain = self.wall_grain
                             * (0.5 + 0.5 * periodic_cos((point.x + point.y) / WALL_GRAIN_M));
-                        self.wall_colours[k].map(|c| c * (1.0 - grain))
+                        (self.wall_colours[k], 1.0 - grain)
                     }
-                    ShellSurface::Wall(k) => self.wall_colours[k],
+                    ShellSurface::Wall(k) => (self.wall_colours[k], 1.0),
                     ShellSurface::Curtain => {
                         surface_colour(Surface::Curtain(CURTAIN.0, CURTAIN.1), point)
                     }
-                    ShellSurface::Ceiling => CEILING,
+                    ShellSurface::Ceiling => (CEILING, 1.0),
                 };
                 (colour, Instance::Background)
             }
@@ -390,6 +396,7 @@ impl Scene {
         Some(Hit {
             distance,
             colour,
+            tint,
             normal: [normal.x, normal.y, normal.z],
             instance,
         })
@@ -433,10 +440,11 @@ impl Scene {
     }
 }
 
+/// A surface's colour at `p` and the brightness of its pattern there.
 #[inline]
-fn surface_colour(surface: Surface, p: Vector) -> [f64; 3] {
+fn surface_colour(surface: Surface, p: Vector) -> ([f64; 3], f64) {
     match surface {
-        Surface::Plain(c) => c,
+        Surface::Plain(c) => (c, 1.0),
         Surface::Floor {
             inside,
             width,
@@ -449,20 +457,12 @@ fn surface_colour(surface: Surface, p: Vector) -> [f64; 3] {
             let base = if within { inside } else { [0.3, 0.28, 0.26] };
             let joint = |v: f64| (positive_fract(v * tiles_per_m) - 0.5).abs() > joint_free_half;
             if joint(p.x.abs()) || joint(p.y.abs()) {
-                [
-                    base[0] * joint_shade,
-                    base[1] * joint_shade,
-                    base[2] * joint_shade,
-                ]
+                (base, joint_shade)
             } else {
-                base
+                (base, 1.0)
             }
         }
-        Surface::Curtain(c, period) => {
-            let u = p.x + p.y;
-            let fold = 0.8 + 0.2 * periodic_cos(u / period);
-            [c[0] * fold, c[1] * fold, c[2] * fold]
-        }
+        Surface::Curtain(c, period) => (c, 0.8 + 0.2 * periodic_cos((p.x + p.y) / period)),
     }
 }
 

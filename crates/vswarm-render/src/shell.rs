@@ -158,6 +158,9 @@ pub struct Shell {
     walls: Vec<Ring>,
     room: Rect,
     ceiling_m: f64,
+    /// Each wall lies inside the next one's inner rectangle and the room holds them all, so that
+    /// a ray from inside crosses them in order.
+    nested: bool,
 }
 
 impl Shell {
@@ -177,17 +180,100 @@ impl Shell {
                     height: w.height_m,
                 }
             })
-            .collect();
+            .collect::<Vec<Ring>>();
+        let room = floor.grown(margin_m);
+        let holds = |outer: &Rect, inner: &Rect| {
+            outer.min[0] <= inner.min[0]
+                && outer.min[1] <= inner.min[1]
+                && outer.max[0] >= inner.max[0]
+                && outer.max[1] >= inner.max[1]
+        };
+        let nested = walls.windows(2).all(|w| holds(&w[1].inner, &w[0].outer))
+            && walls.last().is_none_or(|w| holds(&room, &w.outer));
         Self {
             walls,
-            room: floor.grown(margin_m),
+            room,
             ceiling_m: height_m,
+            nested,
         }
     }
 
     /// The first shell surface along `ray` (unit direction); `None` only for rays leaving the room.
     #[inline]
     pub fn cast(&self, ray: &Ray) -> Option<ShellHit> {
+        let o = ray.origin;
+        let inside = self.walls.first().map_or(&self.room, |w| &w.inner);
+        if self.nested && inside.contains(o) && (0.0..=self.ceiling_m).contains(&o.z) {
+            Some(self.cast_from_inside(ray))
+        } else {
+            self.cast_from_anywhere(ray)
+        }
+    }
+
+    /// [`cast`](Self::cast) for a ray from inside the innermost wall, below the ceiling: it
+    /// crosses the walls' rectangles one after the other, and the first stretch in which it meets
+    /// the floor, the ceiling, a wall's face or a wall's top ends the walk at the curtains.
+    #[inline]
+    fn cast_from_inside(&self, ray: &Ray) -> ShellHit {
+        let probe = Probe::new(ray);
+        let (o, d) = (ray.origin, ray.dir);
+        let plane = if d.z < 0.0 {
+            ShellHit {
+                distance: -o.z * probe.inverse[2],
+                normal: Vector::new(0.0, 0.0, 1.0),
+                surface: ShellSurface::Floor,
+            }
+        } else {
+            ShellHit {
+                distance: if d.z > 0.0 {
+                    (self.ceiling_m - o.z) * probe.inverse[2]
+                } else {
+                    f64::INFINITY
+                },
+                normal: Vector::new(0.0, 0.0, -1.0),
+                surface: ShellSurface::Ceiling,
+            }
+        };
+        for (k, ring) in self.walls.iter().enumerate() {
+            let (t_in, normal) = ring.inner.exit(&probe);
+            if plane.distance <= t_in {
+                return plane;
+            }
+            // Still above the floor here, so at or below the top means the wall's face.
+            if o.z + t_in * d.z <= ring.height {
+                return ShellHit {
+                    distance: t_in,
+                    normal,
+                    surface: ShellSurface::Wall(k),
+                };
+            }
+            let (t_out, _) = ring.outer.exit(&probe);
+            if d.z < 0.0 {
+                let t_top = (ring.height - o.z) * probe.inverse[2];
+                if t_top <= t_out {
+                    return ShellHit {
+                        distance: t_top,
+                        normal: Vector::new(0.0, 0.0, 1.0),
+                        surface: ShellSurface::Wall(k),
+                    };
+                }
+            } else if plane.distance <= t_out {
+                return plane;
+            }
+        }
+        let (t_out, normal) = self.room.exit(&probe);
+        if plane.distance <= t_out {
+            return plane;
+        }
+        ShellHit {
+            distance: t_out,
+            normal,
+            surface: ShellSurface::Curtain,
+        }
+    }
+
+    /// [`cast`](Self::cast) for a ray from anywhere: every surface offered, the nearest kept.
+    fn cast_from_anywhere(&self, ray: &Ray) -> Option<ShellHit> {
         let mut best: Option<ShellHit> = None;
         let mut offer = |distance: f64, normal: Vector, surface: ShellSurface| {
             if distance >= 0.0 && best.is_none_or(|b| distance < b.distance) {
@@ -201,17 +287,6 @@ impl Shell {
         let (o, d) = (ray.origin, ray.dir);
         if d.z < 0.0 && o.z >= 0.0 {
             let t = -o.z / d.z;
-            // A floor point inside the innermost wall, seen from inside it: nothing between.
-            if let Some(first) = self.walls.first()
-                && first.inner.contains(o)
-                && first.inner.contains(o + d * t)
-            {
-                return Some(ShellHit {
-                    distance: t,
-                    normal: Vector::new(0.0, 0.0, 1.0),
-                    surface: ShellSurface::Floor,
-                });
-            }
             offer(t, Vector::new(0.0, 0.0, 1.0), ShellSurface::Floor);
         }
         let probe = Probe::new(ray);
@@ -302,6 +377,33 @@ mod tests {
         let top = shell.cast(&ray(eye, [3.01, 0.0, -0.11])).unwrap();
         assert_eq!(top.surface, ShellSurface::Wall(0));
         assert_eq!(top.normal, Vector::new(0.0, 0.0, 1.0));
+    }
+
+    #[test]
+    fn the_walk_from_inside_agrees_with_offering_every_surface() {
+        let shell = Shell::new(&arena(), 2.0, 3.0);
+        assert!(shell.nested);
+        let mut surfaces = std::collections::BTreeSet::new();
+        for (e, eye) in [[0.7, 1.3, 0.19], [3.9, 0.05, 0.02], [2.0, 1.0, 2.9]]
+            .iter()
+            .enumerate()
+        {
+            for k in 0..4000 {
+                let a = k as f64 * 0.0137 + e as f64;
+                let dir = [a.cos(), a.sin(), -0.6 + 1.2 * ((k * 7) % 31) as f64 / 31.0];
+                let r = ray(*eye, dir);
+                let (walk, every) = (shell.cast_from_inside(&r), shell.cast_from_anywhere(&r));
+                let every = every.expect("a ray from inside meets the shell");
+                assert_eq!(walk.surface, every.surface, "{eye:?} {dir:?}");
+                assert!(
+                    (walk.distance - every.distance).abs() < 1e-9,
+                    "{eye:?} {dir:?}"
+                );
+                assert_eq!(walk.normal, every.normal, "{eye:?} {dir:?}");
+                surfaces.insert(format!("{:?}", walk.surface));
+            }
+        }
+        assert_eq!(surfaces.len(), 5, "{surfaces:?}");
     }
 
     #[test]

@@ -22,17 +22,22 @@ pub struct TruthBox {
 /// row-major codes of [`Instance::code`]), ordered by instance.
 pub fn boxes_from_instances(instances: &[u16], width: usize, height: usize) -> Vec<TruthBox> {
     let mut extents: BTreeMap<u16, (usize, usize, usize, usize, usize)> = BTreeMap::new();
-    for (i, &code) in instances.iter().enumerate() {
-        if code == 0 {
-            continue;
+    for (y, row) in instances.chunks_exact(width).take(height).enumerate() {
+        // Objects cover runs of pixels along a row: one update per run.
+        let mut x = 0;
+        while x < width {
+            let code = row[x];
+            let run = row[x..].iter().take_while(|&&c| c == code).count();
+            if code != 0 {
+                let e = extents.entry(code).or_insert((x, y, x, y, 0));
+                e.0 = e.0.min(x);
+                e.1 = e.1.min(y);
+                e.2 = e.2.max(x + run - 1);
+                e.3 = e.3.max(y);
+                e.4 += run;
+            }
+            x += run;
         }
-        let (x, y) = (i % width, i / width);
-        let e = extents.entry(code).or_insert((x, y, x, y, 0));
-        e.0 = e.0.min(x);
-        e.1 = e.1.min(y);
-        e.2 = e.2.max(x);
-        e.3 = e.3.max(y);
-        e.4 += 1;
     }
     extents
         .into_iter()

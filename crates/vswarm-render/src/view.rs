@@ -12,6 +12,7 @@ use rand_distr::{Distribution, StandardNormal};
 use vswarm_camera::{FrameCamera, RemapPlan, UnwarpMaps};
 use vswarm_spec::CameraMount;
 
+use crate::look::LastResponse;
 use crate::truth::{TruthBox, boxes_from_instances};
 use crate::{FloorPose, FrameObjects, Instance, Look, Scene};
 
@@ -137,9 +138,30 @@ impl Tile {
     }
 }
 
-/// The nearest 8-bit level of a sensor value.
-fn grey_level(x: f64) -> u8 {
-    (x.clamp(0.0, 255.0) + 0.5) as u8
+/// `pixels` from the noise-free sensor `values` plus Gaussian noise of `sigma` grey levels, read
+/// from the noise table at an offset drawn from `noise_seed`, each rounded to its 8-bit level.
+fn add_noise(values: &[f32], pixels: &mut [u8], sigma: f64, noise_seed: u64) {
+    let noise = noise_table();
+    let sigma = sigma.max(0.0) as f32;
+    let mut at =
+        ChaCha8Rng::seed_from_u64(noise_seed).random::<u32>() as usize & (NOISE_SAMPLES - 1);
+    let mut done = 0;
+    // In runs that do not wrap around the table, so that the loop vectorises.
+    while done < values.len() {
+        let run = (values.len() - done).min(NOISE_SAMPLES - at);
+        let (p, v, n) = (
+            &mut pixels[done..done + run],
+            &values[done..done + run],
+            &noise[at..at + run],
+        );
+        for ((p, v), n) in p.iter_mut().zip(v).zip(n) {
+            // Adding 2^23 rounds a value in 0..=255 to the nearest integer, which is then the low
+            // byte of the float's bits: a rounding that vectorises.
+            *p = ((v + n * sigma).clamp(0.0, 255.0) + ROUNDING_BIAS).to_bits() as u8;
+        }
+        done += run;
+        at = 0;
+    }
 }
 
 /// Standard normal samples for the sensor noise: drawn once, read from a per-frame offset.
@@ -152,6 +174,9 @@ fn noise_table() -> &'static [f32] {
             .collect()
     })
 }
+
+/// 2^23: the float whose unit in the last place is 1.
+const ROUNDING_BIAS: f32 = 8_388_608.0;
 
 /// Noise samples in the table (a power of two).
 const NOISE_SAMPLES: usize = 1 << 18;
@@ -347,47 +372,27 @@ fn render_raw(
     let seen = seen_spheres(&frame, origin);
     let response = look.sensor_response();
     let light = look.light_unit();
-    let noise = noise_table();
-    let sigma = look.noise_sigma.max(0.0);
-    let noise_start = ChaCha8Rng::seed_from_u64(noise_seed).random::<u32>() as usize;
-    let noise_at = |i: usize| noise[(noise_start + i) & (NOISE_SAMPLES - 1)] as f64 * sigma;
     let mut candidates = Vec::new();
-    let mut covered = vec![false; w * h];
-    let (mut last_radiance, mut last_values) = ([f64::NAN; 3], [0.0; 3]);
+    // Noise-free sensor values, channel by channel; black outside the lens.
+    let mut values = vec![0f32; w * h * 3];
+    // Flat surfaces repeat their colour and shade from pixel to pixel: respond once.
+    let mut last = LastResponse::default();
     for tile in &camera.tiles {
         tile.candidates(&seen, heading.turn(tile.axis), &mut candidates);
         for &(i, d) in &tile.pixels {
-            covered[i] = true;
             let ray = Ray::new(origin, heading.turn(d));
             let (colour, shade) = match scene.cast_among(&ray, &frame, &candidates) {
                 Some(hit) => {
                     raw_instances[i] = hit.instance.code();
                     let shade = Look::shading_towards(light, look.ambient, hit.normal);
-                    (hit.colour, shade)
+                    (hit.colour, hit.tint * shade)
                 }
                 None => ([0.0; 3], 0.0),
             };
-            // Flat surfaces repeat their radiance from pixel to pixel: respond once.
-            let radiance = [colour[0] * shade, colour[1] * shade, colour[2] * shade];
-            if radiance != last_radiance {
-                last_radiance = radiance;
-                last_values = [
-                    response.value(radiance[0]),
-                    response.value(radiance[1]),
-                    response.value(radiance[2]),
-                ];
-            }
-            for c in 0..3 {
-                pixels[3 * i + c] = grey_level(last_values[c] + noise_at(3 * i + c));
-            }
+            values[3 * i..3 * i + 3].copy_from_slice(&response.values(&mut last, colour, shade));
         }
     }
-    // Outside the lens: black with noise.
-    for (i, _) in covered.iter().enumerate().filter(|(_, c)| !**c) {
-        for c in 0..3 {
-            pixels[3 * i + c] = grey_level(noise_at(3 * i + c));
-        }
-    }
+    add_noise(&values, &mut pixels, look.noise_sigma, noise_seed);
     let raw = RgbImage::from_raw(w as u32, h as u32, pixels).expect("buffer fits the frame");
     (raw, raw_instances)
 }
