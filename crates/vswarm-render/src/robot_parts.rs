@@ -13,8 +13,6 @@ pub struct Part {
     pub shape: Solid,
     pub offset: Vector,
     pub kind: PartKind,
-    /// Bounding radius around the body origin, m.
-    pub reach: f64,
     /// The vertical cylinder holding the part, body frame.
     pub column: Column,
 }
@@ -91,13 +89,8 @@ pub fn robot_parts(model: &RobotModel, scaffold_half_m: [f64; 2]) -> Vec<Part> {
 
 impl Part {
     fn new(shape: Solid, offset: Vector, kind: PartKind) -> Self {
-        let column = shape.column().shifted(offset);
-        let around = column.around_axis();
         Self {
-            reach: around
-                .radius
-                .hypot(column.bottom.abs().max(column.top.abs())),
-            column,
+            column: shape.column().shifted(offset),
             shape,
             offset,
             kind,

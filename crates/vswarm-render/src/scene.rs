@@ -132,7 +132,8 @@ pub struct Scene {
     distractors: Vec<StaticObject>,
     parts: Vec<Part>,
     /// Radius around a robot's floor point that holds all its parts, m.
-    robot_reach: f64,
+    /// Height of the centre and radius of the sphere around a robot's column.
+    robot_sphere: (f64, f64),
     /// The vertical cylinder around a robot's axis that holds all its parts.
     robot_column: Column,
     colours: RobotColours,
@@ -249,22 +250,40 @@ impl Scene {
             }
         }
         let parts = robot_parts(model, options.scaffold_half_m);
+        let robot_column = parts
+            .iter()
+            .map(|p| p.column)
+            .reduce(Column::union_on_axis)
+            .expect("a robot has parts");
         Self {
             shell: Shell::new(arena, margin, options.room_height_m),
             floor,
             wall_colours: arena.walls().map(|wall| wall.colour).collect(),
             wall_grain: options.wall_grain.clamp(0.0, 1.0),
             distractors: objects,
-            robot_reach: parts.iter().map(|p| p.reach).fold(0.0, f64::max),
-            robot_column: parts
-                .iter()
-                .map(|p| p.column)
-                .reduce(Column::union_on_axis)
-                .expect("a robot has parts"),
+            robot_sphere: (
+                0.5 * (robot_column.bottom + robot_column.top),
+                robot_column
+                    .radius
+                    .hypot(0.5 * (robot_column.top - robot_column.bottom)),
+            ),
+            robot_column,
             parts,
             colours: options.robot_colours,
             model: model.clone(),
         }
+    }
+
+    /// The floor's colour and pattern tint where `ray` meets it, when neither the shell nor any
+    /// of `frame`'s objects can come between: no candidate objects, and the ray and its floor
+    /// point inside the innermost wall. The first hit is then the floor, with an upward normal.
+    #[inline]
+    pub fn open_floor(&self, ray: &Ray, candidates: &[usize]) -> Option<([f64; 3], f64)> {
+        if !candidates.is_empty() {
+            return None;
+        }
+        let (_, point) = self.shell.open_floor(ray.origin, ray.dir)?;
+        Some(surface_colour(self.floor, point))
     }
 
     /// The robot model whose parts the scene draws.
@@ -276,7 +295,10 @@ impl Scene {
     pub fn place(&self, robots: &[FloorPose], skip_robot: Option<usize>) -> FrameObjects {
         let mut spheres: Vec<(Vector, f64)> = robots
             .iter()
-            .map(|p| (Vector::new(p[0], p[1], 0.0), self.robot_reach))
+            .map(|p| {
+                let (z, radius) = self.robot_sphere;
+                (Vector::new(p[0], p[1], z), radius)
+            })
             .collect();
         spheres.extend(self.distractors.iter().map(|o| (o.centre, o.radius)));
         FrameObjects {

@@ -210,6 +210,19 @@ impl Shell {
         }
     }
 
+    /// Where a ray from `origin` descending along `dir` meets the floor, when both lie inside
+    /// the innermost wall, so that no part of the shell comes between: distance and point.
+    #[inline]
+    pub fn open_floor(&self, origin: Vector, dir: Vector) -> Option<(f64, Vector)> {
+        let inside = &self.walls.first()?.inner;
+        if dir.z >= 0.0 || origin.z < 0.0 || !inside.contains(origin) {
+            return None;
+        }
+        let t = -origin.z / dir.z;
+        let point = origin + dir * t;
+        inside.contains(point).then_some((t, point))
+    }
+
     /// [`cast`](Self::cast) for a ray from inside the innermost wall, below the ceiling: it
     /// crosses the walls' rectangles one after the other, and the first stretch in which it meets
     /// the floor, the ceiling, a wall's face or a wall's top ends the walk at the curtains.

@@ -30,6 +30,9 @@ pub struct RobotCamera {
     tiles: Vec<Tile>,
 }
 
+/// A pixel's index in the frame and its viewing direction in the level frame.
+type TilePixel = (u32, [f32; 3]);
+
 /// Side of a raw-frame tile, px.
 const TILE_PX: usize = 8;
 
@@ -40,8 +43,9 @@ struct Tile {
     axis: [f64; 3],
     cos_half: f64,
     sin_half: f64,
-    /// The tile's pixels inside the lens: index in the frame and unit viewing direction.
-    pixels: Vec<(usize, [f64; 3])>,
+    /// The tile's pixels inside the lens: index in the frame and unit viewing direction (single
+    /// precision, a ten-thousandth of a pixel, so that a frame's directions stay in cache).
+    pixels: Vec<TilePixel>,
 }
 
 fn tiles_of(directions: &[Option<[f64; 3]>], width: usize, height: usize) -> Vec<Tile> {
@@ -52,15 +56,15 @@ fn tiles_of(directions: &[Option<[f64; 3]>], width: usize, height: usize) -> Vec
                 top..(top + TILE_PX).min(height),
                 left..(left + TILE_PX).min(width),
             );
-            let pixels: Vec<(usize, [f64; 3])> = rows
+            let pixels: Vec<TilePixel> = rows
                 .flat_map(|v| columns.clone().map(move |u| v * width + u))
                 .filter_map(|i| directions[i].map(|d| (i, d)))
                 .map(|(i, d)| {
                     let n = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
-                    (i, [d[0] / n, d[1] / n, d[2] / n])
+                    (i as u32, d.map(|x| (x / n) as f32))
                 })
                 .collect();
-            let dirs: Vec<[f64; 3]> = pixels.iter().map(|(_, d)| *d).collect();
+            let dirs: Vec<[f64; 3]> = pixels.iter().map(|(_, d)| d.map(f64::from)).collect();
             if dirs.is_empty() {
                 continue;
             }
@@ -247,6 +251,11 @@ impl Heading {
             d[2],
         )
     }
+
+    /// [`turn`](Self::turn) of a tile pixel's direction.
+    fn turn_pixel(self, d: [f32; 3]) -> Vector {
+        self.turn(d.map(f64::from))
+    }
 }
 
 /// What a robot's camera recorded, and the truth about it.
@@ -330,7 +339,7 @@ pub fn render_labelled_view(
             continue;
         }
         for &(_, d) in &tile.pixels {
-            let ray = Ray::new(origin, heading.turn(d));
+            let ray = Ray::new(origin, heading.turn_pixel(d));
             scene.instances_along(&ray, &frame, &candidates, &mut along);
             for &code in &along {
                 coverage.entry(code).or_default().1 += 1;
@@ -377,10 +386,18 @@ fn render_raw(
     let mut values = vec![0f32; w * h * 3];
     // Flat surfaces repeat their colour and shade from pixel to pixel: respond once.
     let mut last = LastResponse::default();
+    let floor_shade = Look::shading_towards(light, look.ambient, [0.0, 0.0, 1.0]);
     for tile in &camera.tiles {
         tile.candidates(&seen, heading.turn(tile.axis), &mut candidates);
         for &(i, d) in &tile.pixels {
-            let ray = Ray::new(origin, heading.turn(d));
+            let i = i as usize;
+            let ray = Ray::new(origin, heading.turn_pixel(d));
+            if let Some((colour, tint)) = scene.open_floor(&ray, &candidates) {
+                let shade = tint * floor_shade;
+                values[3 * i..3 * i + 3]
+                    .copy_from_slice(&response.values(&mut last, colour, shade));
+                continue;
+            }
             let (colour, shade) = match scene.cast_among(&ray, &frame, &candidates) {
                 Some(hit) => {
                     raw_instances[i] = hit.instance.code();
@@ -428,11 +445,11 @@ mod tests {
         let (origin, heading) = camera.frame(robots[0]);
         let mut robot_pixels = 0;
         for &(i, d) in camera.tiles.iter().flat_map(|t| &t.pixels) {
-            let dir = heading.turn(d);
+            let dir = heading.turn_pixel(d);
             let every = scene
                 .cast(&Ray::new(origin, dir), &robots, Some(0))
                 .map_or(0, |hit| hit.instance.code());
-            assert_eq!(instances[i], every, "pixel {i}");
+            assert_eq!(instances[i as usize], every, "pixel {i}");
             robot_pixels += usize::from(every != 0 && every < 0x8000);
         }
         assert!(robot_pixels > 500, "{robot_pixels} robot pixels");
