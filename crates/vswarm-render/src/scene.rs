@@ -106,14 +106,43 @@ struct StaticObject {
     /// Bounding sphere, for rejecting rays cheaply.
     centre: Vector,
     radius: f64,
+    /// What of it an eye inside the outer wall and below its top can see.
+    over_wall: OverWall,
+}
+
+/// The part of an object beyond the outer wall that shows over its top.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum OverWall {
+    /// Not wholly beyond the outer wall (or not upright): all of it may show.
+    All,
+    /// Wholly below the wall's top: none.
+    Nothing,
+    /// Centre and radius of a sphere holding the part above the top.
+    Above(Vector, f64),
 }
 
 impl StaticObject {
-    fn new(shape: Solid, pose: Pose, surface: Surface, instance: Instance) -> Self {
+    fn new(shape: Solid, pose: Pose, surface: Surface, instance: Instance, shell: &Shell) -> Self {
         let (centre, radius) = shape.bounding_sphere(&pose);
+        let (planar, bottom, top) = shape.upright_extent();
+        let axis = pose.translation;
+        let upright = (pose.rotation * Vector::Z - Vector::Z).length() < 1e-12;
+        let over_wall = match shell.beyond_outer_wall([axis.x, axis.y], planar) {
+            Some(wall_top) if upright => {
+                let (low, high) = ((axis.z + bottom).max(wall_top), axis.z + top);
+                if high <= low {
+                    OverWall::Nothing
+                } else {
+                    let middle = Vector::new(axis.x, axis.y, 0.5 * (low + high));
+                    OverWall::Above(middle, planar.hypot(0.5 * (high - low)))
+                }
+            }
+            _ => OverWall::All,
+        };
         Self {
             centre,
             radius,
+            over_wall,
             shape,
             pose,
             surface,
@@ -166,15 +195,18 @@ impl FrameObjects {
     }
 
     /// Bounding spheres (centre, radius) of every object a ray may hit, by object index; the
-    /// skipped robot (the viewer) is left out.
+    /// skipped robot (the viewer) and objects no ray can see are left out.
     pub fn spheres(&self) -> impl Iterator<Item = (usize, Vector, f64)> + '_ {
         self.spheres
             .iter()
             .enumerate()
-            .filter(|(i, _)| Some(*i) != self.skip_robot)
+            .filter(|(i, (_, r))| Some(*i) != self.skip_robot && *r != HIDDEN)
             .map(|(i, (c, r))| (i, *c, *r))
     }
 }
+
+/// The radius marking an object no ray from the frame's eye can see.
+const HIDDEN: f64 = -1.0;
 
 /// Curtain colour and fold period, m.
 const CURTAIN: ([f64; 3], f64) = ([0.35, 0.3, 0.28], 0.15);
@@ -213,6 +245,7 @@ impl Scene {
             .outer_wall
             .as_ref()
             .map_or(0.3, |wall| wall.gap_m + wall.thickness_m + 0.3);
+        let shell = Shell::new(arena, margin, options.room_height_m);
         let mut rng = ChaCha8Rng::seed_from_u64(options.seed ^ 0x5eed_feed);
         for k in 0..options.people {
             let band = (margin - outer).max(0.2);
@@ -239,6 +272,7 @@ impl Scene {
                     leg,
                     Surface::Plain(trousers),
                     Instance::Feet(k),
+                    &shell,
                 ));
                 let (fx, fy) = (lx + 0.06 * facing.cos(), ly + 0.06 * facing.sin());
                 objects.push(StaticObject::new(
@@ -246,6 +280,7 @@ impl Scene {
                     Pose::new(Vector::new(fx, fy, 0.04), Vector::new(0.0, 0.0, facing)),
                     Surface::Plain(shoes),
                     Instance::Feet(k),
+                    &shell,
                 ));
             }
         }
@@ -256,7 +291,7 @@ impl Scene {
             .reduce(Column::union_on_axis)
             .expect("a robot has parts");
         Self {
-            shell: Shell::new(arena, margin, options.room_height_m),
+            shell,
             floor,
             wall_colours: arena.walls().map(|wall| wall.colour).collect(),
             wall_grain: options.wall_grain.clamp(0.0, 1.0),
@@ -307,6 +342,28 @@ impl Scene {
             headings: robots.iter().map(|p| p[2].sin_cos()).collect(),
             skip_robot,
         }
+    }
+
+    /// [`place`](Self::place) for rendering from `eye`: from inside the outer wall and below
+    /// its top, an object beyond that wall is bounded by its part above the top, or left out.
+    pub fn place_seen_from(
+        &self,
+        robots: &[FloorPose],
+        skip_robot: Option<usize>,
+        eye: Vector,
+    ) -> FrameObjects {
+        let mut frame = self.place(robots, skip_robot);
+        if self.shell.below_outer_wall(eye) {
+            let spheres = frame.spheres[robots.len()..].iter_mut();
+            for (sphere, object) in spheres.zip(&self.distractors) {
+                match object.over_wall {
+                    OverWall::All => {}
+                    OverWall::Nothing => sphere.1 = HIDDEN,
+                    OverWall::Above(centre, radius) => *sphere = (centre, radius),
+                }
+            }
+        }
+        frame
     }
 
     /// The first surface along `ray` (unit direction) among the static scene and `robots`.

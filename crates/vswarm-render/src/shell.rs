@@ -83,6 +83,52 @@ impl Probe {
     }
 }
 
+/// A ray from inside leaving nested rectangles: the side it leaves each by along x and along y
+/// is fixed by its direction, so each exit is two products and a comparison.
+struct Outward {
+    origin: [f64; 2],
+    inverse: [f64; 2],
+    /// Leaves by the high side along the axis (the reciprocal's sign, so that a direction of
+    /// -0 gives an exit at infinity too).
+    towards_max: [bool; 2],
+}
+
+impl Outward {
+    fn new(ray: &Ray) -> Self {
+        let inverse = [1.0 / ray.dir.x, 1.0 / ray.dir.y];
+        Self {
+            origin: [ray.origin.x, ray.origin.y],
+            inverse,
+            towards_max: inverse.map(|i| i > 0.0),
+        }
+    }
+
+    /// Distance to the side of `rect` the ray leaves by, and that side's axis.
+    #[inline]
+    fn exit(&self, rect: &Rect) -> (f64, usize) {
+        let along = |k: usize| {
+            let bound = if self.towards_max[k] {
+                rect.max[k]
+            } else {
+                rect.min[k]
+            };
+            (bound - self.origin[k]) * self.inverse[k]
+        };
+        let (tx, ty) = (along(0), along(1));
+        if tx <= ty { (tx, 0) } else { (ty, 1) }
+    }
+
+    /// The inward normal of the side left along `axis`.
+    fn inward_normal(&self, axis: usize) -> Vector {
+        let n = if self.towards_max[axis] { -1.0 } else { 1.0 };
+        if axis == 0 {
+            Vector::new(n, 0.0, 0.0)
+        } else {
+            Vector::new(0.0, n, 0.0)
+        }
+    }
+}
+
 #[derive(Clone, Copy, Debug, PartialEq)]
 struct Ring {
     inner: Rect,
@@ -210,6 +256,26 @@ impl Shell {
         }
     }
 
+    /// The outermost wall's height, if the upright cylinder at `centre` of `radius` lies wholly
+    /// outside it: from an eye inside that wall and below its top, only the cylinder's part above
+    /// the top can be seen (a straight line between two points below the top stays below it).
+    pub fn beyond_outer_wall(&self, centre: [f64; 2], radius: f64) -> Option<f64> {
+        let wall = self.walls.last()?;
+        let o = &wall.outer;
+        let outside = centre[0] + radius < o.min[0]
+            || centre[0] - radius > o.max[0]
+            || centre[1] + radius < o.min[1]
+            || centre[1] - radius > o.max[1];
+        outside.then_some(wall.height)
+    }
+
+    /// Whether `eye` lies inside the outermost wall and below its top.
+    pub fn below_outer_wall(&self, eye: Vector) -> bool {
+        self.walls
+            .last()
+            .is_some_and(|w| w.inner.contains(eye) && eye.z < w.height)
+    }
+
     /// Where a ray from `origin` descending along `dir` meets the floor, when both lie inside
     /// the innermost wall, so that no part of the shell comes between: distance and point.
     #[inline]
@@ -228,18 +294,19 @@ impl Shell {
     /// the floor, the ceiling, a wall's face or a wall's top ends the walk at the curtains.
     #[inline]
     fn cast_from_inside(&self, ray: &Ray) -> ShellHit {
-        let probe = Probe::new(ray);
         let (o, d) = (ray.origin, ray.dir);
+        let out = Outward::new(ray);
+        let inverse_z = 1.0 / d.z;
         let plane = if d.z < 0.0 {
             ShellHit {
-                distance: -o.z * probe.inverse[2],
+                distance: -o.z * inverse_z,
                 normal: Vector::new(0.0, 0.0, 1.0),
                 surface: ShellSurface::Floor,
             }
         } else {
             ShellHit {
                 distance: if d.z > 0.0 {
-                    (self.ceiling_m - o.z) * probe.inverse[2]
+                    (self.ceiling_m - o.z) * inverse_z
                 } else {
                     f64::INFINITY
                 },
@@ -248,7 +315,7 @@ impl Shell {
             }
         };
         for (k, ring) in self.walls.iter().enumerate() {
-            let (t_in, normal) = ring.inner.exit(&probe);
+            let (t_in, side) = out.exit(&ring.inner);
             if plane.distance <= t_in {
                 return plane;
             }
@@ -256,13 +323,13 @@ impl Shell {
             if o.z + t_in * d.z <= ring.height {
                 return ShellHit {
                     distance: t_in,
-                    normal,
+                    normal: out.inward_normal(side),
                     surface: ShellSurface::Wall(k),
                 };
             }
-            let (t_out, _) = ring.outer.exit(&probe);
+            let (t_out, _) = out.exit(&ring.outer);
             if d.z < 0.0 {
-                let t_top = (ring.height - o.z) * probe.inverse[2];
+                let t_top = (ring.height - o.z) * inverse_z;
                 if t_top <= t_out {
                     return ShellHit {
                         distance: t_top,
@@ -274,13 +341,13 @@ impl Shell {
                 return plane;
             }
         }
-        let (t_out, normal) = self.room.exit(&probe);
+        let (t_out, side) = out.exit(&self.room);
         if plane.distance <= t_out {
             return plane;
         }
         ShellHit {
             distance: t_out,
-            normal,
+            normal: out.inward_normal(side),
             surface: ShellSurface::Curtain,
         }
     }

@@ -100,7 +100,14 @@ impl Solid {
 
     /// Centre and radius of a sphere holding the solid placed at `pose`.
     pub fn bounding_sphere(&self, pose: &Pose) -> (Vector, f64) {
-        let (planar, bottom, top) = match self {
+        let (planar, bottom, top) = self.upright_extent();
+        let centre = pose * Vector::new(0.0, 0.0, 0.5 * (bottom + top));
+        (centre, planar.hypot(0.5 * (top - bottom)))
+    }
+
+    /// Radius around its own z axis and height range of the solid, in its own frame.
+    pub fn upright_extent(&self) -> (f64, f64, f64) {
+        match self {
             Solid::Prism { sides, bottom, top } => {
                 // The polygon lies within the largest side offset of its centroid-free origin
                 // only approximately; bound by the corners instead.
@@ -113,9 +120,7 @@ impl Solid {
                 bottom,
                 top,
             } => (*radius, *bottom, *top),
-        };
-        let centre = pose * Vector::new(0.0, 0.0, 0.5 * (bottom + top));
-        (centre, planar.hypot(0.5 * (top - bottom)))
+        }
     }
 
     /// Distance and outward normal (world frame) of the first hit along `ray` (unit direction),

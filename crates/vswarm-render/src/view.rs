@@ -377,7 +377,7 @@ fn render_raw(
     let (w, h) = (camera.raw.width as usize, camera.raw.height as usize);
     let mut pixels = vec![0u8; w * h * 3];
     let mut raw_instances = vec![0u16; w * h];
-    let frame = scene.place(robots, Some(viewer));
+    let frame = scene.place_seen_from(robots, Some(viewer), origin);
     let seen = seen_spheres(&frame, origin);
     let response = look.sensor_response();
     let light = look.light_unit();
@@ -443,7 +443,7 @@ mod tests {
         ];
         let (_, instances) = render_raw(&scene, &robots, 0, &camera, &Look::default(), 0);
         let (origin, heading) = camera.frame(robots[0]);
-        let mut robot_pixels = 0;
+        let (mut robot_pixels, mut feet_pixels) = (0, 0);
         for &(i, d) in camera.tiles.iter().flat_map(|t| &t.pixels) {
             let dir = heading.turn_pixel(d);
             let every = scene
@@ -451,7 +451,10 @@ mod tests {
                 .map_or(0, |hit| hit.instance.code());
             assert_eq!(instances[i as usize], every, "pixel {i}");
             robot_pixels += usize::from(every != 0 && every < 0x8000);
+            feet_pixels += usize::from(every >= 0x8000);
         }
         assert!(robot_pixels > 500, "{robot_pixels} robot pixels");
+        // People beyond the outer wall, culled to their part above its top, still show.
+        assert!(feet_pixels > 50, "{feet_pixels} feet pixels");
     }
 }
