@@ -87,6 +87,7 @@ pub struct DrawnAppearance {
     pub ambient: f64,
     pub noise_sigma: f64,
     pub motion_blur_px: f64,
+    pub blur_sigma_px: f64,
     pub light_direction: [f64; 3],
     pub floor_colour: [f64; 3],
     pub floor_tile_m: f64,
@@ -213,6 +214,12 @@ pub fn plan_frame(spec: &DatasetSpec, arena: &Arena, cameras: &[usize], scene: u
         exposure: draw(&mut rng, a.exposure),
         noise_sigma: draw(&mut rng, a.noise_sigma),
         motion_blur_px: draw(&mut rng, a.motion_blur_px),
+        ..Look::default()
+    };
+    let noise_seed = rng.random();
+    let look = Look {
+        blur_sigma_px: draw(&mut rng, a.blur_sigma_px),
+        ..look
     };
     FramePlan {
         scene,
@@ -222,7 +229,7 @@ pub fn plan_frame(spec: &DatasetSpec, arena: &Arena, cameras: &[usize], scene: u
         arena,
         options,
         look,
-        noise_seed: rng.random(),
+        noise_seed,
     }
 }
 
@@ -278,6 +285,7 @@ pub fn render_frame(
                 ambient: look.ambient,
                 noise_sigma: look.noise_sigma,
                 motion_blur_px: look.motion_blur_px,
+                blur_sigma_px: look.blur_sigma_px,
                 light_direction: look.light_direction,
                 floor_colour: plan.arena.floor.colour,
                 floor_tile_m: options.floor_tile_m,

@@ -76,6 +76,8 @@ pub struct AppearanceSpec {
     pub noise_sigma: Range,
     /// Horizontal motion blur, px.
     pub motion_blur_px: Range,
+    /// Gaussian blur of lens and image processing, standard deviation, px.
+    pub blur_sigma_px: Range,
     /// Factors on the floor's and the walls' colours (per channel within +-colour_jitter).
     pub floor_shade: Range,
     pub wall_shade: Range,
@@ -96,6 +98,7 @@ impl Default for AppearanceSpec {
             ambient: [0.02, 0.55],
             noise_sigma: [1.0, 3.0],
             motion_blur_px: [0.0, 3.0],
+            blur_sigma_px: [0.6, 1.6],
             floor_shade: [0.8, 1.2],
             wall_shade: [0.8, 1.2],
             colour_jitter: 0.05,
@@ -213,6 +216,7 @@ impl DatasetSpec {
             ("ambient", a.ambient, 0.0),
             ("noise_sigma", a.noise_sigma, 0.0),
             ("motion_blur_px", a.motion_blur_px, 0.0),
+            ("blur_sigma_px", a.blur_sigma_px, 0.0),
             ("floor_shade", a.floor_shade, 0.0),
             ("wall_shade", a.wall_shade, 0.0),
             ("light_elevation_deg", a.light_elevation_deg, 0.0),

@@ -6,9 +6,9 @@
 //! The objective is a soft recall of robots in full view within 2 m: the mean over them of the
 //! best robot-class score among the model's raw detections with IoU >= 0.5 (0 if none), which
 //! moves before any robot crosses the onboard threshold. Half the candidates are drawn at random,
-//! the rest perturb three numbers of the best so far.
+//! the rest perturb three numbers of the best so far (all of them with `local`).
 //!
-//! `cargo run --release -p vswarm-eval --example appearance_search -- [CANDIDATES] [SCENES]`
+//! `cargo run --release -p vswarm-eval --example appearance_search -- [CANDIDATES] [SCENES] [local]`
 //! prints every candidate's figures and the best one. Needs the shared models. Search scenes are
 //! seeded from 1000 on, apart from `vision-eval`'s default seed 0.
 
@@ -24,7 +24,7 @@ use vswarm_render::{Instance, Look, RobotCamera, RobotColours, Scene, SceneOptio
 use vswarm_spec::{Arena, RobotModel, load_arena, load_calibration, load_robot_model};
 
 /// The searched numbers with their ranges, by name.
-const RANGES: [(&str, f64, f64); 14] = [
+const RANGES: [(&str, f64, f64); 15] = [
     ("floor", 0.3, 1.0),
     ("inner_wall", 0.1, 0.9),
     ("outer_wall", 0.03, 0.8),
@@ -39,6 +39,7 @@ const RANGES: [(&str, f64, f64); 14] = [
     ("camera", 0.01, 0.5),
     ("sensor_strip", 0.01, 0.6),
     ("wheel", 0.01, 0.6),
+    ("blur_sigma", 0.0, 2.0),
 ];
 
 type Candidate = [f64; RANGES.len()];
@@ -65,6 +66,7 @@ fn current(arena: &Arena) -> Candidate {
         colours.camera[0],
         colours.sensor_strip[0],
         colours.wheel[0],
+        look.blur_sigma_px,
     ]
 }
 
@@ -82,6 +84,7 @@ fn build(c: &Candidate, base: &Arena, model: &RobotModel) -> (Arena, Scene, Look
     let look = Look {
         exposure: c[3],
         ambient: c[4],
+        blur_sigma_px: c[14],
         light_direction: [
             0.83 * elevation.cos(),
             0.55 * elevation.cos(),
@@ -215,13 +218,16 @@ fn main() {
     let mut args = std::env::args().skip(1);
     let candidates: usize = args.next().map_or(60, |a| a.parse().unwrap());
     let scenes: usize = args.next().map_or(80, |a| a.parse().unwrap());
+    let local_only = args.next().is_some_and(|a| a == "local");
     let mut rng = ChaCha8Rng::seed_from_u64(42);
     let step = Normal::new(0.0, 0.25).unwrap();
     let mut best: Option<(f64, Candidate)> = None;
     for k in 0..=candidates {
         let c: Candidate = match &best {
             None => current(&base),
-            Some(_) if k <= candidates / 2 => RANGES.map(|(_, lo, hi)| rng.random_range(lo..hi)),
+            Some(_) if !local_only && k <= candidates / 2 => {
+                RANGES.map(|(_, lo, hi)| rng.random_range(lo..hi))
+            }
             Some((_, b)) => {
                 let mut c = *b;
                 for _ in 0..3 {

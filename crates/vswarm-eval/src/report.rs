@@ -5,7 +5,7 @@ use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
 use vswarm_controller::{DetectionConfig, PixelBox};
 use vswarm_detector::{DetectorError, DetectorPool};
-use vswarm_render::{Instance, Look, RobotCamera, Scene, render_view};
+use vswarm_render::{Instance, LabelledView, Look, RobotCamera, Scene, render_labelled_view};
 use vswarm_spec::Arena;
 
 use crate::matching::match_boxes;
@@ -17,6 +17,9 @@ pub const IOU_THRESHOLD: f64 = 0.5;
 pub const BANDS_M: [(f64, f64); 4] = [(0.0, 1.0), (1.0, 2.0), (2.0, 4.0), (4.0, f64::INFINITY)];
 /// Range of the realism target's recall of robots in full view, m.
 pub const NEAR_M: f64 = 2.0;
+/// Share of its unoccluded pixels a robot untouched by the frame's edge shows to count as in
+/// full view (neither other robots, the walls nor people hide more of it).
+pub const FULL_VIEW_FRACTION: f64 = 0.95;
 /// True boxes with fewer visible pixels are not counted (too small for anyone to label).
 pub const MIN_TRUTH_PIXELS: usize = 4;
 
@@ -68,7 +71,8 @@ pub struct EvalReport {
     /// Robots cut by the frame's edge, and the others.
     pub truncated: BandReport,
     pub untruncated: BandReport,
-    /// Robots in full view closer than [`NEAR_M`]: the realism target's figure.
+    /// Robots in full view (untruncated, at least [`FULL_VIEW_FRACTION`] of them visible)
+    /// closer than [`NEAR_M`]: the realism target's figure.
     pub whole_within_2m: BandReport,
     /// Robot detections lying mostly on people beyond the walls, per frame.
     pub false_positives_beyond_walls_per_frame: f64,
@@ -132,7 +136,14 @@ pub fn evaluate(
                 .iter()
                 .map(|(layout, camera, noise)| {
                     s.spawn(move || {
-                        render_view(scene, &layout.robots, 0, &cameras[*camera], look, *noise)
+                        render_labelled_view(
+                            scene,
+                            &layout.robots,
+                            0,
+                            &cameras[*camera],
+                            look,
+                            *noise,
+                        )
                     })
                 })
                 .collect();
@@ -141,7 +152,7 @@ pub fn evaluate(
                 .map(|h| h.join().expect("renders"))
                 .collect()
         });
-        let frames: Vec<_> = views.iter().map(|v| &v.unwarped).collect();
+        let frames: Vec<_> = views.iter().map(|v| &v.view.unwarped).collect();
         let raw = pool.detect_all(&frames)?;
         for ((view, detections), (layout, _, _)) in views.iter().zip(raw).zip(&jobs) {
             let boxes = onboard.postprocess(&detections);
@@ -193,19 +204,31 @@ fn add(a: &mut Tally, b: &Tally) {
 
 /// Scores one frame: robot detections (class 0) against the visible robots' true boxes.
 /// An unmatched detection counts against the band of the true box it overlaps most (if any).
+/// A robot counts in full view when it is untruncated and shows [`FULL_VIEW_FRACTION`] of
+/// itself.
 fn score_frame(
-    view: &vswarm_render::View,
+    labelled: &LabelledView,
     boxes: &[PixelBox],
     robots: &[vswarm_render::FloorPose],
 ) -> FrameOutcome {
+    let view = &labelled.view;
     let camera = robots[0];
+    let shown = |code: u16| {
+        labelled
+            .coverage
+            .iter()
+            .find(|c| c.0 == code)
+            .map_or(0.0, |&(_, seen, whole)| seen as f64 / whole.max(1) as f64)
+    };
+    // (box, distance, not in full view)
     let truth: Vec<_> = view
         .boxes
         .iter()
         .filter_map(|b| match b.instance {
             Instance::Robot(r) if b.pixels >= MIN_TRUTH_PIXELS => {
                 let d = (robots[r][0] - camera[0]).hypot(robots[r][1] - camera[1]);
-                Some(([b.xmin, b.ymin, b.xmax, b.ymax], d, b.truncated))
+                let hidden = shown(b.instance.code()) < FULL_VIEW_FRACTION;
+                Some(([b.xmin, b.ymin, b.xmax, b.ymax], d, b.truncated, hidden))
             }
             _ => None,
         })
@@ -217,6 +240,7 @@ fn score_frame(
         .collect();
     let feet = boxes.iter().filter(|b| b.class == 1).count();
     let truth_boxes: Vec<[f64; 4]> = truth.iter().map(|t| t.0).collect();
+    let in_full_view = |k: usize| !truth[k].2 && !truth[k].3;
     let matches = match_boxes(&robot_boxes, &truth_boxes, IOU_THRESHOLD);
     let band_of = |d: f64| {
         BANDS_M
@@ -236,8 +260,8 @@ fn score_frame(
     let mut found = vec![false; truth.len()];
     for m in &matches {
         found[m.truth] = true;
-        let (_, d, cut) = truth[m.truth];
-        if !cut && d < NEAR_M {
+        let (_, d, cut, _) = truth[m.truth];
+        if in_full_view(m.truth) && d < NEAR_M {
             o.whole_near.true_positives += 1;
             o.whole_near.iou_sum += m.iou;
         }
@@ -254,10 +278,10 @@ fn score_frame(
             t.iou_sum += m.iou;
         }
     }
-    for (k, &(_, d, cut)) in truth.iter().enumerate() {
+    for (k, &(_, d, cut, _)) in truth.iter().enumerate() {
         if !found[k] {
             o.bands[band_of(d)].false_negatives += 1;
-            o.whole_near.false_negatives += usize::from(!cut && d < NEAR_M);
+            o.whole_near.false_negatives += usize::from(in_full_view(k) && d < NEAR_M);
             if cut {
                 &mut o.truncated
             } else {
@@ -275,12 +299,13 @@ fn score_frame(
         o.total.false_positives += 1;
         let nearest = truth
             .iter()
-            .map(|t| (crate::matching::iou(*b, t.0), t.1, t.2))
+            .enumerate()
+            .map(|(k, t)| (crate::matching::iou(*b, t.0), t.1, t.2, k))
             .filter(|x| x.0 > 0.0)
             .max_by(|a, b| a.0.total_cmp(&b.0));
-        if let Some((_, d, cut)) = nearest {
+        if let Some((_, d, cut, k)) = nearest {
             o.bands[band_of(d)].false_positives += 1;
-            o.whole_near.false_positives += usize::from(!cut && d < NEAR_M);
+            o.whole_near.false_positives += usize::from(in_full_view(k) && d < NEAR_M);
             if cut {
                 &mut o.truncated
             } else {

@@ -14,6 +14,9 @@ pub struct Look {
     /// Length of a horizontal box blur over the raw frame (a turning robot's motion blur), px;
     /// below 1.5 none.
     pub motion_blur_px: f64,
+    /// Standard deviation of the Gaussian blur of the raw frame by the lens and the camera's
+    /// image processing (its denoising), px; below 0.3 none.
+    pub blur_sigma_px: f64,
 }
 
 /// The default look is calibrated against the real detector (see the README's realism section):
@@ -27,6 +30,7 @@ impl Default for Look {
             exposure: 1.5,
             noise_sigma: 2.0,
             motion_blur_px: 0.0,
+            blur_sigma_px: 1.0,
         }
     }
 }
@@ -95,6 +99,90 @@ pub fn motion_blur(image: &mut image::RgbImage, length: f64) {
             }
         }
     }
+}
+
+/// `image` blurred by a Gaussian of `sigma` px, columns then rows, with 8-bit weights summing
+/// to 256 over 3 sigma either side (pixels past the edges repeat the edge).
+pub fn gaussian_blur(image: &mut image::RgbImage, sigma: f64) {
+    if sigma < 0.3 {
+        return;
+    }
+    let kernel = byte_kernel(sigma);
+    let (w, h) = (image.width() as usize, image.height() as usize);
+    let reach = kernel.len() / 2;
+    let mut sum = vec![0u16; 3 * w];
+    // The kernel is symmetric: the centre tap, then each weight on the pair of taps at its offset.
+    let (centre, sides) = (kernel[reach], &kernel[reach + 1..]);
+    // Along columns, whole rows at a time, rows past the edges repeating the edge's.
+    let mut across = vec![0u8; 3 * w * h];
+    {
+        let source: &[u8] = image.as_raw();
+        let row_of = |y: isize| {
+            let y = y.clamp(0, h as isize - 1) as usize;
+            &source[3 * w * y..3 * w * (y + 1)]
+        };
+        for (y, out) in across.chunks_exact_mut(3 * w).enumerate() {
+            let y = y as isize;
+            for (s, &p) in sum.iter_mut().zip(row_of(y)) {
+                *s = 128 + centre * u16::from(p);
+            }
+            for (j, &k) in sides.iter().enumerate() {
+                let (above, below) = (row_of(y - 1 - j as isize), row_of(y + 1 + j as isize));
+                for ((s, &a), &b) in sum.iter_mut().zip(above).zip(below) {
+                    *s += k * (u16::from(a) + u16::from(b));
+                }
+            }
+            for (o, &s) in out.iter_mut().zip(&sum) {
+                *o = (s >> 8) as u8;
+            }
+        }
+    }
+    // Along rows, the row padded with its edge pixels.
+    let mut padded = vec![0u8; 3 * (w + 2 * reach)];
+    let rows = image
+        .as_mut()
+        .chunks_exact_mut(3 * w)
+        .zip(across.chunks_exact(3 * w));
+    for (row, from) in rows {
+        let (left, rest) = padded.split_at_mut(3 * reach);
+        let (middle, right) = rest.split_at_mut(3 * w);
+        middle.copy_from_slice(from);
+        for (edge, px) in [(left, &from[..3]), (right, &from[3 * w - 3..])] {
+            for chunk in edge.chunks_exact_mut(3) {
+                chunk.copy_from_slice(px);
+            }
+        }
+        let at = |offset: usize| &padded[offset..offset + 3 * w];
+        for (s, &p) in sum.iter_mut().zip(at(3 * reach)) {
+            *s = 128 + centre * u16::from(p);
+        }
+        for (j, &k) in sides.iter().enumerate() {
+            let (before, after) = (at(3 * (reach - 1 - j)), at(3 * (reach + 1 + j)));
+            for ((s, &a), &b) in sum.iter_mut().zip(before).zip(after) {
+                *s += k * (u16::from(a) + u16::from(b));
+            }
+        }
+        for (out, &s) in row.iter_mut().zip(&sum) {
+            *out = (s >> 8) as u8;
+        }
+    }
+}
+
+/// Gaussian weights of `sigma` over 3 sigma either side, rounded to integers summing to 256.
+fn byte_kernel(sigma: f64) -> Vec<u16> {
+    let reach = (3.0 * sigma).ceil() as i64;
+    let exact: Vec<f64> = (-reach..=reach)
+        .map(|j| (-0.5 * (j as f64 / sigma).powi(2)).exp())
+        .collect();
+    let total: f64 = exact.iter().sum();
+    let mut kernel: Vec<u16> = exact
+        .iter()
+        .map(|e| (256.0 * e / total).round() as u16)
+        .collect();
+    let rounded: i64 = kernel.iter().map(|&k| i64::from(k)).sum();
+    let centre = kernel.len() / 2;
+    kernel[centre] = (i64::from(kernel[centre]) + 256 - rounded) as u16;
+    kernel
 }
 
 /// The sensor's response of one [`Look`], tabulated.
@@ -194,6 +282,27 @@ mod tests {
         assert_eq!(row, vec![0, 0, 30, 30, 30, 0, 0]);
         assert_eq!(image.get_pixel(3, 0).0[1], 10);
         assert!((0..7).all(|x| image.get_pixel(x, 1).0 == [0, 0, 0]));
+    }
+
+    #[test]
+    fn the_gaussian_blur_spreads_a_point_evenly_and_keeps_flat_areas() {
+        let mut image = image::RgbImage::from_pixel(15, 11, image::Rgb([40, 200, 255]));
+        gaussian_blur(&mut image, 1.2);
+        assert!(image.pixels().all(|p| p.0 == [40, 200, 255]));
+        let mut point = image::RgbImage::new(15, 11);
+        point.put_pixel(7, 5, image::Rgb([255, 0, 0]));
+        gaussian_blur(&mut point, 1.0);
+        let centre = point.get_pixel(7, 5).0[0];
+        assert!((35..=45).contains(&centre), "{centre}");
+        for (dx, dy) in [(1, 0), (0, 1), (2, 2)] {
+            let a = point.get_pixel(7 + dx, 5 + dy).0[0];
+            let b = point.get_pixel(7 - dx, 5 - dy).0[0];
+            assert_eq!(a, b, "({dx}, {dy})");
+            assert!(a < centre);
+        }
+        let total: u32 = point.pixels().map(|p| u32::from(p.0[0])).sum();
+        assert!((240..=270).contains(&total), "{total}");
+        assert!(point.pixels().all(|p| p.0[1] == 0 && p.0[2] == 0));
     }
 
     #[test]

@@ -289,6 +289,7 @@ fn finish_view(
     mut raw: RgbImage,
     raw_instances: &[u16],
 ) -> View {
+    crate::look::gaussian_blur(&mut raw, look.blur_sigma_px);
     crate::look::motion_blur(&mut raw, look.motion_blur_px);
     let unwarped = camera.plan.apply(&raw);
     let instances = camera
