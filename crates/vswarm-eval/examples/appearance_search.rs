@@ -3,7 +3,7 @@
 //! detector recognises best. The detector was trained on real frames only, so what it recognises
 //! is evidence of what the real robots and arena look like.
 //!
-//! The objective is a soft recall of robots in full view within 2 m: the mean over them of the
+//! The objective is a soft recall of untruncated robots within 2 m: the mean over them of the
 //! best robot-class score among the model's raw detections with IoU >= 0.5 (0 if none), which
 //! moves before any robot crosses the onboard threshold. Half the candidates are drawn at random,
 //! the rest perturb three numbers of the best so far (all of them with `local`).
