@@ -126,6 +126,18 @@ fn vision_eval_reports_precision_recall_and_iou_by_band() {
         totals["true_positives"].as_u64().unwrap() + totals["false_negatives"].as_u64().unwrap()
     );
     assert!(robots > 6, "scenes place robots in view: {r}");
+    let causes = &r["false_positive_causes"];
+    let by_cause: u64 = [
+        "duplicate",
+        "beyond_walls",
+        "misplaced_on_robot_in_full_view",
+        "misplaced_on_robot_partly_seen",
+        "background",
+    ]
+    .iter()
+    .map(|k| causes[k].as_u64().unwrap())
+    .sum();
+    assert_eq!(by_cause, totals["false_positives"].as_u64().unwrap(), "{r}");
     // The realism target's figure: robots in full view within 2 m, a subset of both rows it
     // narrows.
     let near = &r["whole_within_2m"];

@@ -96,5 +96,16 @@ fn print_table(out: &mut impl Write, r: &EvalReport) -> std::io::Result<()> {
         out,
         "  false positives on people beyond the walls: {:.3} per frame; feet detections: {:.3} per frame",
         r.false_positives_beyond_walls_per_frame, r.feet_detections_per_frame
+    )?;
+    let c = &r.false_positive_causes;
+    writeln!(
+        out,
+        "  false positives: {} duplicate, {} beyond the walls, {} misplaced on robots in full view, \
+         {} on robots partly seen, {} on the background",
+        c.duplicate,
+        c.beyond_walls,
+        c.misplaced_on_robot_in_full_view,
+        c.misplaced_on_robot_partly_seen,
+        c.background
     )
 }

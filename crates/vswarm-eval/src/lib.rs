@@ -9,5 +9,8 @@ mod report;
 mod scenes;
 
 pub use matching::{Match, iou, match_boxes};
-pub use report::{BandReport, EvalReport, Tally, evaluate};
+pub use report::{
+    BandReport, EvalReport, FULL_VIEW_FRACTION, FalsePositiveCauses, IOU_THRESHOLD, NEAR_M,
+    ON_ROBOT_IOU, Tally, evaluate,
+};
 pub use scenes::{EvalScene, random_scene};

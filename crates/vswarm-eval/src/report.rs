@@ -22,6 +22,9 @@ pub const NEAR_M: f64 = 2.0;
 pub const FULL_VIEW_FRACTION: f64 = 0.95;
 /// True boxes with fewer visible pixels are not counted (too small for anyone to label).
 pub const MIN_TRUTH_PIXELS: usize = 4;
+/// IoU with a true box from which an unmatched detection counts as a poorly placed box on that
+/// robot rather than one on the background.
+pub const ON_ROBOT_IOU: f64 = 0.1;
 
 /// Counts behind precision, recall and IoU.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
@@ -44,6 +47,21 @@ impl Tally {
     pub fn mean_iou(&self) -> Option<f64> {
         (self.true_positives > 0).then(|| self.iou_sum / self.true_positives as f64)
     }
+}
+
+/// Unmatched robot detections by what they lie on, counted in this order.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct FalsePositiveCauses {
+    /// A second box on a robot another detection already found (IoU >= 0.5 with it).
+    pub duplicate: usize,
+    /// Mostly on people beyond the walls.
+    pub beyond_walls: usize,
+    /// On a robot in full view (IoU from [`ON_ROBOT_IOU`] up to 0.5 with its true box).
+    pub misplaced_on_robot_in_full_view: usize,
+    /// On a robot cut by the frame's edge or partly hidden.
+    pub misplaced_on_robot_partly_seen: usize,
+    /// On no robot: floor, walls, the room.
+    pub background: usize,
 }
 
 /// The figures of one distance band or truncation class.
@@ -78,6 +96,7 @@ pub struct EvalReport {
     pub false_positives_beyond_walls_per_frame: f64,
     /// Detections of the second class (feet), per frame.
     pub feet_detections_per_frame: f64,
+    pub false_positive_causes: FalsePositiveCauses,
     pub totals: Tally,
 }
 
@@ -101,6 +120,7 @@ struct FrameOutcome {
     total: Tally,
     beyond: usize,
     feet: usize,
+    causes: FalsePositiveCauses,
 }
 
 /// Renders `scenes` random scenes (seeded by `seed`), detects with `pool` through the onboard
@@ -163,7 +183,13 @@ pub fn evaluate(
     let mut bands = [Tally::default(); 4];
     let (mut truncated, mut untruncated, mut whole_near, mut total) = Default::default();
     let (mut beyond, mut feet) = (0, 0);
+    let mut causes = FalsePositiveCauses::default();
     for o in &outcomes {
+        causes.duplicate += o.causes.duplicate;
+        causes.beyond_walls += o.causes.beyond_walls;
+        causes.misplaced_on_robot_in_full_view += o.causes.misplaced_on_robot_in_full_view;
+        causes.misplaced_on_robot_partly_seen += o.causes.misplaced_on_robot_partly_seen;
+        causes.background += o.causes.background;
         for (b, t) in bands.iter_mut().zip(&o.bands) {
             add(b, t);
         }
@@ -191,6 +217,7 @@ pub fn evaluate(
         whole_within_2m: band(0.0, NEAR_M, &whole_near),
         false_positives_beyond_walls_per_frame: beyond as f64 / frames,
         feet_detections_per_frame: feet as f64 / frames,
+        false_positive_causes: causes,
         totals: total,
     })
 }
@@ -256,6 +283,7 @@ fn score_frame(
         total: Tally::default(),
         beyond: 0,
         feet,
+        causes: FalsePositiveCauses::default(),
     };
     let mut found = vec![false; truth.len()];
     for m in &matches {
@@ -313,8 +341,17 @@ fn score_frame(
             }
             .false_positives += 1;
         }
-        if mostly_distractor(view, *b) {
-            o.beyond += 1;
+        let distractor = mostly_distractor(view, *b);
+        o.beyond += usize::from(distractor);
+        let c = &mut o.causes;
+        match nearest {
+            Some((v, ..)) if v >= IOU_THRESHOLD => c.duplicate += 1,
+            _ if distractor => c.beyond_walls += 1,
+            Some((v, _, _, k)) if v >= ON_ROBOT_IOU && in_full_view(k) => {
+                c.misplaced_on_robot_in_full_view += 1
+            }
+            Some((v, ..)) if v >= ON_ROBOT_IOU => c.misplaced_on_robot_partly_seen += 1,
+            _ => c.background += 1,
         }
     }
     o
