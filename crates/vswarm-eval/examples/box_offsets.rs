@@ -1,7 +1,8 @@
 //! Where the real detector puts its box on a robot in full view within 2 m, relative to the
 //! renderer's exact visible box: the mean offsets of its top and bottom edges in robot heights and
 //! of its left and right edges in robot widths, for boxes that find the robot (IoU >= 0.5) and
-//! for those that miss it but lie on it (IoU 0.1-0.5, a false positive and a miss at once).
+//! for those that miss it but lie on it (IoU 0.1-0.5, a false positive and a miss at once); and
+//! how those robots and the ones found spread over finer distance bins.
 //!
 //! `cargo run --release -p vswarm-eval --example box_offsets -- [SCENES] [ROBOT_MODEL]` renders
 //! `vision-eval`'s random scenes (seed 0) through robot 1's camera. Needs the shared models.
@@ -17,6 +18,8 @@ use vswarm_render::{Instance, Look, RobotCamera, Scene, SceneOptions, render_lab
 use vswarm_spec::{load_arena, load_calibration, load_robot_model};
 
 const THRESHOLD: f64 = 0.32;
+/// Upper edges of the distance bins within [`NEAR_M`], m.
+const BINS_M: [f64; 6] = [0.3, 0.45, 0.6, 0.8, 1.0, 2.0];
 
 /// Sums of one class of boxes' edge offsets and IoU.
 #[derive(Default)]
@@ -86,6 +89,8 @@ fn main() {
     let look = Look::default();
     let mut rng = ChaCha8Rng::seed_from_u64(0);
     let (mut found, mut on_it, mut missed) = (Offsets::default(), Offsets::default(), 0);
+    // Per bin: (robots, found).
+    let mut bins = [(0usize, 0usize); BINS_M.len()];
     for _ in 0..scenes {
         let others = rng.random_range(1..=9);
         let layout = random_scene(&arena, others, &mut rng);
@@ -123,8 +128,13 @@ fn main() {
                 .iter()
                 .copied()
                 .max_by(|a, b| iou(*a, truth).total_cmp(&iou(*b, truth)));
+            let bin = &mut bins[BINS_M.iter().position(|&to| distance < to).unwrap_or(0)];
+            bin.0 += 1;
             match best.map(|d| (d, iou(d, truth))) {
-                Some((d, v)) if v >= IOU_THRESHOLD => found.add(d, truth, distance),
+                Some((d, v)) if v >= IOU_THRESHOLD => {
+                    bin.1 += 1;
+                    found.add(d, truth, distance);
+                }
                 Some((d, v)) if v >= ON_ROBOT_IOU => on_it.add(d, truth, distance),
                 _ => missed += 1,
             }
@@ -134,4 +144,15 @@ fn main() {
     found.print("found (IoU >= 0.5)");
     on_it.print("on it (IoU 0.1-0.5)");
     println!("{:<22} {missed:>5}", "no box on it");
+    let all: usize = bins.iter().map(|b| b.0).sum();
+    println!("distance    share of the robots   found");
+    let mut from = 0.0;
+    for (&to, &(n, f)) in BINS_M.iter().zip(&bins) {
+        println!(
+            "{from:.2}-{to:.2} m   {:>6.3} ({n:>4})      {:.3}",
+            n as f64 / all.max(1) as f64,
+            f as f64 / n.max(1) as f64
+        );
+        from = to;
+    }
 }
