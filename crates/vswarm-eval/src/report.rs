@@ -64,6 +64,29 @@ pub struct FalsePositiveCauses {
     pub background: usize,
 }
 
+impl FalsePositiveCauses {
+    /// Counts one unmatched detection: `nearest` is its best IoU with a true box and whether
+    /// that robot is in full view; `distractor` whether it lies mostly on people beyond the walls.
+    fn count(&mut self, nearest: Option<(f64, bool)>, distractor: bool) {
+        let cause = match nearest {
+            Some((v, _)) if v >= IOU_THRESHOLD => &mut self.duplicate,
+            _ if distractor => &mut self.beyond_walls,
+            Some((v, true)) if v >= ON_ROBOT_IOU => &mut self.misplaced_on_robot_in_full_view,
+            Some((v, false)) if v >= ON_ROBOT_IOU => &mut self.misplaced_on_robot_partly_seen,
+            _ => &mut self.background,
+        };
+        *cause += 1;
+    }
+
+    fn add(&mut self, other: &Self) {
+        self.duplicate += other.duplicate;
+        self.beyond_walls += other.beyond_walls;
+        self.misplaced_on_robot_in_full_view += other.misplaced_on_robot_in_full_view;
+        self.misplaced_on_robot_partly_seen += other.misplaced_on_robot_partly_seen;
+        self.background += other.background;
+    }
+}
+
 /// The figures of one distance band or truncation class.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct BandReport {
@@ -185,11 +208,7 @@ pub fn evaluate(
     let (mut beyond, mut feet) = (0, 0);
     let mut causes = FalsePositiveCauses::default();
     for o in &outcomes {
-        causes.duplicate += o.causes.duplicate;
-        causes.beyond_walls += o.causes.beyond_walls;
-        causes.misplaced_on_robot_in_full_view += o.causes.misplaced_on_robot_in_full_view;
-        causes.misplaced_on_robot_partly_seen += o.causes.misplaced_on_robot_partly_seen;
-        causes.background += o.causes.background;
+        causes.add(&o.causes);
         for (b, t) in bands.iter_mut().zip(&o.bands) {
             add(b, t);
         }
@@ -343,16 +362,8 @@ fn score_frame(
         }
         let distractor = mostly_distractor(view, *b);
         o.beyond += usize::from(distractor);
-        let c = &mut o.causes;
-        match nearest {
-            Some((v, ..)) if v >= IOU_THRESHOLD => c.duplicate += 1,
-            _ if distractor => c.beyond_walls += 1,
-            Some((v, _, _, k)) if v >= ON_ROBOT_IOU && in_full_view(k) => {
-                c.misplaced_on_robot_in_full_view += 1
-            }
-            Some((v, ..)) if v >= ON_ROBOT_IOU => c.misplaced_on_robot_partly_seen += 1,
-            _ => c.background += 1,
-        }
+        o.causes
+            .count(nearest.map(|(v, _, _, k)| (v, in_full_view(k))), distractor);
     }
     o
 }
@@ -374,4 +385,28 @@ fn mostly_distractor(view: &vswarm_render::View, b: [f64; 4]) -> bool {
         }
     }
     feet > robots && feet > 0
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn false_positives_are_sorted_in_order_of_cause() {
+        let mut c = FalsePositiveCauses::default();
+        c.count(Some((0.6, false)), true);
+        c.count(Some((0.3, true)), true);
+        c.count(Some((0.3, true)), false);
+        c.count(Some((0.3, false)), false);
+        c.count(Some((0.05, true)), false);
+        c.count(None, false);
+        let expected = FalsePositiveCauses {
+            duplicate: 1,
+            beyond_walls: 1,
+            misplaced_on_robot_in_full_view: 1,
+            misplaced_on_robot_partly_seen: 1,
+            background: 2,
+        };
+        assert_eq!(c, expected);
+    }
 }
