@@ -216,6 +216,8 @@ pub fn plan_frame(spec: &DatasetSpec, arena: &Arena, cameras: &[usize], scene: u
         motion_blur_px: draw(&mut rng, a.motion_blur_px),
         ..Look::default()
     };
+    // Drawn after the noise seed, which came next before there was a blur, so that the other
+    // draws of a spec without it are the same as they were.
     let noise_seed = rng.random();
     let look = Look {
         blur_sigma_px: draw(&mut rng, a.blur_sigma_px),

@@ -12,16 +12,15 @@
 //! prints every candidate's figures and the best one. Needs the shared models. Search scenes are
 //! seeded from 1000 on, apart from `vision-eval`'s default seed 0.
 
-use std::path::Path;
-
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
-use vswarm_camera::{FrameCamera, UnwarpMaps};
 use vswarm_detector::DetectorPool;
 use vswarm_eval::{iou, random_scene};
 use vswarm_render::{Instance, Look, RobotCamera, RobotColours, Scene, SceneOptions, render_view};
-use vswarm_spec::{Arena, RobotModel, load_arena, load_calibration, load_robot_model};
+use vswarm_spec::{Arena, RobotModel, load_arena, load_robot_model};
+
+mod rig;
 
 /// The searched numbers with their ranges, by name.
 const RANGES: [(&str, f64, f64); 15] = [
@@ -195,26 +194,11 @@ fn score(
 }
 
 fn main() {
-    let root = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."));
+    let root = rig::project_root();
     let base = load_arena(&root.join("arenas/vswarm_9x6.toml")).unwrap();
     let model = load_robot_model(&root.join("robot_models/thymio2.toml")).unwrap();
-    let models = root.join("../shared/models");
-    let cameras: Vec<RobotCamera> = (1..=10)
-        .map(|r| {
-            let c = load_calibration(&root.join(format!("robot_models/calibration/robot{r}.toml")))
-                .unwrap();
-            let raw = FrameCamera::new(c.fisheye, 320, 200);
-            let unwarped = FrameCamera::new(c.unwarped, 320, 200);
-            let maps = models.join(format!("calibration/robot{r}_unwarp_maps.npz"));
-            let maps = UnwarpMaps::load_npz(&maps).unwrap();
-            RobotCamera::new(raw, unwarped, maps, model.camera.mount)
-        })
-        .collect();
-    let pool = DetectorPool::load(
-        &models.join("thymio_ssd_fpnlite320_unwarped_uint8.tflite"),
-        2,
-    )
-    .unwrap();
+    let cameras: Vec<RobotCamera> = (1..=10).map(|r| rig::robot_camera(&model, r).1).collect();
+    let pool = rig::shared_detector(2);
     let mut args = std::env::args().skip(1);
     let candidates: usize = args.next().map_or(60, |a| a.parse().unwrap());
     let scenes: usize = args.next().map_or(80, |a| a.parse().unwrap());

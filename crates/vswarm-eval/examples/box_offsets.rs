@@ -7,15 +7,15 @@
 //! `cargo run --release -p vswarm-eval --example box_offsets -- [SCENES] [ROBOT_MODEL]` renders
 //! `vision-eval`'s random scenes (seed 0) through robot 1's camera. Needs the shared models.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use vswarm_camera::{FrameCamera, UnwarpMaps};
-use vswarm_detector::DetectorPool;
 use vswarm_eval::{FULL_VIEW_FRACTION, IOU_THRESHOLD, NEAR_M, ON_ROBOT_IOU, iou, random_scene};
-use vswarm_render::{Instance, Look, RobotCamera, Scene, SceneOptions, render_labelled_view};
-use vswarm_spec::{load_arena, load_calibration, load_robot_model};
+use vswarm_render::{Instance, Look, Scene, SceneOptions, render_labelled_view};
+use vswarm_spec::{load_arena, load_robot_model};
+
+mod rig;
 
 const THRESHOLD: f64 = 0.32;
 /// Upper edges of the distance bins within [`NEAR_M`], m.
@@ -61,7 +61,7 @@ impl Offsets {
 }
 
 fn main() {
-    let root = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."));
+    let root = rig::project_root();
     let mut args = std::env::args().skip(1);
     let scenes: usize = args
         .next()
@@ -71,20 +71,8 @@ fn main() {
         .map_or(root.join("robot_models/thymio2.toml"), PathBuf::from);
     let arena = load_arena(&root.join("arenas/vswarm_9x6.toml")).unwrap();
     let model = load_robot_model(&robot_model).unwrap();
-    let models = root.join("../shared/models");
-    let k = load_calibration(&root.join("robot_models/calibration/robot1.toml")).unwrap();
-    let maps = UnwarpMaps::load_npz(&models.join("calibration/robot1_unwarp_maps.npz")).unwrap();
-    let camera = RobotCamera::new(
-        FrameCamera::new(k.fisheye, 320, 200),
-        FrameCamera::new(k.unwarped, 320, 200),
-        maps,
-        model.camera.mount,
-    );
-    let pool = DetectorPool::load(
-        &models.join("thymio_ssd_fpnlite320_unwarped_uint8.tflite"),
-        1,
-    )
-    .unwrap();
+    let (_, camera) = rig::robot_camera(&model, 1);
+    let pool = rig::shared_detector(1);
     let scene = Scene::new(&arena, &model, &SceneOptions::default());
     let look = Look::default();
     let mut rng = ChaCha8Rng::seed_from_u64(0);

@@ -11,16 +11,15 @@
 //! mean best robot-class score (IoU >= 0.5) and the share above the onboard threshold for the
 //! shrunk and the rendered robot. Needs the shared models.
 
-use std::path::Path;
-
 use image::{GrayImage, Luma, RgbImage, imageops};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use vswarm_camera::{FrameCamera, UnwarpMaps};
 use vswarm_detector::DetectorPool;
 use vswarm_eval::iou;
-use vswarm_render::{Instance, Look, RobotCamera, Scene, SceneOptions, View, render_view};
-use vswarm_spec::{Projection, load_arena, load_calibration, load_robot_model};
+use vswarm_render::{Instance, Look, Scene, SceneOptions, View, render_view};
+use vswarm_spec::{Projection, load_arena, load_robot_model};
+
+mod rig;
 
 const NEAR_M: f64 = 0.6;
 const DISTANCES_M: [f64; 7] = [0.6, 0.8, 1.0, 1.25, 1.5, 2.0, 3.0];
@@ -48,20 +47,11 @@ fn best_score(pool: &DetectorPool, frame: &RgbImage, b: [f64; 4]) -> f64 {
 }
 
 fn main() {
-    let root = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."));
+    let root = rig::project_root();
     let arena = load_arena(&root.join("arenas/vswarm_9x6.toml")).unwrap();
     let model = load_robot_model(&root.join("robot_models/thymio2.toml")).unwrap();
-    let models = root.join("../shared/models");
-    let k = load_calibration(&root.join("robot_models/calibration/robot1.toml")).unwrap();
-    let raw = FrameCamera::new(k.fisheye, 320, 200);
-    let unwarped = FrameCamera::new(k.unwarped, 320, 200);
-    let maps = UnwarpMaps::load_npz(&models.join("calibration/robot1_unwarp_maps.npz")).unwrap();
-    let camera = RobotCamera::new(raw, unwarped, maps, model.camera.mount);
-    let pool = DetectorPool::load(
-        &models.join("thymio_ssd_fpnlite320_unwarped_uint8.tflite"),
-        1,
-    )
-    .unwrap();
+    let (k, camera) = rig::robot_camera(&model, 1);
+    let pool = rig::shared_detector(1);
     let cases: usize = std::env::args().nth(1).map_or(30, |a| a.parse().unwrap());
     let look = Look::default();
     let mut rng = ChaCha8Rng::seed_from_u64(7);

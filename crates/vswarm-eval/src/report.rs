@@ -115,7 +115,8 @@ pub struct EvalReport {
     /// Robots in full view (untruncated, at least [`FULL_VIEW_FRACTION`] of them visible)
     /// closer than [`NEAR_M`]: the realism target's figure.
     pub whole_within_2m: BandReport,
-    /// Robot detections lying mostly on people beyond the walls, per frame.
+    /// False positives lying mostly on people beyond the walls (`false_positive_causes`'s
+    /// `beyond_walls`), per frame.
     pub false_positives_beyond_walls_per_frame: f64,
     /// Detections of the second class (feet), per frame.
     pub feet_detections_per_frame: f64,
@@ -141,7 +142,6 @@ struct FrameOutcome {
     untruncated: Tally,
     whole_near: Tally,
     total: Tally,
-    beyond: usize,
     feet: usize,
     causes: FalsePositiveCauses,
 }
@@ -205,7 +205,7 @@ pub fn evaluate(
     }
     let mut bands = [Tally::default(); 4];
     let (mut truncated, mut untruncated, mut whole_near, mut total) = Default::default();
-    let (mut beyond, mut feet) = (0, 0);
+    let mut feet = 0;
     let mut causes = FalsePositiveCauses::default();
     for o in &outcomes {
         causes.add(&o.causes);
@@ -216,7 +216,6 @@ pub fn evaluate(
         add(&mut untruncated, &o.untruncated);
         add(&mut whole_near, &o.whole_near);
         add(&mut total, &o.total);
-        beyond += o.beyond;
         feet += o.feet;
     }
     let frames = outcomes.len().max(1) as f64;
@@ -234,7 +233,7 @@ pub fn evaluate(
         truncated: band(0.0, f64::INFINITY, &truncated),
         untruncated: band(0.0, f64::INFINITY, &untruncated),
         whole_within_2m: band(0.0, NEAR_M, &whole_near),
-        false_positives_beyond_walls_per_frame: beyond as f64 / frames,
+        false_positives_beyond_walls_per_frame: causes.beyond_walls as f64 / frames,
         feet_detections_per_frame: feet as f64 / frames,
         false_positive_causes: causes,
         totals: total,
@@ -300,7 +299,6 @@ fn score_frame(
         untruncated: Tally::default(),
         whole_near: Tally::default(),
         total: Tally::default(),
-        beyond: 0,
         feet,
         causes: FalsePositiveCauses::default(),
     };
@@ -361,7 +359,6 @@ fn score_frame(
             .false_positives += 1;
         }
         let distractor = mostly_distractor(view, *b);
-        o.beyond += usize::from(distractor);
         o.causes
             .count(nearest.map(|(v, _, _, k)| (v, in_full_view(k))), distractor);
     }

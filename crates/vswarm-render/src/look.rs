@@ -111,8 +111,6 @@ pub fn gaussian_blur(image: &mut image::RgbImage, sigma: f64) {
     let (w, h) = (image.width() as usize, image.height() as usize);
     let reach = kernel.len() / 2;
     let mut sum = vec![0u16; 3 * w];
-    // The kernel is symmetric: the centre tap, then each weight on the pair of taps at its offset.
-    let (centre, sides) = (kernel[reach], &kernel[reach + 1..]);
     // Along columns, whole rows at a time, rows past the edges repeating the edge's.
     let mut across = vec![0u8; 3 * w * h];
     {
@@ -123,18 +121,7 @@ pub fn gaussian_blur(image: &mut image::RgbImage, sigma: f64) {
         };
         for (y, out) in across.chunks_exact_mut(3 * w).enumerate() {
             let y = y as isize;
-            for (s, &p) in sum.iter_mut().zip(row_of(y)) {
-                *s = 128 + centre * u16::from(p);
-            }
-            for (j, &k) in sides.iter().enumerate() {
-                let (above, below) = (row_of(y - 1 - j as isize), row_of(y + 1 + j as isize));
-                for ((s, &a), &b) in sum.iter_mut().zip(above).zip(below) {
-                    *s += k * (u16::from(a) + u16::from(b));
-                }
-            }
-            for (o, &s) in out.iter_mut().zip(&sum) {
-                *o = (s >> 8) as u8;
-            }
+            convolve(&kernel, |j| row_of(y + j), &mut sum, out);
         }
     }
     // Along rows, the row padded with its edge pixels.
@@ -152,19 +139,29 @@ pub fn gaussian_blur(image: &mut image::RgbImage, sigma: f64) {
                 chunk.copy_from_slice(px);
             }
         }
-        let at = |offset: usize| &padded[offset..offset + 3 * w];
-        for (s, &p) in sum.iter_mut().zip(at(3 * reach)) {
-            *s = 128 + centre * u16::from(p);
+        let at = |j: isize| {
+            let offset = 3 * (reach as isize + j) as usize;
+            &padded[offset..offset + 3 * w]
+        };
+        convolve(&kernel, at, &mut sum, row);
+    }
+}
+
+/// `out` = the symmetric byte `kernel` applied to the lines `line(j)` at offsets `j` from the
+/// centre, summed in `sum`: the centre tap, then each weight on the pair of taps at its offset.
+#[inline]
+fn convolve<'a>(kernel: &[u16], line: impl Fn(isize) -> &'a [u8], sum: &mut [u16], out: &mut [u8]) {
+    let reach = kernel.len() / 2;
+    for (s, &p) in sum.iter_mut().zip(line(0)) {
+        *s = 128 + kernel[reach] * u16::from(p);
+    }
+    for (j, &k) in (1..).zip(&kernel[reach + 1..]) {
+        for ((s, &a), &b) in sum.iter_mut().zip(line(-j)).zip(line(j)) {
+            *s += k * (u16::from(a) + u16::from(b));
         }
-        for (j, &k) in sides.iter().enumerate() {
-            let (before, after) = (at(3 * (reach - 1 - j)), at(3 * (reach + 1 + j)));
-            for ((s, &a), &b) in sum.iter_mut().zip(before).zip(after) {
-                *s += k * (u16::from(a) + u16::from(b));
-            }
-        }
-        for (out, &s) in row.iter_mut().zip(&sum) {
-            *out = (s >> 8) as u8;
-        }
+    }
+    for (o, &s) in out.iter_mut().zip(&*sum) {
+        *o = (s >> 8) as u8;
     }
 }
 
@@ -222,11 +219,6 @@ impl SensorResponse {
         let k = root as usize;
         let f = root - k as f64;
         self.table[k] + (self.table[k + 1] - self.table[k]) * f
-    }
-
-    /// The 8-bit sensor value of linear radiance `x`, as [`Look::sensor_value`].
-    pub fn value(&self, x: f64) -> f64 {
-        255.0 * self.power(self.exposure * x).min(1.0)
     }
 
     /// The sensor values of a surface of `colour` lit by `shade`, remembering the last colour's
@@ -312,9 +304,11 @@ mod tests {
             ..Look::default()
         };
         let response = look.sensor_response();
+        let mut last = LastResponse::default();
         for k in 0..=2000 {
             let x = k as f64 / 1500.0;
-            let (exact, tabled) = (look.sensor_value(x), response.value(x));
+            let exact = look.sensor_value(x);
+            let tabled = f64::from(response.values(&mut last, [1.0; 3], x)[0]);
             assert!((exact - tabled).abs() < 0.02, "{x}: {exact} vs {tabled}");
         }
     }

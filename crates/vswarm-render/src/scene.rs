@@ -160,7 +160,6 @@ pub struct Scene {
     /// People beyond the walls.
     distractors: Vec<StaticObject>,
     parts: Vec<Part>,
-    /// Radius around a robot's floor point that holds all its parts, m.
     /// Height of the centre and radius of the sphere around a robot's column.
     robot_sphere: (f64, f64),
     /// The vertical cylinder around a robot's axis that holds all its parts.
