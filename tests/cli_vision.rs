@@ -158,6 +158,60 @@ fn vision_eval_reports_precision_recall_and_iou_by_band() {
     }
 }
 
+/// Writes an `.npz` of float32 arrays `map1` and `map2` of the given shapes (rows, columns).
+fn write_maps(path: &Path, shape_x: [u64; 2], shape_y: [u64; 2]) {
+    use npyz::WriterBuilder;
+    let mut npz = npyz::npz::NpzWriter::create(path).unwrap();
+    for (name, shape) in [("map1", shape_x), ("map2", shape_y)] {
+        let mut array = npz
+            .array::<f32>(name, Default::default())
+            .unwrap()
+            .default_dtype()
+            .shape(&shape)
+            .begin_nd()
+            .unwrap();
+        array
+            .extend((0..shape[0] * shape[1]).map(|k| k as f32 % 7.0))
+            .unwrap();
+        array.finish().unwrap();
+    }
+}
+
+#[test]
+fn unwarp_maps_of_the_wrong_shape_are_refused_naming_the_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let models = dir.path().join("models");
+    std::fs::create_dir_all(models.join("calibration")).unwrap();
+    let maps = models.join("calibration/robot1_unwarp_maps.npz");
+    let run = [
+        "run",
+        "--vision",
+        "render+gt",
+        "--duration",
+        "0.5",
+        "--out",
+        "z.mcap",
+        "--models",
+        models.to_str().unwrap(),
+    ];
+    write_maps(&maps, [10, 16], [10, 16]);
+    assert_refused(
+        &run,
+        &[],
+        "robot1_unwarp_maps.npz: maps are 16 x 10, the camera 320 x 200",
+        dir.path(),
+        "mcap",
+    );
+    write_maps(&maps, [200, 320], [200, 319]);
+    assert_refused(
+        &run,
+        &[],
+        "robot1_unwarp_maps.npz: map1 [200, 320] and map2 [200, 319] must be 2D arrays of the same shape",
+        dir.path(),
+        "mcap",
+    );
+}
+
 #[test]
 fn rendered_vision_refuses_a_missing_model_and_bad_counts() {
     let dir = tempfile::tempdir().unwrap();
