@@ -1,15 +1,26 @@
-//! The IR collision-avoidance routine as a state machine driven by the time passed in.
+//! The IR collision-avoidance routine, as the robots' control process runs it.
 //!
-//! A back trigger stops both wheels for a while. A front trigger turns the robot (90 degrees right
-//! without interruption when the obstacle is straight ahead and symmetric, else 40 degrees away from
-//! the stronger side) and then drives a short step forward. A new trigger during a 40 degree turn
-//! restarts the routine with the new readings; the other manoeuvres run to their end. Durations come
-//! from the motor calibration, as the onboard code computes them.
+//! A routine starts from a triggering proximity reading. If any back sensor of that reading is
+//! over the threshold the robot stops for a while and does not turn, even on a front trigger.
+//! Otherwise it turns (90 degrees right, blind, when the obstacle is straight ahead and symmetric;
+//! else 40 degrees away from the stronger side) and then steps forward.
+//!
+//! During a manoeuvre the routine reads the sentinel's messages: the turns and the forward step
+//! check their elapsed time only when a sample arrives, so they end at the first sample at or
+//! after their nominal duration, whatever that sample says. Before that, a trigger during a 40 degree turn makes a new decision on its
+//! reading: a stop decision ends the turn (the routine goes on to its forward step, without
+//! stopping), otherwise a fresh turn starts from that reading. A trigger during the forward step
+//! starts a whole new routine. Triggers during the blind turn are ignored, and the stop is a busy
+//! wait that reads nothing.
 
 use serde::{Deserialize, Serialize};
 
+use crate::Prox;
 use crate::motors::{MotorCalibration, MotorTargets};
 use crate::sentinel::Trigger;
+
+/// Slack for comparing elapsed times built from floating-point clocks.
+const TIME_TOLERANCE_S: f64 = 1e-9;
 
 /// Settings of the avoidance routine (the onboard values by default).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -25,8 +36,10 @@ pub struct AvoidanceConfig {
     pub side_turn_deg: f64,
     /// The blind turn to the right for a symmetric obstacle ahead, degrees.
     pub blind_turn_deg: f64,
-    /// How long a back trigger stops the wheels, seconds.
+    /// How long a stop lasts, seconds.
     pub back_stop_s: f64,
+    /// A reading with a back sensor (5-6) above this decides a stop.
+    pub back_threshold: i32,
     /// `|L - R|` below this counts as symmetric (L, R the means of sensors 0-1 and 3-4).
     pub symmetry_margin: f64,
     /// The blind turn is taken only while the centre sensor reads below this.
@@ -42,6 +55,7 @@ impl Default for AvoidanceConfig {
             side_turn_deg: 40.0,
             blind_turn_deg: 90.0,
             back_stop_s: 0.5,
+            back_threshold: 2000,
             symmetry_margin: 500.0,
             centre_limit: 3000,
         }
@@ -51,25 +65,21 @@ impl Default for AvoidanceConfig {
 /// One manoeuvre of the avoidance routine.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub enum Manoeuvre {
-    /// Both wheels stopped after a back trigger.
+    /// Both wheels stopped (a back sensor over the threshold).
     BackStop,
-    /// The uninterruptible 90 degree turn to the right.
+    /// The 90 degree turn to the right that ignores triggers.
     BlindTurnRight,
-    /// A 40 degree turn to the right, restarted by a new trigger.
+    /// A 40 degree turn to the right (clockwise), restarted by a new trigger.
     TurnRight,
     /// A 40 degree turn to the left, restarted by a new trigger.
     TurnLeft,
-    /// The forward step after a turn.
+    /// The forward step after a turn; a new trigger starts a new routine.
     Forward,
 }
 
 impl Manoeuvre {
-    /// Whether a new trigger restarts the routine during this manoeuvre.
-    pub fn interruptible(self) -> bool {
-        matches!(self, Manoeuvre::TurnRight | Manoeuvre::TurnLeft)
-    }
-
-    fn targets(self, config: &AvoidanceConfig) -> MotorTargets {
+    /// The wheel targets of this manoeuvre.
+    pub fn targets(self, config: &AvoidanceConfig) -> MotorTargets {
         let turn = config.turn_units;
         match self {
             Manoeuvre::BackStop => MotorTargets::STOP,
@@ -87,84 +97,158 @@ impl Manoeuvre {
             },
         }
     }
+
+    /// How long this manoeuvre runs at least, seconds.
+    fn duration(self, config: &AvoidanceConfig, calibration: &MotorCalibration) -> f64 {
+        let turn = config.turn_units as f64;
+        match self {
+            Manoeuvre::BackStop => config.back_stop_s,
+            Manoeuvre::BlindTurnRight => calibration.turn_duration(config.blind_turn_deg, turn),
+            Manoeuvre::TurnRight | Manoeuvre::TurnLeft => {
+                calibration.turn_duration(config.side_turn_deg, turn)
+            }
+            Manoeuvre::Forward => {
+                calibration.forward_duration(config.forward_mm, config.forward_units as f64)
+            }
+        }
+    }
 }
 
-/// The routine's state: idle, or a manoeuvre with the time it ends.
+/// What a routine does with a reading: stop, or turn (then step forward) with this manoeuvre.
+fn decide(config: &AvoidanceConfig, reading: &Prox) -> Manoeuvre {
+    if reading[5] > config.back_threshold || reading[6] > config.back_threshold {
+        Manoeuvre::BackStop
+    } else {
+        turn_for(config, reading)
+    }
+}
+
+/// The turn a reading asks for.
+fn turn_for(config: &AvoidanceConfig, reading: &Prox) -> Manoeuvre {
+    let left = (reading[0] + reading[1]) as f64 / 2.0;
+    let right = (reading[3] + reading[4]) as f64 / 2.0;
+    if (left - right).abs() < config.symmetry_margin && reading[2] < config.centre_limit {
+        Manoeuvre::BlindTurnRight
+    } else if left > right {
+        Manoeuvre::TurnRight
+    } else {
+        Manoeuvre::TurnLeft
+    }
+}
+
+/// The reading a trigger acts on.
+fn reading_of(trigger: &Trigger) -> &Prox {
+    match trigger {
+        Trigger::Front(p) | Trigger::Back(p) => p,
+    }
+}
+
+/// The manoeuvre under way and when it started.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+struct Running {
+    manoeuvre: Manoeuvre,
+    start: f64,
+}
+
+/// What a routine did with an input.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum RoutineEvent {
+    /// The manoeuvre under way goes on.
+    Continues,
+    /// A manoeuvre started (a new one, or the same one afresh).
+    Started(Manoeuvre),
+    /// The routine is over; its last manoeuvre was this one.
+    Finished(Manoeuvre),
+}
+
+/// The routine's state: idle, or a manoeuvre under way.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Avoidance {
-    current: Option<(Manoeuvre, f64)>,
+    current: Option<Running>,
 }
 
 impl Avoidance {
     /// The manoeuvre under way, if any.
     pub fn manoeuvre(&self) -> Option<Manoeuvre> {
-        self.current.map(|(m, _)| m)
+        self.current.map(|r| r.manoeuvre)
     }
 
-    /// The wheel targets of the manoeuvre under way.
-    pub fn targets(&self, config: &AvoidanceConfig) -> Option<MotorTargets> {
-        self.manoeuvre().map(|m| m.targets(config))
+    /// Starts a routine at `time` on the triggering `reading`; returns its first manoeuvre.
+    pub fn start(&mut self, config: &AvoidanceConfig, time: f64, reading: &Prox) -> Manoeuvre {
+        self.begin(decide(config, reading), time)
     }
 
-    /// Ends manoeuvres whose time is over at `time`, chaining a turn into the forward step.
-    ///
-    /// Each next manoeuvre starts at the scheduled end of the previous one, so durations do not
-    /// depend on how often the controller is stepped.
-    pub fn advance(&mut self, config: &AvoidanceConfig, calibration: &MotorCalibration, time: f64) {
-        while let Some((manoeuvre, end)) = self.current {
-            if time < end {
-                return;
-            }
-            self.current = match manoeuvre {
-                Manoeuvre::BlindTurnRight | Manoeuvre::TurnRight | Manoeuvre::TurnLeft => {
-                    let step = calibration
-                        .forward_duration(config.forward_mm, config.forward_units as f64);
-                    Some((Manoeuvre::Forward, end + step))
-                }
-                Manoeuvre::BackStop | Manoeuvre::Forward => None,
-            };
-        }
+    fn begin(&mut self, manoeuvre: Manoeuvre, start: f64) -> Manoeuvre {
+        self.current = Some(Running { manoeuvre, start });
+        manoeuvre
     }
 
-    /// Starts the routine for `trigger` at `time` unless an uninterruptible manoeuvre is under way.
-    /// Returns whether the trigger was taken.
-    pub fn on_trigger(
+    /// The clock reached `time` with no sample: only a stop can end this way (it busy-waits on
+    /// the clock). An input at the very instant the stop ends still comes during it.
+    pub fn advance(
         &mut self,
         config: &AvoidanceConfig,
         calibration: &MotorCalibration,
         time: f64,
-        trigger: &Trigger,
-    ) -> bool {
-        if self.manoeuvre().is_some_and(|m| !m.interruptible()) {
-            return false;
-        }
-        let turn_units = config.turn_units as f64;
-        self.current = Some(match trigger {
-            Trigger::Back(_) => (Manoeuvre::BackStop, time + config.back_stop_s),
-            Trigger::Front(prox) => {
-                let left = (prox[0] + prox[1]) as f64 / 2.0;
-                let right = (prox[3] + prox[4]) as f64 / 2.0;
-                if (left - right).abs() < config.symmetry_margin && prox[2] < config.centre_limit {
-                    let duration = calibration.turn_duration(config.blind_turn_deg, turn_units);
-                    (Manoeuvre::BlindTurnRight, time + duration)
-                } else {
-                    let duration = calibration.turn_duration(config.side_turn_deg, turn_units);
-                    let away = if left > right {
-                        Manoeuvre::TurnRight
-                    } else {
-                        Manoeuvre::TurnLeft
-                    };
-                    (away, time + duration)
-                }
+    ) -> RoutineEvent {
+        match self.current {
+            Some(Running {
+                manoeuvre: Manoeuvre::BackStop,
+                start,
+            }) if time > start + Manoeuvre::BackStop.duration(config, calibration) => {
+                self.current = None;
+                RoutineEvent::Finished(Manoeuvre::BackStop)
             }
-        });
-        true
+            _ => RoutineEvent::Continues,
+        }
+    }
+
+    /// A sentinel message (`trigger` or none) arrives at `time` while the routine runs.
+    pub fn on_sample(
+        &mut self,
+        config: &AvoidanceConfig,
+        calibration: &MotorCalibration,
+        time: f64,
+        trigger: Option<&Trigger>,
+    ) -> RoutineEvent {
+        let Some(Running { manoeuvre, start }) = self.current else {
+            return RoutineEvent::Continues;
+        };
+        let elapsed = time - start + TIME_TOLERANCE_S >= manoeuvre.duration(config, calibration);
+        match (manoeuvre, trigger) {
+            (Manoeuvre::BackStop, _) => RoutineEvent::Continues,
+            (Manoeuvre::BlindTurnRight | Manoeuvre::TurnRight | Manoeuvre::TurnLeft, _)
+                if elapsed =>
+            {
+                RoutineEvent::Started(self.begin(Manoeuvre::Forward, time))
+            }
+            (Manoeuvre::Forward, _) if elapsed => {
+                self.current = None;
+                RoutineEvent::Finished(Manoeuvre::Forward)
+            }
+            (Manoeuvre::TurnRight | Manoeuvre::TurnLeft, Some(t)) => {
+                let next = match decide(config, reading_of(t)) {
+                    Manoeuvre::BackStop => Manoeuvre::Forward,
+                    _ => turn_for(config, reading_of(t)),
+                };
+                RoutineEvent::Started(self.begin(next, time))
+            }
+            (Manoeuvre::Forward, Some(t)) => {
+                RoutineEvent::Started(self.start(config, time, reading_of(t)))
+            }
+            _ => RoutineEvent::Continues,
+        }
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    const LEFT_OBSTACLE: Prox = [3000, 2600, 1000, 0, 0, 0, 0];
+    const RIGHT_OBSTACLE: Prox = [0, 0, 1000, 2600, 3000, 0, 0];
+    const AHEAD: Prox = [2100, 2100, 2500, 2000, 2000, 0, 0];
+    const BEHIND: Prox = [0, 0, 0, 0, 0, 2500, 2500];
 
     fn setup() -> (AvoidanceConfig, MotorCalibration, Avoidance) {
         (
@@ -174,151 +258,89 @@ mod tests {
         )
     }
 
-    /// Steps the routine at 100 Hz from `from` and returns (manoeuvre, start time) of each phase.
-    fn phases(
+    /// Feeds clear samples every 0.1 s from `from` and returns the time of each event.
+    fn run_clear(
         a: &mut Avoidance,
         cfg: &AvoidanceConfig,
         cal: &MotorCalibration,
         from: f64,
-    ) -> Vec<(Option<Manoeuvre>, f64)> {
-        let mut seen = vec![(a.manoeuvre(), from)];
-        for k in 1..500 {
-            let t = from + k as f64 * 0.001 * 10.0;
-            a.advance(cfg, cal, t);
-            if a.manoeuvre() != seen.last().unwrap().0 {
-                seen.push((a.manoeuvre(), t));
+    ) -> Vec<(RoutineEvent, f64)> {
+        let mut events = Vec::new();
+        for k in 1..60 {
+            let t = from + 0.1 * k as f64;
+            let e = a.advance(cfg, cal, t);
+            if e != RoutineEvent::Continues {
+                events.push((e, t));
+            }
+            let e = a.on_sample(cfg, cal, t, None);
+            if e != RoutineEvent::Continues {
+                events.push((e, t));
+            }
+            if a.manoeuvre().is_none() {
+                break;
             }
         }
-        seen
+        events
     }
 
     #[test]
-    fn back_trigger_stops_for_half_a_second() {
-        let (cfg, cal, mut a) = setup();
-        assert!(a.on_trigger(&cfg, &cal, 1.0, &Trigger::Back([0, 0, 0, 0, 0, 2500, 2500])));
-        assert_eq!(a.targets(&cfg), Some(MotorTargets::STOP));
-        let seen = phases(&mut a, &cfg, &cal, 1.0);
-        assert_eq!(seen.len(), 2);
-        assert_eq!(seen[1].0, None);
-        assert!((seen[1].1 - 1.5).abs() < 0.011);
+    fn decisions_follow_the_reading() {
+        let cfg = AvoidanceConfig::default();
+        assert_eq!(decide(&cfg, &BEHIND), Manoeuvre::BackStop);
+        assert_eq!(decide(&cfg, &AHEAD), Manoeuvre::BlindTurnRight);
+        assert_eq!(decide(&cfg, &LEFT_OBSTACLE), Manoeuvre::TurnRight);
+        assert_eq!(decide(&cfg, &RIGHT_OBSTACLE), Manoeuvre::TurnLeft);
+        // Symmetric but the centre reads 3000 or more: a 40 degree turn, to the left when equal.
+        assert_eq!(decide(&cfg, &[2500, 2500, 3500, 2500, 2500, 0, 0]), Manoeuvre::TurnLeft);
+        // A front obstacle with a back sensor over the threshold: the back decides a stop.
+        assert_eq!(decide(&cfg, &[3000, 3000, 0, 0, 0, 0, 2100]), Manoeuvre::BackStop);
     }
 
     #[test]
-    fn symmetric_obstacle_ahead_is_a_blind_right_turn_then_forward() {
+    fn manoeuvres_end_at_the_first_sample_after_their_duration() {
         let (cfg, cal, mut a) = setup();
-        let prox = [2100, 2100, 2500, 2000, 2000, 0, 0];
-        a.on_trigger(&cfg, &cal, 0.0, &Trigger::Front(prox));
-        assert_eq!(a.manoeuvre(), Some(Manoeuvre::BlindTurnRight));
-        assert_eq!(
-            a.targets(&cfg),
-            Some(MotorTargets {
-                left: 125,
-                right: -125
-            })
-        );
-        // Uninterruptible: a new trigger is refused.
-        assert!(!a.on_trigger(
-            &cfg,
-            &cal,
-            0.5,
-            &Trigger::Front([3000, 3000, 0, 0, 0, 0, 0])
-        ));
-        let seen = phases(&mut a, &cfg, &cal, 0.0);
-        let kinds: Vec<_> = seen.iter().map(|s| s.0).collect();
-        assert_eq!(
-            kinds,
-            vec![
-                Some(Manoeuvre::BlindTurnRight),
-                Some(Manoeuvre::Forward),
-                None
-            ]
-        );
-        // 90 deg at 48.25 deg/s = 1.865 s, then 20 mm at 45 mm/s = 0.444 s.
-        assert!((seen[1].1 - 1.865).abs() < 0.011, "{:?}", seen);
-        assert!((seen[2].1 - (1.865 + 0.444)).abs() < 0.011, "{:?}", seen);
+        assert_eq!(a.start(&cfg, 0.05, &LEFT_OBSTACLE), Manoeuvre::TurnRight);
+        let events = run_clear(&mut a, &cfg, &cal, 0.05);
+        // 40 deg at 48.25 deg/s = 0.829 s: the turn ends with the sample at 0.95; the forward
+        // step (0.444 s) with the sample at 1.45.
+        assert_eq!(events[0].0, RoutineEvent::Started(Manoeuvre::Forward));
+        assert!((events[0].1 - 0.95).abs() < 1e-9, "{events:?}");
+        assert_eq!(events[1].0, RoutineEvent::Finished(Manoeuvre::Forward));
+        assert!((events[1].1 - 1.45).abs() < 1e-9, "{events:?}");
     }
 
     #[test]
-    fn strong_centre_or_asymmetry_turns_forty_degrees_away() {
+    fn the_stop_is_a_busy_wait_of_its_own_length() {
         let (cfg, cal, mut a) = setup();
-        // Symmetric but the centre reads 3000 or more: not the blind turn; L == R turns left.
-        a.on_trigger(
-            &cfg,
-            &cal,
-            0.0,
-            &Trigger::Front([2500, 2500, 3500, 2500, 2500, 0, 0]),
-        );
-        assert_eq!(a.manoeuvre(), Some(Manoeuvre::TurnLeft));
-        // Obstacle on the left (L > R by 500 or more): turn right.
-        let mut a = Avoidance::default();
-        a.on_trigger(
-            &cfg,
-            &cal,
-            0.0,
-            &Trigger::Front([3000, 2600, 1000, 0, 0, 0, 0]),
-        );
-        assert_eq!(a.manoeuvre(), Some(Manoeuvre::TurnRight));
-        let seen = phases(&mut a, &cfg, &cal, 0.0);
-        assert!((seen[1].1 - 40.0 / 48.25).abs() < 0.011, "{:?}", seen);
-        assert_eq!(seen[1].0, Some(Manoeuvre::Forward));
-        // Obstacle on the right: turn left.
-        let mut a = Avoidance::default();
-        a.on_trigger(
-            &cfg,
-            &cal,
-            0.0,
-            &Trigger::Front([0, 0, 1000, 2600, 3000, 0, 0]),
-        );
-        assert_eq!(a.manoeuvre(), Some(Manoeuvre::TurnLeft));
-        assert_eq!(
-            a.targets(&cfg),
-            Some(MotorTargets {
-                left: -125,
-                right: 125
-            })
-        );
+        a.start(&cfg, 1.0, &BEHIND);
+        assert_eq!(a.on_sample(&cfg, &cal, 1.1, Some(&Trigger::Front(LEFT_OBSTACLE))), RoutineEvent::Continues);
+        assert_eq!(a.advance(&cfg, &cal, 1.5), RoutineEvent::Continues);
+        assert_eq!(a.advance(&cfg, &cal, 1.5001), RoutineEvent::Finished(Manoeuvre::BackStop));
     }
 
     #[test]
-    fn a_trigger_during_a_side_turn_restarts_with_the_new_readings() {
+    fn a_trigger_during_a_side_turn_decides_afresh() {
         let (cfg, cal, mut a) = setup();
-        a.on_trigger(
-            &cfg,
-            &cal,
-            0.0,
-            &Trigger::Front([3000, 2600, 1000, 0, 0, 0, 0]),
-        );
-        a.advance(&cfg, &cal, 0.5);
-        assert_eq!(a.manoeuvre(), Some(Manoeuvre::TurnRight));
-        assert!(a.on_trigger(
-            &cfg,
-            &cal,
-            0.5,
-            &Trigger::Front([0, 0, 1000, 2600, 3000, 0, 0])
-        ));
-        assert_eq!(a.manoeuvre(), Some(Manoeuvre::TurnLeft));
-        // The restarted turn lasts its full 0.829 s from the restart.
-        a.advance(&cfg, &cal, 0.5 + 0.82);
-        assert_eq!(a.manoeuvre(), Some(Manoeuvre::TurnLeft));
-        a.advance(&cfg, &cal, 0.5 + 0.84);
-        assert_eq!(a.manoeuvre(), Some(Manoeuvre::Forward));
-        // The forward step is not interruptible.
-        assert!(!a.on_trigger(&cfg, &cal, 1.4, &Trigger::Back([0; 7])));
+        a.start(&cfg, 0.0, &LEFT_OBSTACLE);
+        // A front reading restarts the turn from that reading.
+        let e = a.on_sample(&cfg, &cal, 0.5, Some(&Trigger::Front(RIGHT_OBSTACLE)));
+        assert_eq!(e, RoutineEvent::Started(Manoeuvre::TurnLeft));
+        // A back reading ends the turn without stopping: on to the forward step.
+        let e = a.on_sample(&cfg, &cal, 0.6, Some(&Trigger::Back(BEHIND)));
+        assert_eq!(e, RoutineEvent::Started(Manoeuvre::Forward));
+        // A trigger during the forward step starts a whole new routine.
+        let e = a.on_sample(&cfg, &cal, 0.7, Some(&Trigger::Back(BEHIND)));
+        assert_eq!(e, RoutineEvent::Started(Manoeuvre::BackStop));
     }
 
     #[test]
-    fn a_late_step_chains_phases_from_their_scheduled_ends() {
+    fn the_blind_turn_ignores_triggers() {
         let (cfg, cal, mut a) = setup();
-        a.on_trigger(
-            &cfg,
-            &cal,
-            0.0,
-            &Trigger::Front([3000, 2600, 1000, 0, 0, 0, 0]),
-        );
-        // One step past the turn's end but before the forward step's end.
-        a.advance(&cfg, &cal, 40.0 / 48.25 + 0.4);
-        assert_eq!(a.manoeuvre(), Some(Manoeuvre::Forward));
-        a.advance(&cfg, &cal, 40.0 / 48.25 + 20.0 / 45.0 + 1e-6);
-        assert_eq!(a.manoeuvre(), None);
+        assert_eq!(a.start(&cfg, 0.0, &AHEAD), Manoeuvre::BlindTurnRight);
+        let e = a.on_sample(&cfg, &cal, 0.1, Some(&Trigger::Front(LEFT_OBSTACLE)));
+        assert_eq!(e, RoutineEvent::Continues);
+        let events = run_clear(&mut a, &cfg, &cal, 0.1);
+        // 90 deg takes 1.865 s: ends with the sample at 1.9.
+        assert!((events[0].1 - 1.9).abs() < 1e-9, "{events:?}");
     }
 }

@@ -1,9 +1,20 @@
 //! The whole onboard controller behind one `step` call.
+//!
+//! The robots run three processes that talk through queues: the IR sentinel, the behaviour
+//! process (frames to vision commands) and the control process (commands and sentinel messages to
+//! the wheels). This module is the control process's view of them on one clock:
+//! - a sentinel sample is queued for the control process; only the latest queued message counts;
+//! - a frame's command is read at once when no avoidance routine runs: if the latest sentinel
+//!   message is a trigger, the routine runs instead of the command (the reaction to an obstacle
+//!   waits for the next vision command, and a trigger followed by a clear sample is lost);
+//! - while a routine runs it consumes the sentinel's messages, and commands queue up; when it ends
+//!   both queues are dropped and the wheels hold the last manoeuvre's target until the next
+//!   command.
 
 use serde::{Deserialize, Serialize};
 
 use crate::Prox;
-use crate::avoidance::{Avoidance, AvoidanceConfig, Manoeuvre};
+use crate::avoidance::{Avoidance, AvoidanceConfig, Manoeuvre, RoutineEvent};
 use crate::detection::{Detection, DetectionConfig};
 use crate::flocking::{FlockingState, VisionCommand};
 use crate::motors::{MotorCalibration, MotorTargets};
@@ -12,8 +23,8 @@ use crate::sentinel::{Sentinel, SentinelConfig, Trigger};
 use crate::vision::{Axis, VisualTerms};
 use crate::vpf::VpfConfig;
 
-/// Everything that configures the controller; the default is the final onboard state with the
-/// paper's parameter convention.
+/// Everything that configures the controller; the default is the onboard state at revision
+/// 232c91d with the paper's parameter convention.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ControllerConfig {
@@ -25,34 +36,89 @@ pub struct ControllerConfig {
     pub motors: MotorCalibration,
 }
 
-/// What drives the wheels this step.
+impl ControllerConfig {
+    /// One frame's vision path without the speed state: the onboard selection of `detections`,
+    /// the field drawn into `field` (of `axis`'s length) and the model's terms of it. Returns the
+    /// terms and how many boxes were drawn.
+    pub fn perceive(
+        &self,
+        axis: &Axis,
+        detections: &[Detection],
+        field: &mut [bool],
+    ) -> (VisualTerms, usize) {
+        let boxes: Vec<_> = self
+            .detection
+            .select(detections)
+            .into_iter()
+            .map(|d| (d, self.detection.frame_pixels(&d)))
+            .collect();
+        self.vpf.draw_into(&boxes, field);
+        let drawn = boxes
+            .iter()
+            .filter(|(d, p)| self.vpf.mask_columns(d, p).is_some())
+            .count();
+        (VisualTerms::of(axis, field), drawn)
+    }
+}
+
+/// What drives the wheels after a step.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub enum Mode {
-    /// The vision model (its latest command, or stopped until the first one after avoidance).
+    /// The vision model's latest command (or nothing yet).
     Vision,
     /// A manoeuvre of the IR avoidance routine.
     Avoiding(Manoeuvre),
+    /// The routine is over; the wheels hold this last manoeuvre's target until the next command.
+    Holding(Manoeuvre),
+}
+
+impl Mode {
+    /// Whether an avoidance routine is under way.
+    pub fn is_avoiding(self) -> bool {
+        matches!(self, Mode::Avoiding(_))
+    }
+}
+
+/// What became of a frame's vision command.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum CommandFate {
+    /// Read by the control process and written to the wheels.
+    Wheels,
+    /// Read, but the latest sentinel message was a trigger: the avoidance routine ran instead.
+    Avoid,
+    /// Queued while a routine runs; dropped when it ends.
+    Queued,
 }
 
 /// Quantities worth logging from one step.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Diagnostics {
-    /// The latest vision cycle's decision (from this step if `vision_cycle`).
+    /// The latest vision command (from this step if `vision_cycle` and `fate` is set).
     pub vision: VisionCommand,
-    /// Whether a new set of detections was processed this step.
+    /// Whether a frame's detections were processed this step.
     pub vision_cycle: bool,
+    /// What became of this step's command; `None` without one (no frame, or the first frame,
+    /// which only sizes the angle axis).
+    pub fate: Option<CommandFate>,
     /// Boxes drawn into the field in the latest vision cycle.
     pub boxes_used: usize,
     /// Fraction of field samples set in the latest vision cycle.
     pub field_fill: f64,
-    /// An avoidance trigger raised this step, taken or not.
+    /// Whether the sentinel took a sample this step.
+    pub sampled: bool,
+    /// The trigger that sample raised, acted on or not.
     pub trigger: Option<Trigger>,
+    /// A manoeuvre that started this step (a new one, or the same one afresh).
+    pub started: Option<Manoeuvre>,
 }
 
 /// The result of one step: wheel targets, what produced them, and diagnostics.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct StepOutput {
+    /// The integer targets the Thymio gets (the written command truncated toward zero).
     pub targets: MotorTargets,
+    /// The real-valued wheel command last written, `None` before the first write.
+    pub command: Option<[f64; 2]>,
     pub mode: Mode,
     pub diagnostics: Diagnostics,
 }
@@ -60,7 +126,8 @@ pub struct StepOutput {
 /// The onboard controller: vision loop and IR avoidance side by side.
 ///
 /// Call [`step`](Controller::step) as often as the hardware loop runs, with non-decreasing times;
-/// pass detections only on steps where the camera pipeline delivered a new frame's boxes.
+/// pass detections only on steps where the camera pipeline delivered a new frame's boxes. The
+/// sentinel samples the proximity values passed in on its own 0.1 s schedule, before the frame.
 #[derive(Clone, Debug)]
 pub struct Controller {
     config: ControllerConfig,
@@ -68,8 +135,11 @@ pub struct Controller {
     field: Vec<bool>,
     flocking: FlockingState,
     sentinel: Sentinel,
+    /// The latest sentinel message the control process has not read (a trigger or not).
+    unread: Option<Option<Trigger>>,
     avoidance: Avoidance,
-    vision_targets: MotorTargets,
+    written: Option<[f64; 2]>,
+    held: Option<Manoeuvre>,
     last: Diagnostics,
 }
 
@@ -84,8 +154,10 @@ impl Controller {
             field,
             flocking: FlockingState::default(),
             sentinel: Sentinel::default(),
+            unread: None,
             avoidance: Avoidance::default(),
-            vision_targets: MotorTargets::STOP,
+            written: None,
+            held: None,
             last: Diagnostics::default(),
         }
     }
@@ -105,59 +177,113 @@ impl Controller {
         &self.axis
     }
 
-    /// Advances the controller to `time` (seconds) with this step's proximity reading and, when a
+    /// Advances the controller to `time` (seconds) with the latest proximity reading and, when a
     /// new camera frame was processed, its raw detections.
     pub fn step(&mut self, time: f64, prox: &Prox, detections: Option<&[Detection]>) -> StepOutput {
-        let cfg = &self.config;
-        self.avoidance.advance(&cfg.avoidance, &cfg.motors, time);
-        let was_avoiding = self.avoidance.manoeuvre().is_some();
-
-        self.last.trigger = self.sentinel.observe(&cfg.sentinel, time, prox);
-        if let Some(trigger) = &self.last.trigger {
-            self.avoidance
-                .on_trigger(&cfg.avoidance, &cfg.motors, time, trigger);
-        }
-        let avoiding = self.avoidance.manoeuvre().is_some();
-        if was_avoiding || avoiding {
-            // Vision commands queued during avoidance are dropped when it ends.
-            self.vision_targets = MotorTargets::STOP;
-        }
-
-        self.last.vision_cycle = false;
-        if let Some(detections) = detections {
-            let command = self.vision_cycle(time, detections);
-            if !avoiding {
-                self.vision_targets = MotorTargets::from_commands(command.left, command.right);
-            }
-        }
-
-        let cfg = &self.config;
-        let (targets, mode) = match self.avoidance.manoeuvre() {
-            Some(m) => (
-                self.avoidance.targets(&cfg.avoidance).unwrap_or_default(),
-                Mode::Avoiding(m),
-            ),
-            None => (self.vision_targets, Mode::Vision),
+        self.last = Diagnostics {
+            vision_cycle: false,
+            fate: None,
+            sampled: false,
+            trigger: None,
+            started: None,
+            ..self.last
         };
+        self.end_stop_if_over(time);
+        if let Some(message) = self.sentinel.observe(&self.config.sentinel, time, prox) {
+            self.on_sentinel_message(time, message);
+        }
+        if let Some(detections) = detections {
+            self.on_frame(time, detections);
+        }
         StepOutput {
-            targets,
-            mode,
+            targets: self
+                .written
+                .map_or(MotorTargets::STOP, |[l, r]| MotorTargets::from_commands(l, r)),
+            command: self.written,
+            mode: self.mode(),
             diagnostics: self.last,
         }
     }
 
-    fn vision_cycle(&mut self, time: f64, detections: &[Detection]) -> VisionCommand {
+    /// What drives the wheels now.
+    pub fn mode(&self) -> Mode {
+        match (self.avoidance.manoeuvre(), self.held) {
+            (Some(m), _) => Mode::Avoiding(m),
+            (None, Some(m)) => Mode::Holding(m),
+            (None, None) => Mode::Vision,
+        }
+    }
+
+    fn end_stop_if_over(&mut self, time: f64) {
         let cfg = &self.config;
-        let boxes = cfg.detection.postprocess(detections);
-        cfg.vpf.draw_into(&boxes, &mut self.field);
-        let terms = VisualTerms::of(&self.axis, &self.field);
-        let command = self.flocking.cycle(&cfg.vision, &terms, time);
+        if let RoutineEvent::Finished(m) = self.avoidance.advance(&cfg.avoidance, &cfg.motors, time)
+        {
+            self.routine_over(m);
+        }
+    }
+
+    fn on_sentinel_message(&mut self, time: f64, message: Option<Trigger>) {
+        self.last.sampled = true;
+        self.last.trigger = message;
+        let cfg = &self.config;
+        match self.avoidance.manoeuvre() {
+            // The stop busy-waits: the message stays queued and is dropped when it ends.
+            None | Some(Manoeuvre::BackStop) => self.unread = Some(message),
+            Some(_) => {
+                let event =
+                    self.avoidance
+                        .on_sample(&cfg.avoidance, &cfg.motors, time, message.as_ref());
+                match event {
+                    RoutineEvent::Continues => {}
+                    RoutineEvent::Started(m) => self.begin_manoeuvre(m),
+                    RoutineEvent::Finished(m) => self.routine_over(m),
+                }
+            }
+        }
+    }
+
+    fn on_frame(&mut self, time: f64, detections: &[Detection]) {
+        let cfg = &self.config;
+        let (terms, drawn) = cfg.perceive(&self.axis, detections, &mut self.field);
         let set = self.field.iter().filter(|&&s| s).count();
-        self.last.vision = command;
         self.last.vision_cycle = true;
-        self.last.boxes_used = boxes.len();
+        self.last.boxes_used = drawn;
         self.last.field_fill = set as f64 / self.field.len().max(1) as f64;
-        command
+        let Some(command) = self.flocking.cycle(&cfg.vision, &terms, time) else {
+            return;
+        };
+        self.last.vision = command;
+        if self.avoidance.manoeuvre().is_some() {
+            self.last.fate = Some(CommandFate::Queued);
+            return;
+        }
+        self.held = None;
+        match self.unread.take() {
+            Some(Some(trigger)) => {
+                let reading = match &trigger {
+                    Trigger::Front(p) | Trigger::Back(p) => *p,
+                };
+                let m = self.avoidance.start(&cfg.avoidance, time, &reading);
+                self.begin_manoeuvre(m);
+                self.last.fate = Some(CommandFate::Avoid);
+            }
+            _ => {
+                self.written = Some([command.left, command.right]);
+                self.last.fate = Some(CommandFate::Wheels);
+            }
+        }
+    }
+
+    fn begin_manoeuvre(&mut self, m: Manoeuvre) {
+        let t = m.targets(&self.config.avoidance);
+        self.written = Some([t.left as f64, t.right as f64]);
+        self.last.started = Some(m);
+    }
+
+    /// The routine ended: queued commands and sentinel messages are dropped, the wheels hold.
+    fn routine_over(&mut self, last: Manoeuvre) {
+        self.unread = None;
+        self.held = Some(last);
     }
 }
 

@@ -6,14 +6,18 @@
 //! the twin, so it knows nothing of simulation: no clock of its own, no I/O, no randomness.
 //!
 //! The path of one control cycle:
-//! 1. [`detection`]: the detector's raw boxes are filtered and scaled to the 320 x 200 frame;
-//! 2. [`vpf`]: the boxes become a binary visual projection field over a virtual field of view;
+//! 1. [`detection`]: the detector's raw boxes are ranked, thresholded and (optionally) freed of
+//!    overlaps as the onboard code does;
+//! 2. [`vpf`]: the boxes become a binary visual projection field over a virtual field of view, in
+//!    the onboard integer pixel arithmetic;
 //! 3. [`vision`]: the Bastien & Romanczuk vision model turns the field into `dv` and `dpsi`
 //!    (the same maths serves the idealised model in `vswarm-abm`);
 //! 4. [`flocking`]: the per-cycle speed update and the mapping to wheel targets;
 //! 5. [`sentinel`] and [`avoidance`]: the IR collision-avoidance routine that overrides vision.
 //!
-//! [`Controller`] ties these together behind one `step` call.
+//! [`Controller`] ties these together behind one `step` call, with the timing of the robots'
+//! processes (see its module). The crate is held case by case to the onboard reference vectors
+//! (`vswarm-twin conformance`).
 
 pub mod avoidance;
 pub mod controller;
@@ -25,8 +29,8 @@ pub mod sentinel;
 pub mod vision;
 pub mod vpf;
 
-pub use controller::{Controller, ControllerConfig, Diagnostics, Mode, StepOutput};
-pub use detection::{Detection, DetectionConfig, PixelBox};
+pub use controller::{CommandFate, Controller, ControllerConfig, Diagnostics, Mode, StepOutput};
+pub use detection::{Detection, DetectionConfig, FramePixels, PixelBox};
 pub use params::{ParamError, VisionParams};
 
 /// Number of horizontal proximity sensors on a Thymio II (0-4 front, left to right; 5-6 back).

@@ -36,46 +36,60 @@ pub enum Trigger {
     Back(Prox),
 }
 
-/// The sentinel's sampling schedule and counters.
+/// The sentinel's sampling schedule and its window of recent samples.
+///
+/// The window slides without reset: while an obstacle stays, every sample triggers again. It
+/// starts as if two all-zero samples had been taken.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Sentinel {
     first_sample_time: Option<f64>,
     samples_taken: u64,
-    front_count: u32,
-    back_count: u32,
+    /// Consecutive samples, up to this one, with some front (0-4) or back (5-6) sensor over.
+    front_run: u32,
+    back_run: u32,
 }
 
 impl Sentinel {
-    /// Takes a sample if one is due at `time` and reports a trigger if it completes one.
-    ///
-    /// Samples are due at `t0 + k * period` with `t0` the first call's time; a call that comes
-    /// after several due times takes one sample. Front sensors (0-4) take precedence over back
-    /// sensors (5-6); a trigger resets both counters.
-    pub fn observe(&mut self, config: &SentinelConfig, time: f64, prox: &Prox) -> Option<Trigger> {
-        let t0 = *self.first_sample_time.get_or_insert(time);
-        let due = t0 + config.period_s * self.samples_taken as f64;
-        if time + TIME_TOLERANCE_S < due {
+    /// Whether a sample is due at `time`: samples are due at `t0 + k * period` with `t0` the first
+    /// call's time.
+    pub fn due(&self, config: &SentinelConfig, time: f64) -> bool {
+        match self.first_sample_time {
+            None => true,
+            Some(t0) => time + TIME_TOLERANCE_S >= t0 + config.period_s * self.samples_taken as f64,
+        }
+    }
+
+    /// Takes a sample if one is due at `time`, returning the message it sends (`None` inside, a
+    /// trigger or not, if a sample was taken); a call after several due times takes one sample.
+    pub fn observe(
+        &mut self,
+        config: &SentinelConfig,
+        time: f64,
+        prox: &Prox,
+    ) -> Option<Option<Trigger>> {
+        if !self.due(config, time) {
             return None;
         }
+        let t0 = *self.first_sample_time.get_or_insert(time);
         self.samples_taken =
             ((time - t0) / config.period_s + TIME_TOLERANCE_S / config.period_s).floor() as u64 + 1;
+        Some(self.sample(config, prox))
+    }
 
+    /// Takes one sample now: front before back, each needing `consecutive` samples in a row with
+    /// some sensor of that side over the threshold (not necessarily the same sensor).
+    pub fn sample(&mut self, config: &SentinelConfig, prox: &Prox) -> Option<Trigger> {
         let over =
             |range: std::ops::Range<usize>| prox[range].iter().any(|&p| p > config.threshold);
-        self.front_count = if over(0..5) { self.front_count + 1 } else { 0 };
-        self.back_count = if over(5..7) { self.back_count + 1 } else { 0 };
-        let trigger = if self.front_count >= config.consecutive {
+        self.front_run = if over(0..5) { self.front_run.saturating_add(1) } else { 0 };
+        self.back_run = if over(5..7) { self.back_run.saturating_add(1) } else { 0 };
+        if self.front_run >= config.consecutive {
             Some(Trigger::Front(*prox))
-        } else if self.back_count >= config.consecutive {
+        } else if self.back_run >= config.consecutive {
             Some(Trigger::Back(*prox))
         } else {
             None
-        };
-        if trigger.is_some() {
-            self.front_count = 0;
-            self.back_count = 0;
         }
-        trigger
     }
 }
 
@@ -95,7 +109,7 @@ mod tests {
         let mut fired_at = None;
         for k in 0..30 {
             let t = k as f64 * 0.01;
-            if let Some(tr) = s.observe(&cfg, t, &NEAR_FRONT) {
+            if let Some(Some(tr)) = s.observe(&cfg, t, &NEAR_FRONT) {
                 fired_at = Some((t, tr));
                 break;
             }
@@ -106,42 +120,49 @@ mod tests {
     }
 
     #[test]
-    fn a_clear_sample_resets_the_count_and_threshold_is_strict() {
+    fn the_window_slides_without_reset_and_the_threshold_is_strict() {
         let cfg = SentinelConfig::default();
         let mut s = Sentinel::default();
         let seq = [NEAR_FRONT, NEAR_FRONT, CLEAR, NEAR_FRONT, NEAR_FRONT];
-        for (k, p) in seq.iter().enumerate() {
-            assert_eq!(s.observe(&cfg, k as f64 * 0.1, p), None);
+        for p in &seq {
+            assert_eq!(s.sample(&cfg, p), None);
         }
-        assert!(s.observe(&cfg, 0.5, &NEAR_FRONT).is_some());
+        for _ in 0..3 {
+            assert_eq!(s.sample(&cfg, &NEAR_FRONT), Some(Trigger::Front(NEAR_FRONT)));
+        }
+        // Different front sensors in a row count as one run.
+        let mut s = Sentinel::default();
+        let left: Prox = [2100, 0, 0, 0, 0, 0, 0];
+        let right: Prox = [0, 0, 0, 0, 2100, 0, 0];
+        s.sample(&cfg, &left);
+        s.sample(&cfg, &right);
+        assert_eq!(s.sample(&cfg, &left), Some(Trigger::Front(left)));
     }
 
     #[test]
     fn back_triggers_only_without_a_front_trigger() {
         let cfg = SentinelConfig::default();
         let mut s = Sentinel::default();
-        assert_eq!(s.observe(&cfg, 0.0, &NEAR_BACK), None);
-        assert_eq!(s.observe(&cfg, 0.1, &NEAR_BACK), None);
-        assert_eq!(
-            s.observe(&cfg, 0.2, &NEAR_BACK),
-            Some(Trigger::Back(NEAR_BACK))
-        );
+        assert_eq!(s.sample(&cfg, &NEAR_BACK), None);
+        assert_eq!(s.sample(&cfg, &NEAR_BACK), None);
+        assert_eq!(s.sample(&cfg, &NEAR_BACK), Some(Trigger::Back(NEAR_BACK)));
         let both: Prox = [0, 3000, 0, 0, 0, 2500, 2500];
         let mut s = Sentinel::default();
-        s.observe(&cfg, 0.0, &both);
-        s.observe(&cfg, 0.1, &both);
-        assert_eq!(s.observe(&cfg, 0.2, &both), Some(Trigger::Front(both)));
+        s.sample(&cfg, &both);
+        s.sample(&cfg, &both);
+        assert_eq!(s.sample(&cfg, &both), Some(Trigger::Front(both)));
     }
 
     #[test]
     fn calls_between_due_times_take_no_sample() {
         let cfg = SentinelConfig::default();
         let mut s = Sentinel::default();
-        for k in 0..3 {
-            // Three calls within one period are one sample.
+        assert_eq!(s.observe(&cfg, 0.0, &NEAR_FRONT), Some(None));
+        for k in 1..3 {
+            // Further calls within the period take no sample.
             assert_eq!(s.observe(&cfg, 0.03 * k as f64, &NEAR_FRONT), None);
         }
-        assert_eq!(s.observe(&cfg, 0.1, &NEAR_FRONT), None);
-        assert!(s.observe(&cfg, 0.2, &NEAR_FRONT).is_some());
+        assert_eq!(s.observe(&cfg, 0.1, &NEAR_FRONT), Some(None));
+        assert!(s.observe(&cfg, 0.2, &NEAR_FRONT).is_some_and(|m| m.is_some()));
     }
 }

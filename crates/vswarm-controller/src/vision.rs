@@ -5,7 +5,9 @@
 //!
 //! With `V` the binary field sampled at angles `phi` and `E` its circular first difference
 //! (`E_i = V_{i+1} - V_i`, the last sample paired with the first; each 0/1 transition counts once,
-//! not divided by the angular step):
+//! not divided by the angular step). As onboard, when `V_0 = 1` and `V_last = 0` the difference is
+//! taken backward (`E_i = V_i - V_{i-1}`), so every edge lands one sample later and the wrap-around
+//! edge on the first angle instead of the last:
 //!
 //! ```text
 //! dv   = GAM (V0 - v) + ALP0 [ trapz(-V cos phi, phi) + ALP1 sum_i cos(phi_i) E_i^2 ]
@@ -105,13 +107,19 @@ impl VisualTerms {
         );
         let n = field.len();
         let mut terms = VisualTerms::default();
+        let backward = n > 0 && field[0] && !field[n - 1];
         for i in 0..n {
             if field[i] {
                 terms.mass_cos -= axis.weighted_cos[i];
                 terms.mass_sin -= axis.weighted_sin[i];
             }
-            let next = if i + 1 < n { i + 1 } else { 0 };
-            if field[i] != field[next] {
+            let neighbour = match (backward, i) {
+                (true, 0) => n - 1,
+                (true, _) => i - 1,
+                (false, _) if i + 1 < n => i + 1,
+                (false, _) => 0,
+            };
+            if field[i] != field[neighbour] {
                 terms.edges_cos += axis.cos_phi[i];
                 terms.edges_sin += axis.sin_phi[i];
             }
@@ -171,9 +179,13 @@ mod tests {
         let terms = VisualTerms::of(&axis, &[false, true, true, false, false]);
         let phi = axis.angles();
         assert!((terms.edges_cos - (phi[0].cos() + phi[2].cos())).abs() < 1e-15);
-        // 1 0 0 0 0: transitions after index 0 and the wrap from index 4 back to 0.
+        // 1 0 0 0 0: V_0 = 1 and V_4 = 0, so backward differences: the edges land on index 1
+        // (after the set sample) and index 0 (the wrap from index 4).
         let terms = VisualTerms::of(&axis, &[true, false, false, false, false]);
-        assert!((terms.edges_sin - (phi[0].sin() + phi[4].sin())).abs() < 1e-15);
+        assert!((terms.edges_sin - (phi[0].sin() + phi[1].sin())).abs() < 1e-15);
+        // 0 0 0 0 1: forward differences, the wrap edge on the last index.
+        let terms = VisualTerms::of(&axis, &[false, false, false, false, true]);
+        assert!((terms.edges_sin - (phi[3].sin() + phi[4].sin())).abs() < 1e-15);
         let empty = VisualTerms::of(&axis, &[false; 5]);
         assert_eq!(empty, VisualTerms::default());
     }

@@ -1,13 +1,17 @@
 //! Boxes in the camera frame to the robot's binary visual projection field (VPF).
 //!
-//! Onboard, the boxes are drawn into a 200-row mask whose columns are the 320 image columns padded
-//! by 200 on each side; boxes cut by the image edge are first extended outward by `height - width`
-//! ("robots are cubes"). One pixel is cropped at every border and the column-wise maximum is the
-//! field: 718 samples spread over a *virtual* field of view of 8.5 rad, wider than the lens.
+//! Onboard, the selected boxes are drawn into a mask of the frame's 200 rows whose columns are the
+//! 320 image columns padded by 200 on each side. All of it is integer arithmetic on the truncated
+//! pixels of [`FramePixels`]: a box cut by the image's left or right edge is first widened
+//! outward by `height - width` ("robots are cubes"), and a box is drawn only if it is then wider
+//! than 5 px. One pixel is cropped at every border and the column-wise maximum is the field: 718
+//! samples spread over a *virtual* field of view of 8.5 rad, wider than the lens.
+
+use std::ops::Range;
 
 use serde::{Deserialize, Serialize};
 
-use crate::detection::PixelBox;
+use crate::detection::{Detection, FramePixels};
 use crate::vision::Axis;
 
 /// Geometry of the projection from boxes to the field.
@@ -20,15 +24,15 @@ pub struct VpfConfig {
     pub image_height: usize,
     /// Columns of padding on each side of the image.
     pub padding: usize,
-    /// A box touching the left edge (`xmin <= margin`) or right edge (`xmax >= width - margin`) is
-    /// extended outward by `height - width`.
-    pub edge_margin_px: f64,
-    /// Boxes whose (extended) width is not above this are not drawn.
-    pub min_width_px: f64,
+    /// A box whose left column is at most this is an edge box widened to the left; else one whose
+    /// right column is at least `image_width - edge_margin_px` is widened to the right.
+    pub edge_margin_px: i64,
+    /// Boxes whose widened width is not above this many pixels are not drawn.
+    pub min_width_px: i64,
     /// Class id drawn into the field (0 = thymio).
     pub target_class: u32,
-    /// Only boxes scoring strictly above this are drawn.
-    pub score_threshold: f64,
+    /// Boxes scored above this are not drawn (1.0 onboard).
+    pub max_score: f64,
     /// The angle spanned by the field's samples, in radians (8.5 on the real robots).
     pub virtual_fov_rad: f64,
 }
@@ -39,10 +43,10 @@ impl Default for VpfConfig {
             image_width: 320,
             image_height: 200,
             padding: 200,
-            edge_margin_px: 2.0,
-            min_width_px: 5.0,
+            edge_margin_px: 2,
+            min_width_px: 5,
             target_class: 0,
-            score_threshold: 0.32,
+            max_score: 1.0,
             virtual_fov_rad: 8.5,
         }
     }
@@ -65,42 +69,44 @@ impl VpfConfig {
         Axis::linspace(-half, half, self.field_len())
     }
 
-    /// Draws `boxes` into a field of [`field_len`](Self::field_len) samples.
-    pub fn field(&self, boxes: &[PixelBox]) -> Vec<bool> {
-        let mut field = vec![false; self.field_len()];
-        self.draw_into(boxes, &mut field);
-        field
+    /// The mask columns `[start, end)` of a box after edge widening, in padded coordinates, or
+    /// `None` if the box is not drawn (wrong class, score above the maximum, too narrow).
+    pub fn mask_columns(&self, d: &Detection, p: &FramePixels) -> Option<(i64, i64)> {
+        if d.class != self.target_class || d.score > self.max_score {
+            return None;
+        }
+        let pad = self.padding as i64;
+        let (mut left, mut right) = (p.xmin + pad, p.xmax + pad);
+        let extension = (p.ymax - p.ymin) - (p.xmax - p.xmin);
+        if p.xmin <= self.edge_margin_px {
+            left -= extension;
+        } else if p.xmax >= self.image_width as i64 - self.edge_margin_px {
+            right += extension;
+        }
+        (right - left > self.min_width_px).then_some((left, right))
     }
 
-    /// Draws `boxes` into `field`, which is cleared first and must have `field_len` samples.
-    pub fn draw_into(&self, boxes: &[PixelBox], field: &mut [bool]) {
+    /// Draws the selected boxes (with their onboard pixels) into `field`, which is cleared first
+    /// and must have [`field_len`](Self::field_len) samples.
+    pub fn draw_into(&self, boxes: &[(Detection, FramePixels)], field: &mut [bool]) {
         assert_eq!(field.len(), self.field_len(), "field of the wrong length");
         field.fill(false);
-        let mask_width = self.mask_width() as i64;
-        let last_row = self.image_height as i64 - 1;
-        for b in boxes {
-            let scored = b.score > self.score_threshold;
-            if b.class != self.target_class || !scored {
+        let rows = self.image_height as i64;
+        let columns = self.mask_width() as i64;
+        for (d, p) in boxes {
+            let Some((left, right)) = self.mask_columns(d, p) else {
+                continue;
+            };
+            let row_span = numpy_slice(p.ymin, p.ymax, rows);
+            // The field keeps mask rows 1..rows-1 and columns 1..columns-1.
+            let kept_rows = row_span.start.max(1)..row_span.end.min(rows as usize - 1);
+            if kept_rows.is_empty() {
                 continue;
             }
-            let (xmin, xmax) = self.recover_edges(b);
-            let wide_enough = xmax - xmin > self.min_width_px;
-            if !wide_enough {
-                continue;
-            }
-            // Rows [ymin, ymax) must reach inside the cropped rows 1..=height-2.
-            let (row_start, row_end) = (b.ymin as i64, b.ymax as i64);
-            if row_end <= 1 || row_start >= last_row || row_start >= row_end {
-                continue;
-            }
-            let pad = self.padding as i64;
-            let col_start = (xmin.floor() as i64 + pad).clamp(0, mask_width);
-            let col_end = (xmax.floor() as i64 + pad).clamp(0, mask_width);
-            // Mask column c is field sample c - 1 (one column cropped at the left).
-            let first = col_start.max(1) - 1;
-            let last = col_end.min(mask_width - 1) - 1;
-            for sample in first..last {
-                field[sample as usize] = true;
+            let col_span = numpy_slice(left, right, columns);
+            let kept_cols = col_span.start.max(1)..col_span.end.min(columns as usize - 1);
+            for column in kept_cols {
+                field[column - 1] = true;
             }
         }
         let n = field.len();
@@ -113,33 +119,40 @@ impl VpfConfig {
             }
         }
     }
+}
 
-    /// The box's horizontal extent after edge recovery.
-    fn recover_edges(&self, b: &PixelBox) -> (f64, f64) {
-        let extension = b.height() - b.width();
-        if b.xmin <= self.edge_margin_px {
-            (b.xmin - extension, b.xmax)
-        } else if b.xmax >= self.image_width as f64 - self.edge_margin_px {
-            (b.xmin, b.xmax + extension)
-        } else {
-            (b.xmin, b.xmax)
-        }
-    }
+/// The indices `a[start:end]` selects of an array of `len` elements: negative ends count from the
+/// far end, and both are then limited to `0..=len`.
+fn numpy_slice(start: i64, end: i64, len: i64) -> Range<usize> {
+    let bound = |i: i64| if i < 0 { (i + len).max(0) } else { i.min(len) } as usize;
+    let (s, e) = (bound(start), bound(end));
+    s..e.max(s)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
 
-    fn pbox(xmin: f64, xmax: f64, ymin: f64, ymax: f64) -> PixelBox {
-        PixelBox {
-            xmin,
-            ymin,
-            xmax,
-            ymax,
+    /// A box in pixels of the 320 x 200 frame, scored 0.9, class 0.
+    fn pbox(xmin: f64, xmax: f64, ymin: f64, ymax: f64) -> Detection {
+        Detection {
+            xmin: xmin / 320.0,
+            xmax: xmax / 320.0,
+            ymin: ymin / 200.0,
+            ymax: ymax / 200.0,
             score: 0.9,
             class: 0,
         }
+    }
+
+    fn field(cfg: &VpfConfig, boxes: &[Detection]) -> Vec<bool> {
+        let with_pixels: Vec<(Detection, FramePixels)> = boxes
+            .iter()
+            .map(|d| (*d, FramePixels::of(d, 320.0, 200.0)))
+            .collect();
+        let mut field = vec![false; cfg.field_len()];
+        cfg.draw_into(&with_pixels, &mut field);
+        field
     }
 
     fn set_samples(field: &[bool]) -> Vec<usize> {
@@ -158,75 +171,74 @@ mod tests {
 
     #[test]
     fn interior_box_maps_to_padded_columns() {
-        let cfg = VpfConfig::default();
         // Image columns 100..110 are mask columns 300..310, field samples 299..309.
-        let field = cfg.field(&[pbox(100.0, 110.0, 50.0, 120.0)]);
-        assert_eq!(set_samples(&field), (299..309).collect::<Vec<_>>());
+        let f = field(&VpfConfig::default(), &[pbox(100.0, 110.0, 50.0, 120.0)]);
+        assert_eq!(set_samples(&f), (299..309).collect::<Vec<_>>());
+        // Fractional pixels are truncated first: 100.9..110.9 is columns 100..110 too.
+        let f = field(&VpfConfig::default(), &[pbox(100.9, 110.9, 50.0, 120.0)]);
+        assert_eq!(set_samples(&f), (299..309).collect::<Vec<_>>());
     }
 
     #[test]
-    fn left_edge_box_is_extended_outward_by_height_minus_width() {
+    fn edge_boxes_are_widened_outward_by_height_minus_width() {
         let cfg = VpfConfig::default();
         // xmin = 1 <= 2: width 9, height 40, so xmin becomes 1 - 31 = -30.
-        let field = cfg.field(&[pbox(1.0, 10.0, 60.0, 100.0)]);
-        assert_eq!(set_samples(&field), (169..209).collect::<Vec<_>>());
+        let left = field(&cfg, &[pbox(1.0, 10.0, 60.0, 100.0)]);
+        assert_eq!(set_samples(&left), (169..209).collect::<Vec<_>>());
+        // 2.9 truncates to 2: still a left edge box.
+        let near = field(&cfg, &[pbox(2.9, 10.0, 60.0, 100.0)]);
+        assert_eq!(set_samples(&near), (169..209).collect::<Vec<_>>());
+        // xmax = 319 >= 318: xmax becomes 350.
+        let right = field(&cfg, &[pbox(310.0, 319.0, 60.0, 100.0)]);
+        assert_eq!(set_samples(&right), (509..549).collect::<Vec<_>>());
+        // A box wider than tall at the edge is narrowed.
+        let wide = field(&cfg, &[pbox(0.0, 60.0, 60.0, 100.0)]);
+        assert_eq!(set_samples(&wide), (219..239).collect::<Vec<_>>());
     }
 
     #[test]
-    fn right_edge_box_is_extended_outward_by_height_minus_width() {
-        let cfg = VpfConfig::default();
-        // xmax = 319 >= 318: width 9, height 40, so xmax becomes 350.
-        let field = cfg.field(&[pbox(310.0, 319.0, 60.0, 100.0)]);
-        assert_eq!(set_samples(&field), (509..549).collect::<Vec<_>>());
-    }
-
-    #[test]
-    fn extension_can_reach_the_first_sample() {
-        let cfg = VpfConfig::default();
-        // Width 1, height 200: xmin becomes -199, mask column 1, the field's first sample.
-        let field = cfg.field(&[pbox(0.0, 1.0, 0.0, 200.0)]);
-        assert_eq!(set_samples(&field), (0..200).collect::<Vec<_>>());
+    fn a_negative_start_counts_from_the_far_end() {
+        assert_eq!(numpy_slice(-5, 3, 10), 5..5);
+        assert_eq!(numpy_slice(-5, 9, 10), 5..9);
+        assert_eq!(numpy_slice(2, -1, 10), 2..9);
+        assert_eq!(numpy_slice(-20, 4, 10), 0..4);
+        assert_eq!(numpy_slice(4, 20, 10), 4..10);
     }
 
     #[test]
     fn end_fix_fills_the_outermost_samples() {
-        // Without padding, field sample s is image column s + 1.
         let cfg = VpfConfig {
             padding: 0,
             ..VpfConfig::default()
         };
         let n = cfg.field_len();
-        // Starts at column 2 (sample 1), not an edge box since 2.5 > 2: the fix sets sample 0.
-        let left = cfg.field(&[pbox(2.5, 20.0, 50.0, 55.0)]);
-        assert!(left[0] && left[1]);
-        // Starts at column 3 (sample 2): sample 1 is empty, so sample 0 stays empty.
-        let gap = cfg.field(&[pbox(3.0, 20.0, 50.0, 55.0)]);
+        // Starts at column 3 (sample 2), no edge box: sample 0 stays empty.
+        let gap = field(&cfg, &[pbox(3.0, 20.0, 50.0, 55.0)]);
         assert!(!gap[0] && !gap[1] && gap[2]);
-        // Ends at column 318 (last sample n - 2), square so the edge extension is zero.
-        let right = cfg.field(&[pbox(300.0, 318.0, 50.0, 68.0)]);
+        // Ends at column 318, square so the widening is zero: the fix sets the last sample.
+        let right = field(&cfg, &[pbox(300.0, 318.0, 50.0, 68.0)]);
         assert!(right[n - 2] && right[n - 1]);
     }
 
     #[test]
-    fn narrow_wrong_class_and_low_score_boxes_are_not_drawn() {
+    fn narrow_wrong_class_and_over_scored_boxes_are_not_drawn() {
         let cfg = VpfConfig::default();
-        assert!(set_samples(&cfg.field(&[pbox(100.0, 105.0, 50.0, 60.0)])).is_empty());
-        assert_eq!(
-            set_samples(&cfg.field(&[pbox(100.0, 105.5, 50.0, 60.0)])).len(),
-            5
-        );
+        assert!(set_samples(&field(&cfg, &[pbox(100.0, 105.0, 50.0, 60.0)])).is_empty());
+        // 105.5 truncates to 105: still 5 px.
+        assert!(set_samples(&field(&cfg, &[pbox(100.0, 105.5, 50.0, 60.0)])).is_empty());
+        assert_eq!(set_samples(&field(&cfg, &[pbox(100.0, 106.0, 50.0, 60.0)])).len(), 6);
         let mut feet = pbox(100.0, 150.0, 50.0, 60.0);
         feet.class = 1;
-        let mut weak = pbox(100.0, 150.0, 50.0, 60.0);
-        weak.score = 0.3;
-        assert!(set_samples(&cfg.field(&[feet, weak])).is_empty());
+        let mut over = pbox(100.0, 150.0, 50.0, 60.0);
+        over.score = 1.01;
+        assert!(set_samples(&field(&cfg, &[feet, over])).is_empty());
     }
 
     #[test]
     fn boxes_only_in_cropped_rows_vanish() {
         let cfg = VpfConfig::default();
-        assert!(set_samples(&cfg.field(&[pbox(100.0, 150.0, 0.0, 1.0)])).is_empty());
-        assert!(set_samples(&cfg.field(&[pbox(100.0, 150.0, 199.0, 200.0)])).is_empty());
-        assert!(!set_samples(&cfg.field(&[pbox(100.0, 150.0, 0.0, 2.0)])).is_empty());
+        assert!(set_samples(&field(&cfg, &[pbox(100.0, 150.0, 0.0, 1.0)])).is_empty());
+        assert!(set_samples(&field(&cfg, &[pbox(100.0, 150.0, 199.0, 200.0)])).is_empty());
+        assert!(!set_samples(&field(&cfg, &[pbox(100.0, 150.0, 0.0, 2.0)])).is_empty());
     }
 }
