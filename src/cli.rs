@@ -47,6 +47,21 @@ pub enum Command {
     /// Render randomised scenes into a labelled dataset for the robots' detector (COCO, YOLO,
     /// TFRecord, a dataset card); `dataset eval DIR` scores the real detector on one.
     Dataset(DatasetArgs),
+    /// Hold the onboard controller to the robots' reference vectors (vpf.jsonl,
+    /// vpf_overlap.jsonl, sequences.jsonl, avoidance.jsonl): cases and failures by kind per file,
+    /// the first failing case; exit 1 if any case fails.
+    Conformance(ConformanceArgs),
+}
+
+#[derive(Debug, Args)]
+pub struct ConformanceArgs {
+    /// Directory holding any of the reference files (e.g. ../shared/conformance).
+    #[arg(value_name = "DIR")]
+    pub dir: PathBuf,
+
+    /// Print the report as one JSON object.
+    #[arg(long)]
+    pub json: bool,
 }
 
 #[derive(Debug, Args)]
@@ -438,6 +453,11 @@ pub struct RunArgs {
     #[arg(long)]
     pub detector_errors: bool,
 
+    /// The onboard overlap filter (boxes overlapping by more than half are thinned), as the
+    /// robots' `OVERLAP_REMOVAL=1`, which is also honoured; off by default, as onboard.
+    #[arg(long)]
+    pub overlap_removal: bool,
+
     /// Recording path (MCAP).
     #[arg(long, value_name = "PATH", default_value = "run.mcap")]
     pub out: PathBuf,
@@ -543,6 +563,15 @@ pub enum UpdateOrderArg {
     Sequential,
 }
 
+/// What the cluster metric divides distances by.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum ClusterDistanceArg {
+    /// Half the arena's diagonal, on the torus and between walls (the reference analysis).
+    HalfDiagonal,
+    /// The largest possible distance: the diagonal between walls, half of it on the torus.
+    MaxDistance,
+}
+
 /// What Ward's method clusters in the cluster metric.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub enum ClusterInputArg {
@@ -618,6 +647,12 @@ pub struct AbmArgs {
     /// Input of Ward's method in the largest-cluster metric.
     #[arg(long, value_enum, default_value = "rows")]
     pub cluster_input: ClusterInputArg,
+
+    /// What distances are divided by in the largest-cluster metric: half the arena's diagonal
+    /// (the paper's reference analysis, also between walls) or the largest possible distance
+    /// (the diagonal between walls).
+    #[arg(long, value_enum, default_value = "half-diagonal")]
+    pub cluster_distance: ClusterDistanceArg,
 }
 
 fn parse_fov(text: &str) -> Result<f64, String> {

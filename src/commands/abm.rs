@@ -5,12 +5,12 @@ use std::io::Write;
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::Serialize;
 use vswarm_abm::{Abm, AbmConfig, Boundary, UpdateOrder, run_recorded};
-use vswarm_metrics::{ClusterConfig, SwarmSummary, WardInput};
+use vswarm_metrics::{ClusterConfig, Dissimilarity, DistanceScale, SwarmSummary, WardInput};
 use vswarm_record::PendingFile;
 
 use super::summary_table::write_table;
 use super::vision_params::{vision_params, write_json};
-use crate::cli::{AbmArgs, BoundaryArg, ClusterInputArg, UpdateOrderArg};
+use crate::cli::{AbmArgs, BoundaryArg, ClusterDistanceArg, ClusterInputArg, UpdateOrderArg};
 use crate::error::CliError;
 
 /// The `--json` output: the summary metrics plus what identifies the run.
@@ -48,6 +48,10 @@ pub fn run(args: &AbmArgs) -> Result<(), CliError> {
             ClusterInputArg::Rows => WardInput::RowsAsObservations,
             ClusterInputArg::Precomputed => WardInput::Precomputed,
         },
+        dissimilarity: Dissimilarity::Simulation(match args.cluster_distance {
+            ClusterDistanceArg::HalfDiagonal => DistanceScale::HalfDiagonal,
+            ClusterDistanceArg::MaxDistance => DistanceScale::MaxDistance,
+        }),
         ..ClusterConfig::simulation()
     };
     if let Some(w) = csv.as_mut() {

@@ -3,6 +3,7 @@
 mod abm;
 mod analyze;
 mod calibrate;
+mod conformance;
 mod dataset;
 mod project_files;
 mod render_rig;
@@ -31,5 +32,6 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Command::Plot(args) => sweep::plot(&args),
         Command::Report(args) => sweep::report(&args),
         Command::Dataset(args) => dataset::run(&args),
+        Command::Conformance(args) => conformance::run(&args),
     }
 }

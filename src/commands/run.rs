@@ -35,6 +35,8 @@ struct RunReport {
     transient_s: f64,
     alpha0: f64,
     beta0: f64,
+    /// Whether the onboard overlap filter was on.
+    overlap_removal: bool,
     interrupted: bool,
     /// The same metrics over the samples at which no robot was avoiding a wall.
     without_wall_avoidance: Option<SwarmSummary>,
@@ -178,6 +180,7 @@ pub fn run_with(
         transient_s: transient,
         alpha0: config.controller.vision.alpha0(),
         beta0: config.controller.vision.bet0,
+        overlap_removal: config.controller.detection.overlap_removal,
         interrupted,
         without_wall_avoidance: summary.without_wall_avoidance,
         steps_without_wall_avoidance: summary.samples_without_wall_avoidance,
@@ -224,6 +227,12 @@ fn sim_config(args: &RunArgs) -> Result<SimConfig, CliError> {
         ..SimConfig::default()
     };
     config.controller.vision = params;
+    config
+        .controller
+        .detection
+        .apply_onboard_env(|key| std::env::var(key).ok())
+        .map_err(|e| CliError::bad_input(format!("environment: {e}")))?;
+    config.controller.detection.overlap_removal |= args.overlap_removal;
     Ok(config)
 }
 
@@ -235,10 +244,15 @@ fn print_report(report: &RunReport, json: bool) -> Result<(), CliError> {
         (|| {
             writeln!(
                 out,
-                "run: {} robots, alpha0 {}, beta0 {}, {:.0} of {:.0} simulated s (seed {}){}, metrics after {:.0} s (distances in m)",
+                "run: {} robots, alpha0 {}, beta0 {}{}, {:.0} of {:.0} simulated s (seed {}){}, metrics after {:.0} s (distances in m)",
                 report.robots,
                 report.alpha0,
                 report.beta0,
+                if report.overlap_removal {
+                    ", overlap removal on"
+                } else {
+                    ""
+                },
                 report.simulated_s,
                 report.duration_s,
                 report.seed,

@@ -55,7 +55,11 @@ fn expand(runs: &[StepRun], steps: usize) -> Result<Vec<State>, String> {
     for (k, run) in runs.iter().enumerate() {
         let end = runs.get(k + 1).map_or(steps, |next| next.0);
         if run.0 != states.len() || end < run.0 || end > steps {
-            return Err(format!("steps entry {k} starts at {}, expected {}", run.0, states.len()));
+            return Err(format!(
+                "steps entry {k} starts at {}, expected {}",
+                run.0,
+                states.len()
+            ));
         }
         let wheels = match (run.1, run.2) {
             (Some(l), Some(r)) => Some([l, r]),
@@ -90,7 +94,12 @@ pub fn check(case: &AvoidanceCase) -> Result<CaseOutcome, String> {
     let mut onboard = Onboard::new(config, None, None);
     let mut inputs: Vec<(i64, Input)> = (0..case.samples.len())
         .map(|k| (k as i64 * case.sample_period_us, Input::Sample(k)))
-        .chain(case.frames.iter().enumerate().map(|(j, f)| (f.t_us, Input::Frame(j))))
+        .chain(
+            case.frames
+                .iter()
+                .enumerate()
+                .map(|(j, f)| (f.t_us, Input::Frame(j))),
+        )
         .collect();
     inputs.sort_by_key(|(t, _)| *t);
 
@@ -109,13 +118,17 @@ pub fn check(case: &AvoidanceCase) -> Result<CaseOutcome, String> {
                 prox = case.samples[*k];
                 None
             }
-            Input::Frame(j) => Some(CameraFrame::Detections(case.frames[*j].output.detections()?)),
+            Input::Frame(j) => Some(CameraFrame::Detections(
+                case.frames[*j].output.detections()?,
+            )),
         };
         let (step, _, _) = onboard.step(Sensed { time, prox, camera })?;
         let d = step.diagnostics;
         if let Input::Sample(k) = input {
             if !d.sampled {
-                outcome.fail("schedule", || format!("sample {k} at {t_us} us was not taken"));
+                outcome.fail("schedule", || {
+                    format!("sample {k} at {t_us} us was not taken")
+                });
             }
             sentinel.push(match d.trigger {
                 Some(Trigger::Front(_)) => 'F',
@@ -206,7 +219,10 @@ pub fn check(case: &AvoidanceCase) -> Result<CaseOutcome, String> {
     }
     if end != case.expect.end.queue {
         outcome.fail("end", || {
-            format!("expected the script to end waiting on {}, got {end}", case.expect.end.queue)
+            format!(
+                "expected the script to end waiting on {}, got {end}",
+                case.expect.end.queue
+            )
         });
     }
     Ok(outcome)

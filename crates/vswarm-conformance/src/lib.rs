@@ -78,7 +78,10 @@ pub fn run_file(path: &Path) -> Result<FileReport, InputError> {
     let text = fs::read_to_string(path)
         .map_err(|e| InputError(format!("{}: cannot read: {e}", path.display())))?;
     let mut report = FileReport::new(&name);
-    let lines = text.lines().enumerate().filter(|(_, l)| !l.trim().is_empty());
+    let lines = text
+        .lines()
+        .enumerate()
+        .filter(|(_, l)| !l.trim().is_empty());
     for (index, line) in lines {
         let at = |e: serde_json::Error| {
             InputError(format!("{} line {}: {e}", path.display(), index + 1))

@@ -32,7 +32,11 @@ pub fn check(case: &SequenceCase) -> Result<CaseOutcome, String> {
         let got_runs = runs(onboard.field());
         if got_runs != expect.v_runs {
             outcome.fail("field", || {
-                format!("{}: expected V_runs {:?}, got {got_runs:?}", at(), expect.v_runs)
+                format!(
+                    "{}: expected V_runs {:?}, got {got_runs:?}",
+                    at(),
+                    expect.v_runs
+                )
             });
         }
         let got = step.diagnostics.fate.map(|_| step.diagnostics.vision);
@@ -48,7 +52,9 @@ pub fn check(case: &SequenceCase) -> Result<CaseOutcome, String> {
                 ];
                 for (kind, want, got) in pairs {
                     if !close(want, got) {
-                        outcome.fail(kind, || format!("{}: expected {kind} {want}, got {got}", at()));
+                        outcome.fail(kind, || {
+                            format!("{}: expected {kind} {want}, got {got}", at())
+                        });
                     }
                 }
             }

@@ -40,7 +40,11 @@ pub fn check(case: &VpfCase) -> Result<CaseOutcome, String> {
     }
     if !close(dpsi, case.expect.dpsi) {
         outcome.fail("dpsi", || {
-            format!("{}; expected dpsi {}, got {dpsi}", inputs(), case.expect.dpsi)
+            format!(
+                "{}; expected dpsi {}, got {dpsi}",
+                inputs(),
+                case.expect.dpsi
+            )
         });
     }
     Ok(outcome)

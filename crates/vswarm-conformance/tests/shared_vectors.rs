@@ -13,7 +13,10 @@ fn shared_conformance() -> Option<PathBuf> {
         "{} is missing: the conformance vectors are required under CI",
         dir.display()
     );
-    eprintln!("skipped: {} is missing (the shared conformance vectors)", dir.display());
+    eprintln!(
+        "skipped: {} is missing (the shared conformance vectors)",
+        dir.display()
+    );
     None
 }
 

@@ -291,9 +291,15 @@ mod tests {
         assert_eq!(decide(&cfg, &LEFT_OBSTACLE), Manoeuvre::TurnRight);
         assert_eq!(decide(&cfg, &RIGHT_OBSTACLE), Manoeuvre::TurnLeft);
         // Symmetric but the centre reads 3000 or more: a 40 degree turn, to the left when equal.
-        assert_eq!(decide(&cfg, &[2500, 2500, 3500, 2500, 2500, 0, 0]), Manoeuvre::TurnLeft);
+        assert_eq!(
+            decide(&cfg, &[2500, 2500, 3500, 2500, 2500, 0, 0]),
+            Manoeuvre::TurnLeft
+        );
         // A front obstacle with a back sensor over the threshold: the back decides a stop.
-        assert_eq!(decide(&cfg, &[3000, 3000, 0, 0, 0, 0, 2100]), Manoeuvre::BackStop);
+        assert_eq!(
+            decide(&cfg, &[3000, 3000, 0, 0, 0, 0, 2100]),
+            Manoeuvre::BackStop
+        );
     }
 
     #[test]
@@ -313,9 +319,15 @@ mod tests {
     fn the_stop_is_a_busy_wait_of_its_own_length() {
         let (cfg, cal, mut a) = setup();
         a.start(&cfg, 1.0, &BEHIND);
-        assert_eq!(a.on_sample(&cfg, &cal, 1.1, Some(&Trigger::Front(LEFT_OBSTACLE))), RoutineEvent::Continues);
+        assert_eq!(
+            a.on_sample(&cfg, &cal, 1.1, Some(&Trigger::Front(LEFT_OBSTACLE))),
+            RoutineEvent::Continues
+        );
         assert_eq!(a.advance(&cfg, &cal, 1.5), RoutineEvent::Continues);
-        assert_eq!(a.advance(&cfg, &cal, 1.5001), RoutineEvent::Finished(Manoeuvre::BackStop));
+        assert_eq!(
+            a.advance(&cfg, &cal, 1.5001),
+            RoutineEvent::Finished(Manoeuvre::BackStop)
+        );
     }
 
     #[test]

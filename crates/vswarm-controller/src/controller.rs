@@ -196,9 +196,9 @@ impl Controller {
             self.on_frame(time, detections);
         }
         StepOutput {
-            targets: self
-                .written
-                .map_or(MotorTargets::STOP, |[l, r]| MotorTargets::from_commands(l, r)),
+            targets: self.written.map_or(MotorTargets::STOP, |[l, r]| {
+                MotorTargets::from_commands(l, r)
+            }),
             command: self.written,
             mode: self.mode(),
             diagnostics: self.last,
@@ -292,6 +292,7 @@ mod tests {
     use super::*;
 
     const CLEAR: Prox = [0; 7];
+    const WALL_AHEAD: Prox = [3000, 3000, 2500, 2900, 2900, 0, 0];
 
     /// A detection centred in the 320 x 200 frame, `width_px` wide and as tall.
     fn centred(width_px: f64) -> Detection {
@@ -310,11 +311,15 @@ mod tests {
         }
     }
 
-    /// Runs the first (silent) cycle and a second one 0.2 s later; returns the second's output.
-    fn second_cycle(detections: &[Detection]) -> StepOutput {
+    /// Sizes the axis, runs the first (silent) cycle and a third frame 0.2 s later; returns the
+    /// third's output.
+    fn third_frame(detections: &[Detection]) -> StepOutput {
         let mut c = Controller::new(ControllerConfig::default());
+        let sizing = c.step(-0.2, &CLEAR, Some(detections));
+        assert_eq!(sizing.diagnostics.fate, None);
+        assert_eq!(sizing.command, None);
         let first = c.step(0.0, &CLEAR, Some(detections));
-        assert_eq!(first.targets, MotorTargets::STOP);
+        assert_eq!(first.command, Some([0.0, 0.0]));
         c.step(0.2, &CLEAR, Some(detections))
     }
 
@@ -332,7 +337,7 @@ mod tests {
     #[test]
     fn robot_far_ahead_speeds_up_without_turning() {
         // 10 px wide at image columns 155..165: field samples 354..363.
-        let out = second_cycle(&[centred(10.0)]);
+        let out = third_frame(&[centred(10.0)]);
         let d = out.diagnostics.vision;
         let expected = expected_dv(354, 363);
         assert!(
@@ -341,38 +346,31 @@ mod tests {
             d.dv,
             expected
         );
-        // Far: the edge attraction (0.09 * 2) exceeds the 0.12 rad of mass: dv > GAM V0 = 9,
-        // about 9 + 81 (0.18 - 0.12) = 14.
+        // Far: the edge attraction (0.09 * 2) exceeds the 0.12 rad of mass: dv > GAM V0 = 9.
         assert!(d.dv > 12.0 && d.dv < 16.0, "dv {}", d.dv);
         assert!(d.dpsi.abs() < 1e-2, "dpsi {}", d.dpsi);
         assert_eq!(out.mode, Mode::Vision);
+        assert_eq!(out.diagnostics.fate, Some(CommandFate::Wheels));
         assert!((d.v - 0.2 * d.dv).abs() < 1e-12);
     }
 
     #[test]
     fn robot_near_ahead_slows_down_without_turning() {
         // 120 px wide at image columns 100..220: field samples 299..418.
-        let out = second_cycle(&[centred(120.0)]);
+        let out = third_frame(&[centred(120.0)]);
         let d = out.diagnostics.vision;
-        let expected = expected_dv(299, 418);
-        assert!(
-            (d.dv - expected).abs() < 1e-9,
-            "dv {} vs {}",
-            d.dv,
-            expected
-        );
-        // 1.42 rad of mass outweighs the edges: ALP0 (-1.3 + 0.17) + 9 is about -81.
+        assert!((d.dv - expected_dv(299, 418)).abs() < 1e-9);
         assert!(d.dv < -70.0, "dv {}", d.dv);
         assert!(d.dpsi.abs() < 1e-2, "dpsi {}", d.dpsi);
     }
 
     #[test]
     fn box_on_the_right_steers_right_when_far_and_left_when_near() {
-        // Far (8 px) on the image's right: the edge term attracts, dpsi > 0 turns right, so the
-        // left wheel runs faster.
         let mut c = Controller::new(ControllerConfig::default());
+        c.step(-0.2, &CLEAR, Some(&[]));
         c.step(0.0, &CLEAR, Some(&[]));
         c.step(2.0, &CLEAR, Some(&[])); // build up speed on an empty field
+        // Far (8 px) on the image's right: the edge term attracts, dpsi > 0 turns right.
         let far = c.step(2.2, &CLEAR, Some(&[box_at(260.0, 8.0)]));
         assert!(far.diagnostics.vision.dpsi > 0.0);
         assert!(far.targets.left > far.targets.right, "{:?}", far.targets);
@@ -385,6 +383,7 @@ mod tests {
     #[test]
     fn steps_without_detections_keep_the_last_command() {
         let mut c = Controller::new(ControllerConfig::default());
+        c.step(-0.2, &CLEAR, Some(&[]));
         c.step(0.0, &CLEAR, Some(&[]));
         let cycle = c.step(1.0, &CLEAR, Some(&[]));
         assert_eq!(cycle.targets.left, 9); // v = 9 per second * 1 s
@@ -393,32 +392,62 @@ mod tests {
         assert!(!between.diagnostics.vision_cycle);
     }
 
-    #[test]
-    fn avoidance_overrides_vision_and_drops_queued_commands() {
+    /// A controller driving at 9 units after frames at -0.2, 0.0 and 1.0 s.
+    fn cruising() -> Controller {
         let mut c = Controller::new(ControllerConfig::default());
+        c.step(-0.2, &CLEAR, Some(&[]));
         c.step(0.0, &CLEAR, Some(&[]));
         c.step(1.0, &CLEAR, Some(&[]));
-        let wall: Prox = [3000, 3000, 2500, 2900, 2900, 0, 0];
+        c
+    }
+
+    #[test]
+    fn a_trigger_is_acted_on_only_when_the_next_command_arrives() {
+        let mut c = cruising();
+        // Samples at 1.1, 1.2, 1.3 see the wall: the sentinel triggers at 1.3, but the wheels
+        // keep the vision command until the next frame.
         let mut t = 1.0;
-        let mut out = c.step(t, &wall, None);
-        // Samples are due every 0.1 s from the first step at 0.0; those at 1.1, 1.2 and 1.3 see
-        // the wall, so the trigger comes at 1.3.
-        while out.mode == Mode::Vision {
+        let mut out = c.step(t, &WALL_AHEAD, None);
+        while out.diagnostics.trigger.is_none() {
             t += 0.05;
-            out = c.step(t, &wall, Some(&[]));
+            out = c.step(t, &WALL_AHEAD, None);
         }
         assert!((t - 1.3).abs() < 1e-9, "triggered at {t}");
-        assert_eq!(out.mode, Mode::Avoiding(Manoeuvre::BlindTurnRight));
+        assert_eq!(out.mode, Mode::Vision);
+        let acted = c.step(1.32, &WALL_AHEAD, Some(&[]));
+        assert_eq!(acted.diagnostics.fate, Some(CommandFate::Avoid));
+        assert_eq!(acted.mode, Mode::Avoiding(Manoeuvre::BlindTurnRight));
         assert_eq!(
-            out.targets,
+            acted.targets,
             MotorTargets {
                 left: 125,
                 right: -125
             }
         );
-        // Vision cycles during the manoeuvre still integrate but do not reach the wheels.
+    }
+
+    #[test]
+    fn a_trigger_followed_by_a_clear_sample_is_lost() {
+        let mut c = cruising();
+        for k in 1..=3 {
+            c.step(1.0 + 0.1 * k as f64, &WALL_AHEAD, None);
+        }
+        c.step(1.4, &CLEAR, None);
+        let out = c.step(1.45, &CLEAR, Some(&[]));
+        assert_eq!(out.diagnostics.fate, Some(CommandFate::Wheels));
+        assert_eq!(out.mode, Mode::Vision);
+    }
+
+    #[test]
+    fn after_a_routine_commands_are_dropped_and_the_wheels_hold() {
+        let mut c = cruising();
+        for k in 1..=3 {
+            c.step(1.0 + 0.1 * k as f64, &WALL_AHEAD, None);
+        }
+        c.step(1.32, &WALL_AHEAD, Some(&[]));
+        // Commands during the manoeuvre queue up and never reach the wheels.
         let during = c.step(1.5, &CLEAR, Some(&[]));
-        assert!(during.diagnostics.vision_cycle);
+        assert_eq!(during.diagnostics.fate, Some(CommandFate::Queued));
         assert_eq!(
             during.targets,
             MotorTargets {
@@ -426,14 +455,26 @@ mod tests {
                 right: -125
             }
         );
-        // After turn and forward step (1.3 + 1.865 + 0.444 = 3.609 s) the wheels stop until the
-        // next vision cycle.
-        let still = c.step(3.6, &CLEAR, None);
-        assert_eq!(still.mode, Mode::Avoiding(Manoeuvre::Forward));
-        let after = c.step(3.62, &CLEAR, None);
-        assert_eq!(after.mode, Mode::Vision);
-        assert_eq!(after.targets, MotorTargets::STOP);
-        let resumed = c.step(3.7, &CLEAR, Some(&[]));
-        assert!(resumed.targets.left > 0);
+        // 90 deg take 1.865 s from 1.32: the turn ends with the sample at 3.2, the forward step
+        // (0.444 s) with the sample at 3.7. Then the wheels hold 125/125.
+        let mut t = 1.6;
+        let mut out = c.step(t, &CLEAR, None);
+        while out.mode.is_avoiding() {
+            t += 0.1;
+            out = c.step(t, &CLEAR, None);
+        }
+        assert!((t - 3.7).abs() < 1e-9, "routine over at {t}");
+        assert_eq!(out.mode, Mode::Holding(Manoeuvre::Forward));
+        assert_eq!(
+            out.targets,
+            MotorTargets {
+                left: 125,
+                right: 125
+            }
+        );
+        let resumed = c.step(3.75, &CLEAR, Some(&[]));
+        assert_eq!(resumed.mode, Mode::Vision);
+        assert_eq!(resumed.diagnostics.fate, Some(CommandFate::Wheels));
+        assert!(resumed.targets.left < 125);
     }
 }

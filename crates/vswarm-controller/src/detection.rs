@@ -256,7 +256,13 @@ mod tests {
     #[test]
     fn keeps_top_nine_then_applies_the_threshold() {
         let mut raw: Vec<Detection> = (0..12)
-            .map(|i| det(0.05 * i as f64, 0.05 * i as f64 + 0.04, 0.3 + 0.05 * i as f64))
+            .map(|i| {
+                det(
+                    0.05 * i as f64,
+                    0.05 * i as f64 + 0.04,
+                    0.3 + 0.05 * i as f64,
+                )
+            })
             .collect();
         raw.push(det(-0.1, 1.2, 0.2));
         let boxes = DetectionConfig::default().postprocess(&raw);
@@ -272,7 +278,10 @@ mod tests {
         };
         assert!(one.select(&[det(0.1, 0.2, 0.32)]).is_empty());
         // The top-1 cut comes first: the 0.33 box is not kept although it passes the threshold.
-        assert_eq!(scores(&one.select(&[det(0.1, 0.2, 0.33), det(0.5, 0.6, 0.9)])), [0.9]);
+        assert_eq!(
+            scores(&one.select(&[det(0.1, 0.2, 0.33), det(0.5, 0.6, 0.9)])),
+            [0.9]
+        );
     }
 
     #[test]
@@ -294,7 +303,15 @@ mod tests {
         };
         let p = FramePixels::of(&d, 320.0, 200.0);
         // xmax = -3.2 is only lowered to 320, then truncated toward zero.
-        assert_eq!(p, FramePixels { ymin: 0, xmin: 0, ymax: 200, xmax: -3 });
+        assert_eq!(
+            p,
+            FramePixels {
+                ymin: 0,
+                xmin: 0,
+                ymax: 200,
+                xmax: -3
+            }
+        );
         assert_eq!(p.columns(), 0);
         let f = FramePixels::of(&px(100.9, 140.2, 0.9), 320.0, 200.0);
         assert_eq!((f.xmin, f.xmax), (100, 140));
@@ -334,11 +351,15 @@ mod tests {
         let boxes = [px(100.0, 140.0, 0.9), px(100.0, 140.0, 0.8)];
         let mut cfg = DetectionConfig::default();
         assert_eq!(cfg.select(&boxes).len(), 2);
-        cfg.apply_onboard_env(|k| (k == "OVERLAP_REMOVAL").then(|| "1".into())).unwrap();
+        cfg.apply_onboard_env(|k| (k == "OVERLAP_REMOVAL").then(|| "1".into()))
+            .unwrap();
         assert_eq!(cfg.select(&boxes).len(), 1);
         cfg.apply_onboard_env(|_| Some("0".into())).unwrap();
         assert!(!cfg.overlap_removal);
         let err = cfg.apply_onboard_env(|_| Some("yes".into())).unwrap_err();
-        assert!(err.contains("OVERLAP_REMOVAL") && err.contains("yes"), "{err}");
+        assert!(
+            err.contains("OVERLAP_REMOVAL") && err.contains("yes"),
+            "{err}"
+        );
     }
 }

@@ -81,8 +81,16 @@ impl Sentinel {
     pub fn sample(&mut self, config: &SentinelConfig, prox: &Prox) -> Option<Trigger> {
         let over =
             |range: std::ops::Range<usize>| prox[range].iter().any(|&p| p > config.threshold);
-        self.front_run = if over(0..5) { self.front_run.saturating_add(1) } else { 0 };
-        self.back_run = if over(5..7) { self.back_run.saturating_add(1) } else { 0 };
+        self.front_run = if over(0..5) {
+            self.front_run.saturating_add(1)
+        } else {
+            0
+        };
+        self.back_run = if over(5..7) {
+            self.back_run.saturating_add(1)
+        } else {
+            0
+        };
         if self.front_run >= config.consecutive {
             Some(Trigger::Front(*prox))
         } else if self.back_run >= config.consecutive {
@@ -128,7 +136,10 @@ mod tests {
             assert_eq!(s.sample(&cfg, p), None);
         }
         for _ in 0..3 {
-            assert_eq!(s.sample(&cfg, &NEAR_FRONT), Some(Trigger::Front(NEAR_FRONT)));
+            assert_eq!(
+                s.sample(&cfg, &NEAR_FRONT),
+                Some(Trigger::Front(NEAR_FRONT))
+            );
         }
         // Different front sensors in a row count as one run.
         let mut s = Sentinel::default();
@@ -163,6 +174,9 @@ mod tests {
             assert_eq!(s.observe(&cfg, 0.03 * k as f64, &NEAR_FRONT), None);
         }
         assert_eq!(s.observe(&cfg, 0.1, &NEAR_FRONT), Some(None));
-        assert!(s.observe(&cfg, 0.2, &NEAR_FRONT).is_some_and(|m| m.is_some()));
+        assert!(
+            s.observe(&cfg, 0.2, &NEAR_FRONT)
+                .is_some_and(|m| m.is_some())
+        );
     }
 }

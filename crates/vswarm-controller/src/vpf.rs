@@ -191,9 +191,9 @@ mod tests {
         // xmax = 319 >= 318: xmax becomes 350.
         let right = field(&cfg, &[pbox(310.0, 319.0, 60.0, 100.0)]);
         assert_eq!(set_samples(&right), (509..549).collect::<Vec<_>>());
-        // A box wider than tall at the edge is narrowed.
+        // A box wider than tall at the edge is narrowed: 60 wide, 40 tall, xmin 0 becomes 20.
         let wide = field(&cfg, &[pbox(0.0, 60.0, 60.0, 100.0)]);
-        assert_eq!(set_samples(&wide), (219..239).collect::<Vec<_>>());
+        assert_eq!(set_samples(&wide), (219..259).collect::<Vec<_>>());
     }
 
     #[test]
@@ -226,7 +226,10 @@ mod tests {
         assert!(set_samples(&field(&cfg, &[pbox(100.0, 105.0, 50.0, 60.0)])).is_empty());
         // 105.5 truncates to 105: still 5 px.
         assert!(set_samples(&field(&cfg, &[pbox(100.0, 105.5, 50.0, 60.0)])).is_empty());
-        assert_eq!(set_samples(&field(&cfg, &[pbox(100.0, 106.0, 50.0, 60.0)])).len(), 6);
+        assert_eq!(
+            set_samples(&field(&cfg, &[pbox(100.0, 106.0, 50.0, 60.0)])).len(),
+            6
+        );
         let mut feet = pbox(100.0, 150.0, 50.0, 60.0);
         feet.class = 1;
         let mut over = pbox(100.0, 150.0, 50.0, 60.0);

@@ -8,12 +8,37 @@ use crate::space::Space;
 /// How two agents' dissimilarity combines their headings `n_i`, `n_j` and distance `d_ij`.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub enum Dissimilarity {
-    /// The simulation analysis: `((1 - |n_i + n_j| / 2) + d_ij / d_max) / 2` with `d_max` the
-    /// largest possible distance of the space.
-    Simulation,
+    /// The simulation analysis: `((1 - |n_i + n_j| / 2) + d_ij / d_max) / 2`, `d_max` as the
+    /// [`DistanceScale`] says.
+    Simulation(DistanceScale),
     /// The robot analysis: `1 - sqrt((1 - d_ij / r_max) (n_i . n_j + 1) / 2)` with `r_max` the
     /// largest extent of the arena seen in the data.
     Robot { r_max: f64 },
+}
+
+/// What distances are divided by in the simulation dissimilarity.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum DistanceScale {
+    /// Half the arena's diagonal, on the torus and between walls alike: what the paper's reference
+    /// analysis does (the default, so that the paper's figures compare).
+    #[default]
+    HalfDiagonal,
+    /// The largest possible distance of the space: the diagonal between walls, half of it on the
+    /// torus (minimum-image distances).
+    MaxDistance,
+}
+
+impl DistanceScale {
+    /// The distance that scales `space`'s distances to about 0..1.
+    pub fn of(self, space: &Space) -> f64 {
+        match (self, *space) {
+            (DistanceScale::MaxDistance, _) => space.max_distance(),
+            (DistanceScale::HalfDiagonal, Space::Bounded { width, height })
+            | (DistanceScale::HalfDiagonal, Space::Torus { width, height }) => {
+                width.hypot(height) / 2.0
+            }
+        }
+    }
 }
 
 /// What Ward's method is given.
@@ -41,7 +66,7 @@ impl ClusterConfig {
     /// The simulation figures' metric: threshold 0.275.
     pub fn simulation() -> Self {
         Self {
-            dissimilarity: Dissimilarity::Simulation,
+            dissimilarity: Dissimilarity::Simulation(DistanceScale::default()),
             threshold: 0.275,
             input: WardInput::default(),
         }
@@ -96,19 +121,23 @@ fn dissimilarity_matrix(
 ) -> Vec<f64> {
     let n = positions.len();
     let units: Vec<[f64; 2]> = headings.iter().map(|h| [h.cos(), h.sin()]).collect();
+    let scale = match kind {
+        Dissimilarity::Simulation(scale) => scale.of(space),
+        Dissimilarity::Robot { r_max } => r_max,
+    };
     let mut m = vec![0.0; n * n];
     for i in 0..n {
         for j in i + 1..n {
             let d = space.distance(positions[i], positions[j]);
             let (a, b) = (units[i], units[j]);
             let value = match kind {
-                Dissimilarity::Simulation => {
+                Dissimilarity::Simulation(_) => {
                     let pair_polarization = (a[0] + b[0]).hypot(a[1] + b[1]) / 2.0;
-                    ((1.0 - pair_polarization) + d / space.max_distance()) / 2.0
+                    ((1.0 - pair_polarization) + d / scale) / 2.0
                 }
-                Dissimilarity::Robot { r_max } => {
+                Dissimilarity::Robot { .. } => {
                     let dot = a[0] * b[0] + a[1] * b[1];
-                    let closeness = (1.0 - d / r_max).max(0.0);
+                    let closeness = (1.0 - d / scale).max(0.0);
                     1.0 - (closeness * (dot + 1.0) / 2.0).max(0.0).sqrt()
                 }
             };
@@ -215,6 +244,29 @@ mod tests {
         assert!(
             pre == 10 && by_rows < 10,
             "precomputed {pre}, rows {by_rows}"
+        );
+    }
+
+    #[test]
+    fn walled_distances_are_scaled_by_half_the_diagonal_unless_asked_otherwise() {
+        let walls = Space::Bounded {
+            width: 900.0,
+            height: 900.0,
+        };
+        let half = 900.0 * 2f64.sqrt() / 2.0;
+        assert!((DistanceScale::HalfDiagonal.of(&walls) - half).abs() < 1e-9);
+        assert!((DistanceScale::MaxDistance.of(&walls) - 2.0 * half).abs() < 1e-9);
+        assert!((DistanceScale::MaxDistance.of(&TORUS) - half).abs() < 1e-9);
+        // Two aligned agents 300 px apart: (0 + d / d_max) / 2.
+        let pos = [[100.0, 100.0], [400.0, 100.0]];
+        let m = |scale| {
+            dissimilarity_matrix(&pos, &[0.0, 0.0], &walls, Dissimilarity::Simulation(scale))[1]
+        };
+        assert!((m(DistanceScale::HalfDiagonal) - 150.0 / half).abs() < 1e-12);
+        assert!((m(DistanceScale::MaxDistance) - 75.0 / half).abs() < 1e-12);
+        assert_eq!(
+            ClusterConfig::simulation().dissimilarity,
+            Dissimilarity::Simulation(DistanceScale::HalfDiagonal)
         );
     }
 }

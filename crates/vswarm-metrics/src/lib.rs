@@ -11,7 +11,7 @@ mod space;
 mod summary;
 mod swarm;
 
-pub use cluster::{ClusterConfig, Dissimilarity, WardInput, largest_cluster};
+pub use cluster::{ClusterConfig, Dissimilarity, DistanceScale, WardInput, largest_cluster};
 pub use space::Space;
 pub use summary::{MetricSeries, Stat, SwarmSummary};
 pub use swarm::{circularity, mean_distance, overlap_fraction, polarization};

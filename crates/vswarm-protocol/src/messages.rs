@@ -4,7 +4,7 @@ use serde::{Deserialize, Serialize};
 use vswarm_controller::{Detection, StepOutput};
 
 /// The version of this protocol; both sides refuse any other.
-pub const PROTOCOL_VERSION: u32 = 1;
+pub const PROTOCOL_VERSION: u32 = 2;
 
 /// The largest message either side accepts: a raw 320 x 200 RGB frame with room to spare.
 pub const MAX_MESSAGE_BYTES: usize = 4 << 20;

@@ -16,8 +16,9 @@ pub struct StatusMessage {
     pub wheel_speed_mm_s: [f64; 2],
     /// Wheel contact speeds over the floor (left, right), mm/s to 0.001 mm/s.
     pub ground_speed_mm_s: [f64; 2],
-    /// `vision`, or the avoidance manoeuvre: `back-stop`, `blind-turn-right`, `turn-right`,
-    /// `turn-left`, `forward`.
+    /// `vision`, the avoidance manoeuvre (`back-stop`, `blind-turn-right`, `turn-right`,
+    /// `turn-left`, `forward`), or `hold` (the routine is over and the wheels keep its last
+    /// target until the next vision command).
     pub mode: String,
     /// While avoiding: `robot` or `wall`.
     pub avoidance_cause: Option<String>,

@@ -270,6 +270,7 @@ fn mode_name(mode: Mode) -> &'static str {
         Mode::Avoiding(Manoeuvre::TurnRight) => "turn-right",
         Mode::Avoiding(Manoeuvre::TurnLeft) => "turn-left",
         Mode::Avoiding(Manoeuvre::Forward) => "forward",
+        Mode::Holding(_) => "hold",
     }
 }
 

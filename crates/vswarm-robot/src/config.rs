@@ -137,6 +137,10 @@ fn controller_config(args: &RobotArgs) -> Result<ControllerConfig, String> {
     config.vision = params
         .merged_with_env(|key| std::env::var(key).ok())
         .map_err(|e| format!("environment: {e}"))?;
+    config
+        .detection
+        .apply_onboard_env(|key| std::env::var(key).ok())
+        .map_err(|e| format!("environment: {e}"))?;
     Ok(config)
 }
 

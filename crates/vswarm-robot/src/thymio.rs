@@ -217,7 +217,7 @@ impl Hardware for ThymioHardware {
         self.aseba.set_motors(t.left, t.right)?;
         // The top LEDs show the mode: green following vision, red avoiding.
         let leds = match a.step.mode {
-            Mode::Vision => LEDS_VISION,
+            Mode::Vision | Mode::Holding(_) => LEDS_VISION,
             Mode::Avoiding(_) => LEDS_AVOIDING,
         };
         if self.leds != Some(leds) {

@@ -583,8 +583,8 @@ impl Simulation {
             let out = output.step;
             let was_avoiding = matches!(robot.last.map(|o| o.mode), Some(Mode::Avoiding(_)));
             robot.cause = match out.mode {
-                Mode::Vision => None,
-                Mode::Avoiding(_) if !was_avoiding || out.diagnostics.trigger.is_some() => Some(
+                Mode::Vision | Mode::Holding(_) => None,
+                Mode::Avoiding(_) if !was_avoiding || out.diagnostics.started.is_some() => Some(
                     cause_of(&robot.prox, &robot.readings, threshold)
                         .unwrap_or(robot.cause.unwrap_or(AvoidanceCause::Wall)),
                 ),
@@ -735,7 +735,6 @@ fn onboard_config(base: &ControllerConfig, model: &RobotModel) -> ControllerConf
     c.detection.max_detections = model.detector.max_detections;
     c.detection.frame_width = model.camera.width_px as f64;
     c.detection.frame_height = model.camera.height_px as f64;
-    c.vpf.score_threshold = model.detector.score_threshold;
     c.vpf.image_width = model.camera.width_px as usize;
     c.vpf.image_height = model.camera.height_px as usize;
     c

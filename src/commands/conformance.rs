@@ -1,0 +1,27 @@
+//! `vswarm-twin conformance`: the onboard controller against the robots' reference vectors.
+
+use std::io::Write;
+
+use crate::cli::ConformanceArgs;
+use crate::error::CliError;
+
+pub fn run(args: &ConformanceArgs) -> Result<(), CliError> {
+    let report =
+        vswarm_conformance::run_dir(&args.dir).map_err(|e| CliError::bad_input(e.to_string()))?;
+    let mut out = std::io::stdout().lock();
+    let written = if args.json {
+        serde_json::to_writer(&mut out, &report)
+            .map_err(std::io::Error::other)
+            .and_then(|()| writeln!(out))
+    } else {
+        writeln!(out, "{report}")
+    };
+    written.map_err(|e| CliError::failed(format!("writing the report: {e}")))?;
+    match report.failed {
+        0 => Ok(()),
+        n => Err(CliError::failed(format!(
+            "{n} conformance case{} failed",
+            if n == 1 { "" } else { "s" }
+        ))),
+    }
+}
