@@ -10,7 +10,7 @@ use std::process::{Command, Stdio};
 use std::time::Duration;
 
 use common::{json, vswarm};
-use vswarm_protocol::{RobotMessage, TwinMessage, read_message, write_message};
+use vswarm_protocol::{PROTOCOL_VERSION, RobotMessage, TwinMessage, read_message, write_message};
 use vswarm_record::{FaultMessage, Recording};
 use vswarm_spec::models::models_for_test;
 
@@ -336,7 +336,7 @@ fn the_robot_refuses_a_protocol_version_it_does_not_speak() {
         hello,
         RobotMessage::Hello {
             robot_id: 7,
-            protocol_version: 1,
+            protocol_version: PROTOCOL_VERSION,
             ..
         }
     ));
@@ -351,7 +351,8 @@ fn the_robot_refuses_a_protocol_version_it_does_not_speak() {
     let stderr = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(2), "{stderr}");
     assert!(
-        stderr.contains("protocol version 99") && stderr.contains("only version 1"),
+        stderr.contains("protocol version 99")
+            && stderr.contains(&format!("only version {PROTOCOL_VERSION}")),
         "{stderr}"
     );
 }

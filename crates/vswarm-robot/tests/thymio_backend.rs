@@ -115,14 +115,17 @@ fn the_backend_reads_prox_and_sets_motors_over_dbus_and_reads_camera_frames() {
     let mut frames_seen = Vec::new();
     let mut times = Vec::new();
     const INSTANTS: usize = 60;
-    for _ in 0..INSTANTS {
+    for instant in 0..INSTANTS {
         let sensed = robot.sense().unwrap().unwrap();
         assert_eq!(sensed.prox, [0, 100, 2500, 100, 0, 0, 4000]);
         times.push(sensed.time);
         if let Some(CameraFrame::Raw(f)) = &sensed.camera {
             frames_seen.push(f.get_pixel(10, 10).0);
         }
-        let step: StepOutput = controller.step(sensed.time, &sensed.prox, None);
+        // Empty detections every tenth instant stand in for the vision loop: the avoidance
+        // routine starts only when a vision command arrives.
+        let detections = (instant % 10 == 0).then_some(&[][..]);
+        let step: StepOutput = controller.step(sensed.time, &sensed.prox, detections);
         robot
             .actuate(&Actuation {
                 step: &step,
@@ -144,8 +147,8 @@ fn the_backend_reads_prox_and_sets_motors_over_dbus_and_reads_camera_frames() {
     assert_eq!(motors.len(), 2 * INSTANTS, "two targets per instant");
     assert_eq!(motors[0].0, "motor.left.target");
     assert_eq!(motors[1].0, "motor.right.target");
-    // Prox 2 at 2500 for three samples (0.6 s of instants at 100 Hz) triggers avoidance: the LEDs went from green to red, each
-    // set once.
+    // Prox 2 at 2500 for three samples (0.2 s) triggers, and the next vision command starts the
+    // avoidance: the LEDs went from green to red, each set once.
     assert_eq!(thymio.lock().unwrap().leds, vec![[0, 32, 0], [32, 0, 0]]);
     drop(robot);
     let motors = thymio.lock().unwrap().motors.clone();
