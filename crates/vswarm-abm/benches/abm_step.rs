@@ -6,7 +6,7 @@ use std::hint::black_box;
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use vswarm_abm::{Abm, AbmConfig};
-use vswarm_controller::vision::VisualTerms;
+use vswarm_controller::vision::{EdgeRule, VisualTerms};
 
 fn warmed_up(agents: usize) -> Abm {
     let config = AbmConfig {
@@ -50,7 +50,7 @@ fn retina_terms(c: &mut Criterion) {
     let axis = abm.retina().axis().clone();
     let mut group = c.benchmark_group("retina_terms_320px");
     group.bench_function("precomputed_weights", |b| {
-        b.iter(|| VisualTerms::of(black_box(&axis), black_box(&field)))
+        b.iter(|| VisualTerms::of(black_box(&axis), black_box(&field), EdgeRule::Forward))
     });
     group.bench_function("baseline_direct_trapz", |b| {
         b.iter(|| naive_terms(black_box(axis.angles()), black_box(&field)))

@@ -5,7 +5,7 @@ use std::f64::consts::TAU;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
-use vswarm_controller::vision::VisualTerms;
+use vswarm_controller::vision::{EdgeRule, VisualTerms};
 
 use crate::config::{AbmConfig, ConfigError, UpdateOrder};
 use crate::retina::Retina;
@@ -149,7 +149,7 @@ impl Abm {
 
     fn decide(&mut self, i: usize) -> (f64, f64) {
         self.perceive(i);
-        let terms = VisualTerms::of(self.retina.axis(), &self.field);
+        let terms = VisualTerms::of(self.retina.axis(), &self.field, EdgeRule::Forward);
         let p = &self.config.params;
         (p.dv(self.agents[i].speed, &terms), p.dpsi(&terms))
     }

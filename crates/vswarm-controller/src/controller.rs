@@ -20,7 +20,7 @@ use crate::flocking::{FlockingState, VisionCommand};
 use crate::motors::{MotorCalibration, MotorTargets};
 use crate::params::VisionParams;
 use crate::sentinel::{Sentinel, SentinelConfig, Trigger};
-use crate::vision::{Axis, VisualTerms};
+use crate::vision::{Axis, EdgeRule, VisualTerms};
 use crate::vpf::VpfConfig;
 
 /// Everything that configures the controller; the default is the onboard state at revision
@@ -57,7 +57,7 @@ impl ControllerConfig {
             .iter()
             .filter(|(d, p)| self.vpf.mask_columns(d, p).is_some())
             .count();
-        (VisualTerms::of(axis, field), drawn)
+        (VisualTerms::of(axis, field, EdgeRule::Onboard), drawn)
     }
 }
 

@@ -5,9 +5,10 @@
 //!
 //! With `V` the binary field sampled at angles `phi` and `E` its circular first difference
 //! (`E_i = V_{i+1} - V_i`, the last sample paired with the first; each 0/1 transition counts once,
-//! not divided by the angular step). As onboard, when `V_0 = 1` and `V_last = 0` the difference is
-//! taken backward (`E_i = V_i - V_{i-1}`), so every edge lands one sample later and the wrap-around
-//! edge on the first angle instead of the last:
+//! not divided by the angular step). The robots' onboard code differs in one case
+//! ([`EdgeRule::Onboard`]): when `V_0 = 1` and `V_last = 0` it takes the difference backward
+//! (`E_i = V_i - V_{i-1}`), so every edge lands one sample later and the wrap-around edge on the
+//! first angle instead of the last:
 //!
 //! ```text
 //! dv   = GAM (V0 - v) + ALP0 [ trapz(-V cos phi, phi) + ALP1 sum_i cos(phi_i) E_i^2 ]
@@ -81,6 +82,18 @@ impl Axis {
     }
 }
 
+/// Which sample an edge of the field is counted at.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum EdgeRule {
+    /// Forward circular differences: an edge between samples `i` and `i + 1` counts at `i` (the
+    /// idealised model and its reference).
+    #[default]
+    Forward,
+    /// As the robots' onboard code: forward, except backward differences when the first sample is
+    /// set and the last is not.
+    Onboard,
+}
+
 /// The four field quantities the model's equations need.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct VisualTerms {
@@ -99,7 +112,7 @@ impl VisualTerms {
     ///
     /// # Panics
     /// If `field` and `axis` differ in length (a programming error, not an input error).
-    pub fn of(axis: &Axis, field: &[bool]) -> Self {
+    pub fn of(axis: &Axis, field: &[bool], edges: EdgeRule) -> Self {
         assert_eq!(
             axis.len(),
             field.len(),
@@ -107,7 +120,7 @@ impl VisualTerms {
         );
         let n = field.len();
         let mut terms = VisualTerms::default();
-        let backward = n > 0 && field[0] && !field[n - 1];
+        let backward = edges == EdgeRule::Onboard && n > 0 && field[0] && !field[n - 1];
         for i in 0..n {
             if field[i] {
                 terms.mass_cos -= axis.weighted_cos[i];
@@ -154,7 +167,7 @@ mod tests {
     fn weighted_sums_equal_numpy_style_trapz() {
         let axis = Axis::linspace(-1.3, 2.1, 57);
         let field: Vec<bool> = (0..57).map(|i| (i * 7) % 5 < 2).collect();
-        let terms = VisualTerms::of(&axis, &field);
+        let terms = VisualTerms::of(&axis, &field, EdgeRule::Forward);
         let v: Vec<f64> = field.iter().map(|&b| b as u8 as f64).collect();
         let y_cos: Vec<f64> = axis
             .angles()
@@ -176,17 +189,23 @@ mod tests {
     fn edges_are_circular_and_counted_once() {
         let axis = Axis::linspace(-1.0, 1.0, 5);
         // 0 1 1 0 0: transitions after index 0 and after index 2.
-        let terms = VisualTerms::of(&axis, &[false, true, true, false, false]);
+        let terms = VisualTerms::of(&axis, &[false, true, true, false, false], EdgeRule::Forward);
         let phi = axis.angles();
         assert!((terms.edges_cos - (phi[0].cos() + phi[2].cos())).abs() < 1e-15);
-        // 1 0 0 0 0: V_0 = 1 and V_4 = 0, so backward differences: the edges land on index 1
+        // 1 0 0 0 0: transitions after index 0 and the wrap from index 4 back to 0.
+        let one = [true, false, false, false, false];
+        let terms = VisualTerms::of(&axis, &one, EdgeRule::Forward);
+        assert!((terms.edges_sin - (phi[0].sin() + phi[4].sin())).abs() < 1e-15);
+        // Onboard, V_0 = 1 and V_4 = 0 mean backward differences: the edges land on index 1
         // (after the set sample) and index 0 (the wrap from index 4).
-        let terms = VisualTerms::of(&axis, &[true, false, false, false, false]);
+        let terms = VisualTerms::of(&axis, &one, EdgeRule::Onboard);
         assert!((terms.edges_sin - (phi[0].sin() + phi[1].sin())).abs() < 1e-15);
-        // 0 0 0 0 1: forward differences, the wrap edge on the last index.
-        let terms = VisualTerms::of(&axis, &[false, false, false, false, true]);
-        assert!((terms.edges_sin - (phi[3].sin() + phi[4].sin())).abs() < 1e-15);
-        let empty = VisualTerms::of(&axis, &[false; 5]);
+        // 0 0 0 0 1: forward differences under both rules, the wrap edge on the last index.
+        for rule in [EdgeRule::Forward, EdgeRule::Onboard] {
+            let terms = VisualTerms::of(&axis, &[false, false, false, false, true], rule);
+            assert!((terms.edges_sin - (phi[3].sin() + phi[4].sin())).abs() < 1e-15);
+        }
+        let empty = VisualTerms::of(&axis, &[false; 5], EdgeRule::Forward);
         assert_eq!(empty, VisualTerms::default());
     }
 
@@ -200,7 +219,7 @@ mod tests {
             *f = true;
         }
         let expected: f64 = (150..=250).map(|i| (axis.angles()[i]).cos() * dphi).sum();
-        let terms = VisualTerms::of(&axis, &field);
+        let terms = VisualTerms::of(&axis, &field, EdgeRule::Forward);
         assert!((terms.mass_cos + expected).abs() < 1e-12);
     }
 }
