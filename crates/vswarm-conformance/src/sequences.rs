@@ -6,7 +6,9 @@ use std::collections::BTreeMap;
 use vswarm_robot::{CameraFrame, Onboard, Sensed};
 
 use crate::cases::{SequenceCase, controller_config};
-use crate::compare::{close, runs};
+use vswarm_controller::vpf::set_runs as runs;
+
+use crate::compare::close;
 use crate::report::CaseOutcome;
 
 /// Runs one case of `sequences.jsonl`.

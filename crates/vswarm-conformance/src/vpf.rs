@@ -1,7 +1,9 @@
 //! Single frames: detector outputs to the field and the model's `dv`, `dpsi`.
 
 use crate::cases::{VpfCase, controller_config};
-use crate::compare::{close, runs};
+use vswarm_controller::vpf::set_runs as runs;
+
+use crate::compare::close;
 use crate::report::CaseOutcome;
 
 /// Runs one case of `vpf.jsonl` or `vpf_overlap.jsonl`.

@@ -121,6 +121,27 @@ impl VpfConfig {
     }
 }
 
+/// A field as half-open runs `[start, end)` of set samples, ascending (how recordings, the lockstep
+/// protocol and the reference vectors write fields).
+pub fn set_runs(field: &[bool]) -> Vec<[usize; 2]> {
+    let mut runs = Vec::new();
+    let mut start = None;
+    for (i, &set) in field.iter().enumerate() {
+        match (set, start) {
+            (true, None) => start = Some(i),
+            (false, Some(s)) => {
+                runs.push([s, i]);
+                start = None;
+            }
+            _ => {}
+        }
+    }
+    if let Some(s) = start {
+        runs.push([s, field.len()]);
+    }
+    runs
+}
+
 /// The indices `a[start:end]` selects of an array of `len` elements: negative ends count from the
 /// far end, and both are then limited to `0..=len`.
 fn numpy_slice(start: i64, end: i64, len: i64) -> Range<usize> {
@@ -157,6 +178,12 @@ mod tests {
 
     fn set_samples(field: &[bool]) -> Vec<usize> {
         (0..field.len()).filter(|&i| field[i]).collect()
+    }
+
+    #[test]
+    fn runs_are_half_open() {
+        assert_eq!(set_runs(&[true, true, false, true]), vec![[0, 2], [3, 4]]);
+        assert!(set_runs(&[false; 3]).is_empty());
     }
 
     #[test]

@@ -80,22 +80,10 @@ pub struct Reply {
 impl Reply {
     /// The runs of set samples of `field`, as [`Reply::field_runs`] holds them.
     pub fn runs_of(field: &[bool]) -> Vec<[u32; 2]> {
-        let mut runs = Vec::new();
-        let mut start = None;
-        for (i, &set) in field.iter().enumerate() {
-            match (set, start) {
-                (true, None) => start = Some(i as u32),
-                (false, Some(s)) => {
-                    runs.push([s, i as u32]);
-                    start = None;
-                }
-                _ => {}
-            }
-        }
-        if let Some(s) = start {
-            runs.push([s, field.len() as u32]);
-        }
-        runs
+        vswarm_controller::vpf::set_runs(field)
+            .into_iter()
+            .map(|[a, b]| [a as u32, b as u32])
+            .collect()
     }
 
     /// The field the reply describes (runs reaching past its length are cut there).

@@ -87,26 +87,6 @@ pub(crate) const FAULT_SCHEMA: &str = r#"{
   }
 }"#;
 
-/// Runs of set samples of a binary field.
-pub(crate) fn runs_of(field: &[bool]) -> Vec<[usize; 2]> {
-    let mut runs = Vec::new();
-    let mut start = None;
-    for (i, &set) in field.iter().enumerate() {
-        match (set, start) {
-            (true, None) => start = Some(i),
-            (false, Some(s)) => {
-                runs.push([s, i]);
-                start = None;
-            }
-            _ => {}
-        }
-    }
-    if let Some(s) = start {
-        runs.push([s, field.len()]);
-    }
-    runs
-}
-
 pub(crate) const AVOIDANCE_SCHEMA: &str = r#"{
   "type": "object",
   "title": "vswarm.Avoidance",
@@ -158,15 +138,3 @@ pub(crate) const VISION_SCHEMA: &str = r##"{
     }
   }
 }"##;
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn runs_cover_exactly_the_set_samples() {
-        let f = [true, true, false, false, true, false, true];
-        assert_eq!(runs_of(&f), vec![[0, 2], [4, 5], [6, 7]]);
-        assert!(runs_of(&[false; 4]).is_empty());
-    }
-}

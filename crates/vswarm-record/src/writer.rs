@@ -21,7 +21,7 @@ use vswarm_sim::{
 use crate::frames;
 use crate::messages::{
     AVOIDANCE_SCHEMA, AvoidanceMessage, FAULT_SCHEMA, FaultMessage, LOG_SCHEMA, LogMessage,
-    STATUS_SCHEMA, StatusMessage, VISION_SCHEMA, VisionMessage, runs_of,
+    STATUS_SCHEMA, StatusMessage, VISION_SCHEMA, VisionMessage,
 };
 use crate::pending_file::PendingFile;
 use crate::scene;
@@ -438,7 +438,7 @@ impl Observer for McapRecorder {
                     class: 0,
                 })
                 .collect(),
-            field_runs: runs_of(v.field),
+            field_runs: vswarm_controller::vpf::set_runs(v.field),
             field_len: v.field.len(),
             dv: millionths(v.dv),
             dpsi: millionths(v.dpsi),
