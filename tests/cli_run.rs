@@ -270,3 +270,48 @@ print(json.dumps({"counts": counts, "seed": meta["vswarm-run"]["seed"]}))
     assert_eq!(v["counts"]["/scene"], 1);
     assert_eq!(v["seed"], "0");
 }
+
+#[test]
+fn the_overlap_filter_is_off_by_default_and_switched_as_onboard() {
+    let dir = tempfile::tempdir().unwrap();
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let arena = root.join("arenas/vswarm_9x6.toml");
+    let model = root.join("robot_models/thymio2.toml");
+    let run = |flag: Option<&str>, env: Option<&str>| {
+        let mut args = vec![
+            "run",
+            "--duration",
+            "2",
+            "--no-record",
+            "--json",
+            "--arena",
+            arena.to_str().unwrap(),
+            "--robot-model",
+            model.to_str().unwrap(),
+        ];
+        args.extend(flag);
+        let mut command = Command::new(env!("CARGO_BIN_EXE_vswarm-twin"));
+        command
+            .args(&args)
+            .current_dir(dir.path())
+            .env_remove("OVERLAP_REMOVAL");
+        if let Some(value) = env {
+            command.env("OVERLAP_REMOVAL", value);
+        }
+        command.output().unwrap()
+    };
+    assert_eq!(json(&run(None, None))["overlap_removal"], false);
+    assert_eq!(
+        json(&run(Some("--overlap-removal"), None))["overlap_removal"],
+        true
+    );
+    assert_eq!(json(&run(None, Some("1")))["overlap_removal"], true);
+    assert_eq!(json(&run(None, Some("0")))["overlap_removal"], false);
+    let bad = run(None, Some("yes"));
+    assert_eq!(bad.status.code(), Some(2));
+    let stderr = String::from_utf8_lossy(&bad.stderr);
+    assert!(
+        stderr.contains("OVERLAP_REMOVAL = `yes`") && stderr.contains("integer"),
+        "{stderr}"
+    );
+}
