@@ -136,13 +136,6 @@ fn turn_for(config: &AvoidanceConfig, reading: &Prox) -> Manoeuvre {
     }
 }
 
-/// The reading a trigger acts on.
-fn reading_of(trigger: &Trigger) -> &Prox {
-    match trigger {
-        Trigger::Front(p) | Trigger::Back(p) => p,
-    }
-}
-
 /// The manoeuvre under way and when it started.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 struct Running {
@@ -227,14 +220,14 @@ impl Avoidance {
                 RoutineEvent::Finished(Manoeuvre::Forward)
             }
             (Manoeuvre::TurnRight | Manoeuvre::TurnLeft, Some(t)) => {
-                let next = match decide(config, reading_of(t)) {
+                let next = match decide(config, t.reading()) {
                     Manoeuvre::BackStop => Manoeuvre::Forward,
-                    _ => turn_for(config, reading_of(t)),
+                    _ => turn_for(config, t.reading()),
                 };
                 RoutineEvent::Started(self.begin(next, time))
             }
             (Manoeuvre::Forward, Some(t)) => {
-                RoutineEvent::Started(self.start(config, time, reading_of(t)))
+                RoutineEvent::Started(self.start(config, time, t.reading()))
             }
             _ => RoutineEvent::Continues,
         }

@@ -260,10 +260,9 @@ impl Controller {
         self.held = None;
         match self.unread.take() {
             Some(Some(trigger)) => {
-                let reading = match &trigger {
-                    Trigger::Front(p) | Trigger::Back(p) => *p,
-                };
-                let m = self.avoidance.start(&cfg.avoidance, time, &reading);
+                let m = self
+                    .avoidance
+                    .start(&cfg.avoidance, time, trigger.reading());
                 self.begin_manoeuvre(m);
                 self.last.fate = Some(CommandFate::Avoid);
             }

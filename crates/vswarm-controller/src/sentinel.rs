@@ -36,6 +36,15 @@ pub enum Trigger {
     Back(Prox),
 }
 
+impl Trigger {
+    /// The reading that raised the trigger, which the avoidance routine decides on.
+    pub fn reading(&self) -> &Prox {
+        match self {
+            Trigger::Front(p) | Trigger::Back(p) => p,
+        }
+    }
+}
+
 /// The sentinel's sampling schedule and its window of recent samples.
 ///
 /// The window slides without reset: while an obstacle stays, every sample triggers again. It
