@@ -1,13 +1,22 @@
-//! The robots' object detector: the real SSD MobileNet TFLite model (through tflitec) with the
-//! onboard pre-processing (resize to the model's input without keeping the aspect ratio, BGR
-//! order) and output decoding (tensors found by shape and content, dequantised by their own
-//! parameters). The onboard post-processing (top-9, threshold, scaling, clipping) is the
-//! controller's own, `vswarm_controller::DetectionConfig::postprocess`.
+//! The robots' object detector: the real SSD MobileNet TFLite model, run by LiteRT 2.1.4 (the
+//! default) or TensorFlow Lite 2.6 through tflitec, with the onboard pre-processing (resize to the
+//! model's input without keeping the aspect ratio, BGR order) and output decoding (tensors found
+//! by shape and content, dequantised by their own parameters). The onboard post-processing
+//! (top-9, threshold, scaling, clipping) is the controller's own,
+//! `vswarm_controller::DetectionConfig::postprocess`.
 
+mod engine;
+mod litert;
 mod model;
+mod options;
 mod pool;
 mod preprocess;
+mod quiet;
+mod tflite;
 
+pub use engine::{Element, TensorInfo};
+pub use litert::LIBRARY_VARIABLE;
 pub use model::{Detector, DetectorError};
+pub use options::{Accelerator, DetectorOptions, Kernels, Runtime};
 pub use pool::DetectorPool;
 pub use preprocess::{model_input, resize_bilinear};

@@ -1,14 +1,16 @@
-//! One TFLite interpreter of the detector model and the decoding of its four outputs.
+//! The detector: a model in one runtime, fed the onboard frame preparation, its four outputs
+//! found by shape and content and decoded into boxes.
 
 use std::path::{Path, PathBuf};
 
 use image::RgbImage;
-use tflitec::interpreter::{Interpreter, Options};
-use tflitec::model::Model;
-use tflitec::tensor::DataType;
 use vswarm_controller::Detection;
 
+use crate::engine::{Element, Engine, TensorInfo};
+use crate::litert::LitertEngine;
+use crate::options::{DetectorOptions, Runtime};
 use crate::preprocess::model_input;
+use crate::tflite::TfliteEngine;
 
 /// A model that cannot be loaded or run.
 #[derive(Debug)]
@@ -40,41 +42,35 @@ struct Output {
     values: Vec<f32>,
 }
 
-/// The detector model in one interpreter (single-threaded: parallelism is across robots).
+/// The detector model in one interpreter of one runtime.
 pub struct Detector {
     path: PathBuf,
-    interpreter: Interpreter,
+    options: DetectorOptions,
+    engine: Box<dyn Engine>,
     input_size: u32,
     layout: Option<OutputLayout>,
-    // The interpreter holds the model's weights; keep the model for its lifetime too.
-    _model: Model,
 }
 
 impl Detector {
-    /// Loads the model at `path` and checks its input: one uint8 image [1, S, S, 3].
-    pub fn load(path: &Path) -> Result<Self, DetectorError> {
+    /// Loads the model at `path` in the runtime `options` name and checks it is the detector:
+    /// one uint8 image [1, S, S, 3] in, four outputs (boxes, scores, classes, count) out, each in a
+    /// buffer exactly as large as its compiled layout.
+    pub fn load(path: &Path, options: &DetectorOptions) -> Result<Self, DetectorError> {
         let fail = |message: String| DetectorError {
             model: path.to_path_buf(),
             message,
         };
+        options.check().map_err(fail)?;
         if !path.is_file() {
             return Err(fail("no such model file".into()));
         }
-        let path_str = path
-            .to_str()
-            .ok_or_else(|| fail("path is not UTF-8".into()))?;
-        let model = Model::new(path_str).map_err(|e| fail(format!("not a TFLite model: {e}")))?;
-        let options = Options { thread_count: 1 };
-        let interpreter = Interpreter::new(&model, Some(options))
-            .map_err(|e| fail(format!("cannot create an interpreter: {e}")))?;
-        interpreter
-            .allocate_tensors()
-            .map_err(|e| fail(format!("cannot allocate tensors: {e}")))?;
-        let input = interpreter
-            .input(0)
-            .map_err(|e| fail(format!("no input tensor: {e}")))?;
-        let dims = input.shape().dimensions().clone();
-        if input.data_type() != DataType::Uint8
+        let engine: Box<dyn Engine> = match options.runtime {
+            Runtime::Litert => Box::new(LitertEngine::load(path, options).map_err(fail)?),
+            Runtime::Tflitec => Box::new(TfliteEngine::load(path, options.threads).map_err(fail)?),
+        };
+        let input = engine.input();
+        let dims = &input.dims;
+        if input.element != Element::Uint8
             || dims.len() != 4
             || dims[0] != 1
             || dims[1] != dims[2]
@@ -82,17 +78,11 @@ impl Detector {
         {
             return Err(fail(format!(
                 "input is {:?} {dims:?}; expected a uint8 image [1, S, S, 3]",
-                input.data_type()
+                input.element
             )));
         }
-        let shapes = (0..interpreter.output_tensor_count())
-            .map(|i| {
-                interpreter
-                    .output(i)
-                    .map(|t| t.shape().dimensions().clone())
-                    .map_err(|e| fail(format!("no output {i}: {e}")))
-            })
-            .collect::<Result<Vec<_>, _>>()?;
+        let input_size = dims[1] as u32;
+        let shapes: Vec<Vec<usize>> = engine.outputs().iter().map(|o| o.dims.clone()).collect();
         if shapes.len() != 4 || roles_by_shape(&shapes).is_none() {
             return Err(fail(format!(
                 "{} outputs of shapes {shapes:?}; expected 4: boxes [1, N, 4], scores and \
@@ -100,18 +90,58 @@ impl Detector {
                 shapes.len()
             )));
         }
+        for tensor in engine.outputs().iter().chain([engine.input()]) {
+            if tensor.layout_bytes() != Some(tensor.buffer_bytes) {
+                return Err(fail(format!(
+                    "tensor '{}' ({:?} {:?}) has a buffer of {} bytes; its layout needs {:?}",
+                    tensor.name, tensor.element, tensor.dims, tensor.buffer_bytes,
+                    tensor.layout_bytes()
+                )));
+            }
+        }
         Ok(Self {
             path: path.to_path_buf(),
-            input_size: dims[1] as u32,
-            interpreter,
+            options: *options,
+            engine,
+            input_size,
             layout: None,
-            _model: model,
         })
     }
 
     /// Side of the model's square input, px.
     pub fn input_size(&self) -> u32 {
         self.input_size
+    }
+
+    /// How this detector runs.
+    pub fn options(&self) -> &DetectorOptions {
+        &self.options
+    }
+
+    /// The model's input tensor as compiled.
+    pub fn input_tensor(&self) -> &TensorInfo {
+        self.engine.input()
+    }
+
+    /// The model's output tensors as compiled, in the graph's order.
+    pub fn output_tensors(&self) -> &[TensorInfo] {
+        self.engine.outputs()
+    }
+
+    /// The values the decoding reads of each output (in the graph's order): 4 N of the boxes,
+    /// N of the scores and of the classes, 1 of the count, for the layouts' N.
+    pub fn values_read(&self) -> Vec<usize> {
+        let shapes: Vec<Vec<usize>> = self.output_tensors().iter().map(|o| o.dims.clone()).collect();
+        let mut read = vec![0; shapes.len()];
+        if let Some((boxes, count, pair)) = roles_by_shape(&shapes) {
+            let slots = shapes[boxes][1];
+            read[boxes] = 4 * slots;
+            read[count] = 1;
+            for i in pair {
+                read[i] = slots;
+            }
+        }
+        read
     }
 
     /// The model's raw detections (normalised boxes, every slot of the output, best first as
@@ -122,15 +152,17 @@ impl Detector {
             message,
         };
         let input = model_input(unwarped, self.input_size);
-        self.interpreter
-            .copy(&input[..], 0)
-            .map_err(|e| fail(format!("cannot set the input: {e}")))?;
-        self.interpreter
-            .invoke()
-            .map_err(|e| fail(format!("inference failed: {e}")))?;
-        let outputs = (0..4)
-            .map(|i| self.output(i))
-            .collect::<Result<Vec<_>, _>>()?;
+        let values = self.engine.run(&input).map_err(fail)?;
+        let outputs: Vec<Output> = self
+            .engine
+            .outputs()
+            .iter()
+            .zip(values)
+            .map(|(info, values)| Output {
+                dims: info.dims.clone(),
+                values,
+            })
+            .collect();
         let layout = identify(&outputs, self.layout).ok_or_else(|| {
             let shapes: Vec<&Vec<usize>> = outputs.iter().map(|o| &o.dims).collect();
             fail(format!(
@@ -152,37 +184,6 @@ impl Detector {
                 class: classes[i].round().max(0.0) as u32,
             })
             .collect())
-    }
-
-    fn output(&self, index: usize) -> Result<Output, DetectorError> {
-        let fail = |message: String| DetectorError {
-            model: self.path.clone(),
-            message,
-        };
-        let tensor = self
-            .interpreter
-            .output(index)
-            .map_err(|e| fail(format!("no output {index}: {e}")))?;
-        let dims = tensor.shape().dimensions().clone();
-        let values = match tensor.data_type() {
-            DataType::Uint8 => {
-                let q = tensor.quantization_parameters();
-                let (scale, zero) = q.map_or((1.0, 0), |q| (q.scale, q.zero_point));
-                let (scale, zero) = if scale == 0.0 {
-                    (1.0, 0)
-                } else {
-                    (scale, zero)
-                };
-                tensor
-                    .data::<u8>()
-                    .iter()
-                    .map(|&v| scale * (v as i32 - zero) as f32)
-                    .collect()
-            }
-            DataType::Float32 => tensor.data::<f32>().to_vec(),
-            other => return Err(fail(format!("output {index} has type {other:?}"))),
-        };
-        Ok(Output { dims, values })
     }
 }
 

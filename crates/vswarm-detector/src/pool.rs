@@ -6,23 +6,28 @@ use std::sync::Mutex;
 use image::RgbImage;
 use vswarm_controller::Detection;
 
-use crate::{Detector, DetectorError};
+use crate::{Detector, DetectorError, DetectorOptions};
 
-/// A fixed set of interpreters of one model. Results do not depend on which interpreter ran a
-/// frame: each runs single-threaded and deterministically.
+/// A fixed set of interpreters of one model, one per worker thread. Results do not depend on
+/// which interpreter ran a frame, nor on how many there are: each runs deterministically.
 pub struct DetectorPool {
     detectors: Vec<Mutex<Detector>>,
 }
 
 impl DetectorPool {
-    /// `workers` interpreters of the model at `path` (at least one).
-    pub fn load(path: &Path, workers: usize) -> Result<Self, DetectorError> {
+    /// `workers` interpreters of the model at `path` (at least one), each run as `options` say.
+    pub fn load(
+        path: &Path,
+        options: &DetectorOptions,
+        workers: usize,
+    ) -> Result<Self, DetectorError> {
         let detectors = (0..workers.max(1))
-            .map(|_| Detector::load(path).map(Mutex::new))
+            .map(|_| Detector::load(path, options).map(Mutex::new))
             .collect::<Result<_, _>>()?;
         Ok(Self { detectors })
     }
 
+    /// Interpreters in the pool.
     pub fn workers(&self) -> usize {
         self.detectors.len()
     }

@@ -1,9 +1,10 @@
-//! The shared detector model runs through the onboard pipeline; bad model files are refused.
+//! The shared detector model runs through the onboard pipeline in both runtimes, its outputs fit
+//! their buffers, and bad model files are refused.
 
 use std::path::Path;
 
 use image::RgbImage;
-use vswarm_detector::{Detector, DetectorPool};
+use vswarm_detector::{Detector, DetectorOptions, DetectorPool, Element, Kernels, Runtime};
 use vswarm_spec::models::models_for_test;
 
 const MODEL: &str = "thymio_ssd_fpnlite320_unwarped_uint8.tflite";
@@ -19,47 +20,141 @@ fn frame(seed: u32) -> RgbImage {
     })
 }
 
+const RUNTIMES: [Runtime; 2] = [Runtime::Litert, Runtime::Tflitec];
+
+fn options(runtime: Runtime) -> DetectorOptions {
+    DetectorOptions {
+        runtime,
+        ..DetectorOptions::default()
+    }
+}
+
 #[test]
 fn the_model_decodes_to_valid_detections_deterministically_in_any_pool() {
     let Some(dir) = models_for_test(root(), MODEL, "detector") else {
         return;
     };
-    let mut detector = Detector::load(&dir.join(MODEL)).unwrap();
-    assert_eq!(detector.input_size(), 320);
     let frames: Vec<RgbImage> = (0..4).map(frame).collect();
-    let sequential: Vec<_> = frames.iter().map(|f| detector.detect(f).unwrap()).collect();
-    for detections in &sequential {
-        assert!(detections.len() <= 10);
-        for d in detections {
-            assert!((0.0..=1.0).contains(&d.score), "{d:?}");
-            assert!(d.class <= 1, "{d:?}");
-            assert!(d.xmin <= d.xmax + 1e-6 && d.ymin <= d.ymax + 1e-6, "{d:?}");
-        }
-        assert!(detections.windows(2).all(|w| w[0].score >= w[1].score));
-    }
-    let pool = DetectorPool::load(&dir.join(MODEL), 2).unwrap();
     let refs: Vec<&RgbImage> = frames.iter().collect();
-    assert_eq!(pool.detect_all(&refs).unwrap(), sequential);
+    for runtime in RUNTIMES {
+        let mut detector = Detector::load(&dir.join(MODEL), &options(runtime)).unwrap();
+        assert_eq!(detector.input_size(), 320);
+        let sequential: Vec<_> = frames.iter().map(|f| detector.detect(f).unwrap()).collect();
+        for detections in &sequential {
+            assert!(detections.len() <= 10);
+            for d in detections {
+                assert!((0.0..=1.0).contains(&d.score), "{runtime}: {d:?}");
+                assert!(d.class <= 1, "{runtime}: {d:?}");
+                assert!(
+                    d.xmin <= d.xmax + 1e-6 && d.ymin <= d.ymax + 1e-6,
+                    "{runtime}: {d:?}"
+                );
+            }
+            assert!(detections.windows(2).all(|w| w[0].score >= w[1].score));
+        }
+        for workers in [1, 2, 3] {
+            let pool = DetectorPool::load(&dir.join(MODEL), &options(runtime), workers).unwrap();
+            assert_eq!(pool.detect_all(&refs).unwrap(), sequential, "{runtime} x{workers}");
+        }
+    }
+}
+
+#[test]
+fn litert_gives_the_same_detections_on_one_thread_and_on_two() {
+    let Some(dir) = models_for_test(root(), MODEL, "detector") else {
+        return;
+    };
+    let frames: Vec<RgbImage> = (0..3).map(frame).collect();
+    let run = |threads| {
+        let options = DetectorOptions {
+            threads,
+            ..DetectorOptions::default()
+        };
+        let mut detector = Detector::load(&dir.join(MODEL), &options).unwrap();
+        frames
+            .iter()
+            .map(|f| detector.detect(f).unwrap())
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(run(1), run(2));
+}
+
+/// LiteRT's post-processing outputs are declared with shape `[]`: buffers sized from that would
+/// be 1 byte and overrun. Every buffer must be as large as the compiled layout and as what the
+/// decoding reads.
+#[test]
+fn every_output_buffer_holds_exactly_what_the_decoding_reads() {
+    let Some(dir) = models_for_test(root(), MODEL, "detector") else {
+        return;
+    };
+    for runtime in RUNTIMES {
+        let detector = Detector::load(&dir.join(MODEL), &options(runtime)).unwrap();
+        let outputs = detector.output_tensors();
+        let read = detector.values_read();
+        let mut dims: Vec<Vec<usize>> = outputs.iter().map(|o| o.dims.clone()).collect();
+        dims.sort();
+        assert_eq!(dims, [vec![1], vec![1, 10], vec![1, 10], vec![1, 10, 4]], "{runtime}");
+        for (tensor, values) in outputs.iter().zip(read) {
+            assert_eq!(tensor.element, Element::Uint8, "{runtime} {}", tensor.name);
+            assert_eq!(tensor.buffer_bytes, values, "{runtime} {}", tensor.name);
+            assert_eq!(tensor.layout_bytes(), Some(values), "{runtime} {}", tensor.name);
+            assert!(tensor.quantization.is_some(), "{runtime} {}", tensor.name);
+        }
+        let input = detector.input_tensor();
+        assert_eq!(input.buffer_bytes, 320 * 320 * 3, "{runtime}");
+    }
+}
+
+#[test]
+fn litert_kernel_modes_all_detect_the_same_objects() {
+    let Some(dir) = models_for_test(root(), MODEL, "detector") else {
+        return;
+    };
+    let frame = frame(1);
+    let count_above = |kernels| {
+        let options = DetectorOptions {
+            kernels,
+            ..DetectorOptions::default()
+        };
+        let mut detector = Detector::load(&dir.join(MODEL), &options).unwrap();
+        assert_eq!(detector.options().kernels, kernels);
+        let detections = detector.detect(&frame).unwrap();
+        assert_eq!(detections.len(), 10, "{kernels}: every slot is decoded");
+        detections
+    };
+    let xnnpack = count_above(Kernels::Xnnpack);
+    let builtin = count_above(Kernels::Builtin);
+    for (a, b) in xnnpack.iter().zip(&builtin) {
+        assert!((a.score - b.score).abs() < 0.1, "{a:?} {b:?}");
+    }
 }
 
 #[test]
 fn missing_and_foreign_model_files_are_named() {
-    let err = Detector::load(Path::new("/nonexistent/model.tflite"))
-        .err()
-        .unwrap();
-    assert_eq!(
-        err.to_string(),
-        "/nonexistent/model.tflite: no such model file"
-    );
+    for runtime in RUNTIMES {
+        let err = Detector::load(Path::new("/nonexistent/model.tflite"), &options(runtime))
+            .err()
+            .unwrap();
+        assert_eq!(
+            err.to_string(),
+            "/nonexistent/model.tflite: no such model file"
+        );
+    }
     let dir = std::env::temp_dir().join(format!("vswarm-det-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let junk = dir.join("junk.tflite");
     std::fs::write(&junk, b"not a flatbuffer").unwrap();
-    let err = Detector::load(&junk).err().unwrap().to_string();
-    assert!(
-        err.contains("junk.tflite") && err.contains("not a TFLite model"),
-        "{err}"
-    );
+    for runtime in RUNTIMES {
+        let err = Detector::load(&junk, &options(runtime))
+            .err()
+            .unwrap()
+            .to_string();
+        assert!(
+            err.contains("junk.tflite") && err.contains("not a TFLite model"),
+            "{runtime}: {err}"
+        );
+        assert_eq!(err.lines().count(), 1, "{err}");
+    }
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
@@ -91,6 +186,19 @@ fn subgraph_io(buf: &[u8]) -> (usize, usize) {
     (inputs, outputs)
 }
 
+/// Drops Model.signature_defs (field 7) by clearing its vtable slot, so that runtimes take the
+/// model's inputs and outputs from its subgraph (LiteRT would refuse a subgraph that disagrees
+/// with its signature before the detector sees the outputs).
+fn without_signatures(buf: &mut [u8]) {
+    let model = follow(buf, 0);
+    let vtable = (model as i64 - i32::from_le_bytes(buf[model..model + 4].try_into().unwrap()) as i64)
+        as usize;
+    let slot = vtable + 4 + 2 * 7;
+    if slot + 2 <= vtable + u16::from_le_bytes(buf[vtable..vtable + 2].try_into().unwrap()) as usize {
+        buf[slot..slot + 2].copy_from_slice(&[0, 0]);
+    }
+}
+
 #[test]
 fn models_with_unexpected_outputs_are_refused_naming_their_shapes() {
     let Some(dir) = models_for_test(root(), MODEL, "detector") else {
@@ -104,29 +212,41 @@ fn models_with_unexpected_outputs_are_refused_naming_their_shapes() {
 
     // One output fewer: the vector's length word says 3.
     let mut three = original.clone();
+    without_signatures(&mut three);
     three[outputs..outputs + 4].copy_from_slice(&3u32.to_le_bytes());
     let path = out.join("three_outputs.tflite");
     std::fs::write(&path, &three).unwrap();
-    let err = Detector::load(&path).err().unwrap().to_string();
-    assert!(
-        err.contains("three_outputs.tflite")
-            && err.contains("3 outputs")
-            && err.contains("expected 4"),
-        "{err}"
-    );
+    for runtime in RUNTIMES {
+        let err = Detector::load(&path, &options(runtime))
+            .err()
+            .unwrap()
+            .to_string();
+        assert!(
+            err.contains("three_outputs.tflite")
+                && err.contains("3 outputs")
+                && err.contains("expected 4"),
+            "{runtime}: {err}"
+        );
+    }
 
     // Four outputs, but the first is the input image.
     let mut image_out = original.clone();
+    without_signatures(&mut image_out);
     let input_tensor = original[inputs + 4..inputs + 8].to_vec();
     image_out[outputs + 4..outputs + 8].copy_from_slice(&input_tensor);
     let path = out.join("image_output.tflite");
     std::fs::write(&path, &image_out).unwrap();
-    let err = Detector::load(&path).err().unwrap().to_string();
-    assert!(
-        err.contains("image_output.tflite")
-            && err.contains("[1, 320, 320, 3]")
-            && err.contains("boxes [1, N, 4]"),
-        "{err}"
-    );
+    for runtime in RUNTIMES {
+        let err = Detector::load(&path, &options(runtime))
+            .err()
+            .unwrap()
+            .to_string();
+        assert!(
+            err.contains("image_output.tflite")
+                && err.contains("[1, 320, 320, 3]")
+                && err.contains("boxes [1, N, 4]"),
+            "{runtime}: {err}"
+        );
+    }
     std::fs::remove_dir_all(&out).unwrap();
 }

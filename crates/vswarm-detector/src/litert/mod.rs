@@ -1,0 +1,8 @@
+//! The LiteRT 2.1.4 runtime: `libLiteRt.so` opened at run time through litert-sys's C API.
+
+mod api;
+mod engine;
+mod library;
+
+pub(crate) use engine::LitertEngine;
+pub use library::LIBRARY_VARIABLE;
