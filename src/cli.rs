@@ -3,6 +3,7 @@
 use std::path::PathBuf;
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
+use vswarm_detector::DetectorArgs;
 
 /// A physics-based digital twin of a purely vision-based swarm of Thymio II robots, with the
 /// idealised agent-based model of the paper beside it.
@@ -29,6 +30,10 @@ pub enum Command {
     /// Render random scenes in the arena, run the real detector on them and report precision,
     /// recall and mean IoU against the renderer's ground truth, by distance band and truncation.
     VisionEval(VisionEvalArgs),
+    /// Render random scenes and run two detector runtimes on the same frames: in how many frames
+    /// they give the same detections above the onboard threshold, and how far scores and boxes
+    /// move.
+    DetectorAgreement(DetectorAgreementArgs),
     /// Software in the loop: the `run` job with every robot's controller in its own process of the
     /// onboard binary, stepped in lockstep with the world over Unix sockets.
     Sil(SilArgs),
@@ -319,6 +324,36 @@ pub struct VisionEvalArgs {
 }
 
 #[derive(Debug, Args)]
+pub struct DetectorAgreementArgs {
+    /// Number of random scenes (one frame each), at least 1.
+    #[arg(long, default_value = "200", value_parser = parse_count, allow_negative_numbers = true)]
+    pub frames: u64,
+
+    /// Seed of the scenes, the room's layout and the sensor noise.
+    #[arg(long, default_value = "0")]
+    pub seed: u64,
+
+    /// The runtime compared with the one --detector-runtime selects (on one thread).
+    #[arg(long, value_name = "NAME", default_value = "tflitec")]
+    pub against: vswarm_detector::Runtime,
+
+    /// Arena description (TOML).
+    #[arg(long, value_name = "FILE", default_value = "arenas/vswarm_9x6.toml")]
+    pub arena: PathBuf,
+
+    /// Robot model (TOML).
+    #[arg(long, value_name = "FILE", default_value = "robot_models/thymio2.toml")]
+    pub robot_model: PathBuf,
+
+    /// Print the report as one JSON object.
+    #[arg(long)]
+    pub json: bool,
+
+    #[command(flatten)]
+    pub render: RenderArgs,
+}
+
+#[derive(Debug, Args)]
 pub struct CalibrateArgs {
     /// Model directory holding calibration/robotN_unwarp_maps.npz [default: ../shared/models
     /// beside the project, or $VSWARM_MODELS].
@@ -375,6 +410,14 @@ pub struct RenderArgs {
     /// Directory of the robots' fitted cameras (robotN.toml); robot i uses the (i mod n)-th.
     #[arg(long, value_name = "DIR", default_value = "robot_models/calibration")]
     pub calibrations: PathBuf,
+
+    #[command(flatten)]
+    pub detector: DetectorArgs,
+
+    /// Detector interpreters that detect a camera tick's frames together [default: one per
+    /// core]; results do not depend on it.
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u16).range(1..=256))]
+    pub detector_workers: Option<u16>,
 }
 
 #[derive(Debug, Args)]

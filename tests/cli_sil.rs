@@ -108,33 +108,41 @@ fn sil_with_the_real_detector_in_the_robots_matches_the_in_process_pipeline() {
     let dir = tempfile::tempdir().unwrap();
     let bin = own_robot_bin(dir.path());
     let model = models.join(MODEL);
-    let common = [
-        "--vision",
-        "render+detector",
-        "--model",
-        model.to_str().unwrap(),
-        "--duration",
-        "2",
-        "--robots",
-        "3",
-        "--seed",
-        "2",
-        "--frame-record-hz",
-        "0",
-    ];
-    let (_, [a, b]) = run_and_sil(dir.path(), &bin, &common);
-    assert_eq!(largest_pose_difference(&a, &b), 0.0);
-    assert_eq!(
-        a.vision, b.vision,
-        "the robots' own detections equal the twin's"
-    );
-    let detections: usize = b
-        .vision
-        .values()
-        .flatten()
-        .map(|v| v.detections.len())
-        .sum();
-    assert!(detections > 0, "the detector found nothing in 2 s");
+    // The same runtime on both sides: the robots get the twin's detector flags.
+    for runtime in ["litert", "tflitec"] {
+        let common = [
+            "--vision",
+            "render+detector",
+            "--model",
+            model.to_str().unwrap(),
+            "--detector-runtime",
+            runtime,
+            "--duration",
+            "2",
+            "--robots",
+            "3",
+            "--seed",
+            "2",
+            "--frame-record-hz",
+            "0",
+        ];
+        let (_, [a, b]) = run_and_sil(dir.path(), &bin, &common);
+        assert_eq!(largest_pose_difference(&a, &b), 0.0, "{runtime}");
+        assert_eq!(
+            a.vision, b.vision,
+            "{runtime}: the robots' own detections equal the twin's"
+        );
+        let detections: usize = b
+            .vision
+            .values()
+            .flatten()
+            .map(|v| v.detections.len())
+            .sum();
+        assert!(
+            detections > 0,
+            "{runtime}: the detector found nothing in 2 s"
+        );
+    }
 }
 
 fn faults(recording: &Path) -> Vec<FaultMessage> {

@@ -9,11 +9,10 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use indicatif::{ProgressBar, ProgressStyle};
 use vswarm_dataset::eval::eval_dataset;
 use vswarm_dataset::{DatasetCamera, DatasetSpec, End, Progress, Split, Target, generate};
-use vswarm_detector::DetectorPool;
 use vswarm_spec::{load_arena, load_robot_model};
 
 use super::project_files::resolve;
-use super::render_rig::{detector_model_path, robot_camera_files, robot_cameras};
+use super::render_rig::{load_detector_pool, robot_camera_files, robot_cameras};
 use super::vision_params::write_json;
 use crate::cli::{DatasetAction, DatasetArgs, DatasetEvalArgs, SplitArg};
 use crate::error::CliError;
@@ -139,10 +138,7 @@ pub fn run(args: &DatasetArgs) -> Result<(), CliError> {
 fn run_eval(args: &DatasetEvalArgs) -> Result<(), CliError> {
     let model = load_robot_model(&resolve(&args.robot_model))
         .map_err(|e| CliError::bad_input(e.to_string()))?;
-    let path = detector_model_path(&args.render, &model);
-    let workers = std::thread::available_parallelism().map_or(1, |n| n.get());
-    let pool =
-        DetectorPool::load(&path, workers).map_err(|e| CliError::bad_input(e.to_string()))?;
+    let pool = load_detector_pool(&args.render, &model)?;
     let splits: Vec<Split> = if args.split.is_empty() {
         Split::ALL.to_vec()
     } else {

@@ -5,6 +5,7 @@ mod analyze;
 mod calibrate;
 mod conformance;
 mod dataset;
+mod detector_agreement;
 mod project_files;
 mod render_rig;
 mod run;
@@ -26,6 +27,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Command::Analyze(args) => analyze::run(&args),
         Command::Calibrate(args) => calibrate::run(&args),
         Command::VisionEval(args) => vision_eval::run(&args),
+        Command::DetectorAgreement(args) => detector_agreement::run(&args),
         Command::Sil(args) => sil::run(&args),
         Command::View(args) => view::run(&args),
         Command::Sweep(args) => sweep::run(&args),

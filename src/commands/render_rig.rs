@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 
 use vswarm_camera::{FrameCamera, UnwarpMaps};
 use vswarm_controller::DetectionConfig;
-use vswarm_detector::DetectorPool;
+use vswarm_detector::{Detector, DetectorOptions, DetectorPool};
 use vswarm_render::{Look, RobotCamera, Scene, SceneOptions};
 use vswarm_sim::RenderRig;
 use vswarm_spec::models::{MODELS_ENV, models_dir};
@@ -30,6 +30,31 @@ pub fn detector_model_path(args: &RenderArgs, model: &RobotModel) -> PathBuf {
         (Some(dir), Some(name)) => PathBuf::from(dir).join(name),
         _ => project_root().join(configured),
     }
+}
+
+/// The detector settings of the command line, checked.
+pub fn detector_options(args: &RenderArgs) -> Result<DetectorOptions, CliError> {
+    args.detector.options().map_err(CliError::bad_input)
+}
+
+/// One interpreter of the detector the command line selects.
+pub fn load_detector(args: &RenderArgs, model: &RobotModel) -> Result<Detector, CliError> {
+    Detector::load(&detector_model_path(args, model), &detector_options(args)?)
+        .map_err(|e| CliError::bad_input(e.to_string()))
+}
+
+/// The pool of detectors the command line selects: `--detector-workers`, else one per core.
+pub fn load_detector_pool(args: &RenderArgs, model: &RobotModel) -> Result<DetectorPool, CliError> {
+    let workers = args.detector_workers.map_or_else(
+        || std::thread::available_parallelism().map_or(1, |n| n.get()),
+        usize::from,
+    );
+    DetectorPool::load(
+        &detector_model_path(args, model),
+        &detector_options(args)?,
+        workers,
+    )
+    .map_err(|e| CliError::bad_input(e.to_string()))
 }
 
 /// One robot's camera files: its fitted calibration and, when the model directory has them, its
@@ -132,7 +157,7 @@ pub fn onboard_detection(model: &RobotModel) -> DetectionConfig {
     }
 }
 
-/// The rig of a rendered run; `with_detector` loads one interpreter per core.
+/// The rig of a rendered run; `with_detector` loads the detector pool.
 pub fn render_rig(
     args: &RenderArgs,
     arena: &Arena,
@@ -141,9 +166,7 @@ pub fn render_rig(
     with_detector: bool,
 ) -> Result<RenderRig, CliError> {
     let detector = if with_detector {
-        let path = detector_model_path(args, model);
-        let workers = std::thread::available_parallelism().map_or(1, |n| n.get());
-        Some(DetectorPool::load(&path, workers).map_err(|e| CliError::bad_input(e.to_string()))?)
+        Some(load_detector_pool(args, model)?)
     } else {
         None
     };

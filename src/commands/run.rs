@@ -15,7 +15,7 @@ use vswarm_sim::{
 use vswarm_spec::{load_arena, load_robot_model, load_scenario};
 
 use super::project_files::resolve;
-use super::render_rig::render_rig;
+use super::render_rig::{detector_options, render_rig};
 use super::summary_table::write_table;
 use super::vision_params::{vision_params, write_json};
 use crate::cli::{CompressionArg, RunArgs, VisionArg};
@@ -37,6 +37,8 @@ struct RunReport {
     beta0: f64,
     /// Whether the onboard overlap filter was on.
     overlap_removal: bool,
+    /// The detector runtime and its settings, when frames go through the detector.
+    detector: Option<String>,
     interrupted: bool,
     /// The same metrics over the samples at which no robot was avoiding a wall.
     without_wall_avoidance: Option<SwarmSummary>,
@@ -78,6 +80,9 @@ pub fn run_with(
         model.detector.errors.enabled = true;
     }
     let mut config = sim_config(args)?;
+    let detector = (config.vision == VisionSource::RenderDetector)
+        .then(|| detector_options(&args.render).map(|o| o.to_string()))
+        .transpose()?;
     let detector_in_twin = attach.is_none();
     if !detector_in_twin && config.vision == VisionSource::RenderDetector {
         config.vision = VisionSource::RenderGt;
@@ -181,6 +186,7 @@ pub fn run_with(
         alpha0: config.controller.vision.alpha0(),
         beta0: config.controller.vision.bet0,
         overlap_removal: config.controller.detection.overlap_removal,
+        detector,
         interrupted,
         without_wall_avoidance: summary.without_wall_avoidance,
         steps_without_wall_avoidance: summary.samples_without_wall_avoidance,

@@ -4,10 +4,11 @@
 use std::sync::Arc;
 use std::time::Duration;
 
+use vswarm_detector::DetectorArgs;
 use vswarm_sil::{FleetOptions, RobotFleet};
 use vswarm_sim::{RemoteBrains, Simulation};
 
-use super::render_rig::{detector_model_path, robot_camera_files};
+use super::render_rig::{detector_model_path, detector_options, robot_camera_files};
 use super::run::run_with;
 use crate::cli::{RunArgs, SilArgs, VisionArg};
 use crate::error::CliError;
@@ -38,6 +39,7 @@ pub fn run(args: &SilArgs) -> Result<(), CliError> {
             let model = detector_model_path(&run.render, sim.model());
             common_args.push("--model".into());
             common_args.push(model.display().to_string());
+            common_args.extend(DetectorArgs::to_flags(&detector_options(&run.render)?));
             cameras = robot_camera_files(&run.render)?;
             if cameras.is_empty() {
                 return Err(CliError::bad_input(format!(

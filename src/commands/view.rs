@@ -5,13 +5,12 @@ use image::{Rgb, RgbImage};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use vswarm_controller::PixelBox;
-use vswarm_detector::Detector;
 use vswarm_eval::random_scene;
 use vswarm_render::{Instance, Look, render_view};
 use vswarm_spec::{load_arena, load_robot_model};
 
 use super::project_files::resolve;
-use super::render_rig::{detector_model_path, onboard_detection, robot_cameras, seeded_scene};
+use super::render_rig::{load_detector, onboard_detection, robot_cameras, seeded_scene};
 use crate::cli::ViewArgs;
 use crate::error::CliError;
 
@@ -31,10 +30,7 @@ pub fn run(args: &ViewArgs) -> Result<(), CliError> {
     let mut detector = if args.no_detector {
         None
     } else {
-        Some(
-            Detector::load(&detector_model_path(&args.render, &model))
-                .map_err(|e| CliError::bad_input(e.to_string()))?,
-        )
+        Some(load_detector(&args.render, &model)?)
     };
     let mut rng = ChaCha8Rng::seed_from_u64(args.seed);
     let layout = random_scene(&arena, args.robots as usize, &mut rng);

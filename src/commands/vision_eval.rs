@@ -4,13 +4,13 @@
 use std::io::Write;
 
 use indicatif::{ProgressBar, ProgressStyle};
-use vswarm_detector::DetectorPool;
+use serde::Serialize;
 use vswarm_eval::{BandReport, EvalReport, evaluate};
 use vswarm_render::Look;
 use vswarm_spec::{load_arena, load_robot_model};
 
 use super::project_files::resolve;
-use super::render_rig::{detector_model_path, onboard_detection, robot_cameras, seeded_scene};
+use super::render_rig::{load_detector_pool, onboard_detection, robot_cameras, seeded_scene};
 use super::vision_params::write_json;
 use crate::cli::VisionEvalArgs;
 use crate::error::CliError;
@@ -21,9 +21,7 @@ pub fn run(args: &VisionEvalArgs) -> Result<(), CliError> {
     let model = load_robot_model(&resolve(&args.robot_model))
         .map_err(|e| CliError::bad_input(e.to_string()))?;
     let cameras = robot_cameras(&args.render, &model)?;
-    let workers = std::thread::available_parallelism().map_or(1, |n| n.get());
-    let pool = DetectorPool::load(&detector_model_path(&args.render, &model), workers)
-        .map_err(|e| CliError::bad_input(e.to_string()))?;
+    let pool = load_detector_pool(&args.render, &model)?;
     let scene = seeded_scene(&arena, &model, args.seed);
     let onboard = onboard_detection(&model);
     let progress = ProgressBar::new(args.scenes);
@@ -44,12 +42,27 @@ pub fn run(args: &VisionEvalArgs) -> Result<(), CliError> {
     .map_err(|e| CliError::failed(e.to_string()))?;
     progress.finish_and_clear();
     let mut out = std::io::stdout().lock();
+    let detector = pool.options().to_string();
     let result = if args.json {
-        write_json(&mut out, &report)
+        write_json(
+            &mut out,
+            &Labelled {
+                detector,
+                report: &report,
+            },
+        )
     } else {
-        print_table(&mut out, &report)
+        print_table(&mut out, &detector, &report)
     };
     result.map_err(|e| CliError::failed(format!("writing the report: {e}")))
+}
+
+/// The report with the detector that made it.
+#[derive(Serialize)]
+struct Labelled<'a> {
+    detector: String,
+    #[serde(flatten)]
+    report: &'a EvalReport,
 }
 
 fn figure(x: Option<f64>) -> String {
@@ -67,10 +80,10 @@ fn row(out: &mut impl Write, label: &str, b: &BandReport) -> std::io::Result<()>
     )
 }
 
-fn print_table(out: &mut impl Write, r: &EvalReport) -> std::io::Result<()> {
+fn print_table(out: &mut impl Write, detector: &str, r: &EvalReport) -> std::io::Result<()> {
     writeln!(
         out,
-        "vision-eval: {} scenes (seed {}): precision {}, recall {}, mean IoU {}",
+        "vision-eval: {} scenes (seed {}, {detector}): precision {}, recall {}, mean IoU {}",
         r.scenes,
         r.seed,
         figure(r.precision),

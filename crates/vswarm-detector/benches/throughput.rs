@@ -37,9 +37,10 @@ fn throughput(c: &mut Criterion) {
                 ..DetectorOptions::default()
             };
             let mut one = Detector::load(&path, &options).unwrap();
-            group.bench_function(format!("{runtime}, 1 interpreter x {threads} threads"), |b| {
-                b.iter(|| frames.iter().map(|f| one.detect(f).unwrap()).count())
-            });
+            group.bench_function(
+                format!("{runtime}, 1 interpreter x {threads} threads"),
+                |b| b.iter(|| frames.iter().map(|f| one.detect(f).unwrap()).count()),
+            );
         }
         let options = DetectorOptions {
             runtime,

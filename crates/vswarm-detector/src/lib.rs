@@ -5,6 +5,8 @@
 //! (top-9, threshold, scaling, clipping) is the controller's own,
 //! `vswarm_controller::DetectionConfig::postprocess`.
 
+#[cfg(feature = "clap")]
+mod cli;
 mod engine;
 mod litert;
 mod model;
@@ -14,6 +16,8 @@ mod preprocess;
 mod quiet;
 mod tflite;
 
+#[cfg(feature = "clap")]
+pub use cli::DetectorArgs;
 pub use engine::{Element, TensorInfo};
 pub use litert::LIBRARY_VARIABLE;
 pub use model::{Detector, DetectorError};

@@ -94,7 +94,10 @@ impl Detector {
             if tensor.layout_bytes() != Some(tensor.buffer_bytes) {
                 return Err(fail(format!(
                     "tensor '{}' ({:?} {:?}) has a buffer of {} bytes; its layout needs {:?}",
-                    tensor.name, tensor.element, tensor.dims, tensor.buffer_bytes,
+                    tensor.name,
+                    tensor.element,
+                    tensor.dims,
+                    tensor.buffer_bytes,
                     tensor.layout_bytes()
                 )));
             }
@@ -131,7 +134,11 @@ impl Detector {
     /// The values the decoding reads of each output (in the graph's order): 4 N of the boxes,
     /// N of the scores and of the classes, 1 of the count, for the layouts' N.
     pub fn values_read(&self) -> Vec<usize> {
-        let shapes: Vec<Vec<usize>> = self.output_tensors().iter().map(|o| o.dims.clone()).collect();
+        let shapes: Vec<Vec<usize>> = self
+            .output_tensors()
+            .iter()
+            .map(|o| o.dims.clone())
+            .collect();
         let mut read = vec![0; shapes.len()];
         if let Some((boxes, count, pair)) = roles_by_shape(&shapes) {
             let slots = shapes[boxes][1];

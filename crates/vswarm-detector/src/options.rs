@@ -81,6 +81,23 @@ impl DetectorOptions {
     }
 }
 
+impl fmt::Display for DetectorOptions {
+    /// e.g. `litert (cpu, xnnpack kernels, 1 thread)`, `tflitec (1 thread)`.
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let threads = match self.threads {
+            1 => "1 thread".to_string(),
+            n => format!("{n} threads"),
+        };
+        match self.runtime {
+            Runtime::Litert => match self.accelerator {
+                Accelerator::Cpu => write!(f, "litert (cpu, {} kernels, {threads})", self.kernels),
+                Accelerator::Gpu => write!(f, "litert (gpu)"),
+            },
+            Runtime::Tflitec => write!(f, "tflitec ({threads})"),
+        }
+    }
+}
+
 /// Names and values of an option enum, for parsing and printing.
 trait Named: Sized + Copy + PartialEq + 'static {
     const WHAT: &'static str;

@@ -11,6 +11,7 @@ use crate::{Detector, DetectorError, DetectorOptions};
 /// A fixed set of interpreters of one model, one per worker thread. Results do not depend on
 /// which interpreter ran a frame, nor on how many there are: each runs deterministically.
 pub struct DetectorPool {
+    options: DetectorOptions,
     detectors: Vec<Mutex<Detector>>,
 }
 
@@ -24,7 +25,15 @@ impl DetectorPool {
         let detectors = (0..workers.max(1))
             .map(|_| Detector::load(path, options).map(Mutex::new))
             .collect::<Result<_, _>>()?;
-        Ok(Self { detectors })
+        Ok(Self {
+            options: *options,
+            detectors,
+        })
+    }
+
+    /// How the pool's interpreters run.
+    pub fn options(&self) -> DetectorOptions {
+        self.options
     }
 
     /// Interpreters in the pool.

@@ -1,9 +1,10 @@
 //! The runtimes' own log lines, caught. `libLiteRt.so` writes INFO and WARNING lines to stderr at
-//! every environment, model and compilation (and exports no function to set its logger), and
-//! TensorFlow Lite writes an ERROR line for a file it cannot read: they would bury the twin's
-//! output and turn a one-line error into many. While a runtime loads or unloads a model, stderr
-//! goes to a temporary file; the ERROR lines are handed back to be folded into the caller's error,
-//! and any other program output caught meanwhile is written on.
+//! every environment, model and compilation (and exports no function to set its logger), its GPU
+//! accelerator writes absl-style lines, and TensorFlow Lite writes an ERROR line for a file it
+//! cannot read: they would bury the twin's output and turn a one-line error into many. While a
+//! runtime loads or unloads a model (at start-up and at the end, when nothing else writes),
+//! stderr goes to a temporary file; the error lines are handed back to be folded into the caller's
+//! error, the rest is dropped.
 
 use std::cell::Cell;
 use std::fs::File;
@@ -11,10 +12,7 @@ use std::io::{Read, Seek, SeekFrom, Write};
 use std::os::fd::AsRawFd;
 use std::sync::Mutex;
 
-/// The prefixes of the runtimes' log lines.
-const LITERT_LEVELS: [&str; 4] = ["VERBOSE: ", "INFO: ", "WARNING: ", "ERROR: "];
-
-/// Runs `f` with stderr caught; returns its result and LiteRT's error lines (their text only).
+/// Runs `f` with stderr caught; returns its result and the runtime's error messages.
 /// Nested calls (a half-loaded engine dropped inside its own load) run inside the outer one.
 pub(crate) fn quietly<T>(f: impl FnOnce() -> T) -> (T, Vec<String>) {
     thread_local!(static INSIDE: Cell<bool> = const { Cell::new(false) });
@@ -31,22 +29,19 @@ pub(crate) fn quietly<T>(f: impl FnOnce() -> T) -> (T, Vec<String>) {
     let result = f();
     INSIDE.set(false);
     let text = caught.finish();
-    let mut errors = Vec::new();
-    let mut others = String::new();
-    for line in text.lines() {
-        if let Some(error) = line.strip_prefix("ERROR: ") {
-            // "[file.cc:123] message" -> "message"
-            let message = error.split_once("] ").map_or(error, |(_, m)| m);
-            errors.push(message.to_string());
-        } else if !LITERT_LEVELS.iter().any(|p| line.starts_with(p)) {
-            others.push_str(line);
-            others.push('\n');
-        }
-    }
-    if !others.is_empty() {
-        let _ = std::io::stderr().write_all(others.as_bytes());
-    }
-    (result, errors)
+    (result, text.lines().filter_map(error_message).collect())
+}
+
+/// The message of an error line: TensorFlow Lite's and LiteRT's `ERROR: [file:line] message`, or
+/// absl's `E0000 00:00:... thread file:line] message`.
+fn error_message(line: &str) -> Option<String> {
+    let rest = line.strip_prefix("ERROR: ").or_else(|| {
+        let absl = line.strip_prefix('E')?;
+        absl.starts_with(|c: char| c.is_ascii_digit())
+            .then_some(absl)
+    })?;
+    let message = rest.split_once("] ").map_or(rest, |(_, m)| m).trim();
+    (!message.is_empty()).then(|| message.to_string())
 }
 
 /// Stderr pointed at a temporary file until `finish`.
@@ -100,5 +95,38 @@ impl Drop for Redirect {
     /// Stderr comes back even when the caught code panics.
     fn drop(&mut self) {
         self.restore();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn error_lines_of_both_formats_give_their_message() {
+        assert_eq!(
+            error_message("ERROR: [model_load.cc:335] Signature has incorrect number of outputs"),
+            Some("Signature has incorrect number of outputs".into())
+        );
+        assert_eq!(
+            error_message("ERROR: The model is not a valid Flatbuffer buffer"),
+            Some("The model is not a valid Flatbuffer buffer".into())
+        );
+        assert_eq!(
+            error_message(
+                "E0000 00:00:1797516860.028875   26029 delegate_webgpu.cc:233] Failed to \
+                 initialize WebGPU environment: INTERNAL: No adapters found"
+            )
+            .as_deref(),
+            Some("Failed to initialize WebGPU environment: INTERNAL: No adapters found")
+        );
+        for other in [
+            "INFO: [environment.cc:30] Creating",
+            "Error-free",
+            "WARNING: x",
+            "",
+        ] {
+            assert_eq!(error_message(other), None, "{other}");
+        }
     }
 }

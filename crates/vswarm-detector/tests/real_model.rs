@@ -54,7 +54,11 @@ fn the_model_decodes_to_valid_detections_deterministically_in_any_pool() {
         }
         for workers in [1, 2, 3] {
             let pool = DetectorPool::load(&dir.join(MODEL), &options(runtime), workers).unwrap();
-            assert_eq!(pool.detect_all(&refs).unwrap(), sequential, "{runtime} x{workers}");
+            assert_eq!(
+                pool.detect_all(&refs).unwrap(),
+                sequential,
+                "{runtime} x{workers}"
+            );
         }
     }
 }
@@ -93,11 +97,20 @@ fn every_output_buffer_holds_exactly_what_the_decoding_reads() {
         let read = detector.values_read();
         let mut dims: Vec<Vec<usize>> = outputs.iter().map(|o| o.dims.clone()).collect();
         dims.sort();
-        assert_eq!(dims, [vec![1], vec![1, 10], vec![1, 10], vec![1, 10, 4]], "{runtime}");
+        assert_eq!(
+            dims,
+            [vec![1], vec![1, 10], vec![1, 10], vec![1, 10, 4]],
+            "{runtime}"
+        );
         for (tensor, values) in outputs.iter().zip(read) {
             assert_eq!(tensor.element, Element::Uint8, "{runtime} {}", tensor.name);
             assert_eq!(tensor.buffer_bytes, values, "{runtime} {}", tensor.name);
-            assert_eq!(tensor.layout_bytes(), Some(values), "{runtime} {}", tensor.name);
+            assert_eq!(
+                tensor.layout_bytes(),
+                Some(values),
+                "{runtime} {}",
+                tensor.name
+            );
             assert!(tensor.quantization.is_some(), "{runtime} {}", tensor.name);
         }
         let input = detector.input_tensor();
@@ -191,10 +204,12 @@ fn subgraph_io(buf: &[u8]) -> (usize, usize) {
 /// with its signature before the detector sees the outputs).
 fn without_signatures(buf: &mut [u8]) {
     let model = follow(buf, 0);
-    let vtable = (model as i64 - i32::from_le_bytes(buf[model..model + 4].try_into().unwrap()) as i64)
+    let vtable = (model as i64
+        - i32::from_le_bytes(buf[model..model + 4].try_into().unwrap()) as i64)
         as usize;
     let slot = vtable + 4 + 2 * 7;
-    if slot + 2 <= vtable + u16::from_le_bytes(buf[vtable..vtable + 2].try_into().unwrap()) as usize {
+    if slot + 2 <= vtable + u16::from_le_bytes(buf[vtable..vtable + 2].try_into().unwrap()) as usize
+    {
         buf[slot..slot + 2].copy_from_slice(&[0, 0]);
     }
 }

@@ -1,15 +1,13 @@
 //! Rendering the scenes, detecting, matching, and adding up the figures.
 
-use rand::{Rng, SeedableRng};
-use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
 use vswarm_controller::{DetectionConfig, PixelBox};
 use vswarm_detector::{DetectorError, DetectorPool};
-use vswarm_render::{Instance, LabelledView, Look, RobotCamera, Scene, render_labelled_view};
+use vswarm_render::{Instance, LabelledView, Look, RobotCamera, Scene};
 use vswarm_spec::Arena;
 
 use crate::matching::match_boxes;
-use crate::scenes::random_scene;
+use crate::stream::SceneStream;
 
 /// IoU at which a detection counts as finding a robot.
 pub const IOU_THRESHOLD: f64 = 0.5;
@@ -161,45 +159,16 @@ pub fn evaluate(
     seed: u64,
     mut progress: impl FnMut(usize),
 ) -> Result<EvalReport, DetectorError> {
-    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let mut stream = SceneStream::new(arena, scene, cameras, look, seed);
     let batch = pool.workers().max(1) * 4;
     let mut outcomes = Vec::with_capacity(scenes);
     while outcomes.len() < scenes {
-        let n = batch.min(scenes - outcomes.len());
-        let jobs: Vec<_> = (0..n)
-            .map(|_| {
-                let others = rng.random_range(1..=9);
-                let layout = random_scene(arena, others, &mut rng);
-                let camera = rng.random_range(0..cameras.len());
-                (layout, camera, rng.random::<u64>())
-            })
-            .collect();
-        let views: Vec<_> = std::thread::scope(|s| {
-            let handles: Vec<_> = jobs
-                .iter()
-                .map(|(layout, camera, noise)| {
-                    s.spawn(move || {
-                        render_labelled_view(
-                            scene,
-                            &layout.robots,
-                            0,
-                            &cameras[*camera],
-                            look,
-                            *noise,
-                        )
-                    })
-                })
-                .collect();
-            handles
-                .into_iter()
-                .map(|h| h.join().expect("renders"))
-                .collect()
-        });
-        let frames: Vec<_> = views.iter().map(|v| &v.view.unwarped).collect();
-        let raw = pool.detect_all(&frames)?;
-        for ((view, detections), (layout, _, _)) in views.iter().zip(raw).zip(&jobs) {
+        let frames = stream.next_batch(batch.min(scenes - outcomes.len()));
+        let unwarped: Vec<_> = frames.iter().map(|f| &f.view.view.unwarped).collect();
+        let raw = pool.detect_all(&unwarped)?;
+        for (frame, detections) in frames.iter().zip(raw) {
             let boxes = onboard.postprocess(&detections);
-            outcomes.push(score_frame(view, &boxes, &layout.robots));
+            outcomes.push(score_frame(&frame.view, &boxes, &frame.layout.robots));
         }
         progress(outcomes.len());
     }

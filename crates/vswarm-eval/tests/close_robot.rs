@@ -20,7 +20,7 @@ fn a_robot_0_6_m_ahead_is_detected() {
     };
     let arena = load_arena(&root.join("arenas/vswarm_9x6.toml")).unwrap();
     let model = load_robot_model(&root.join("robot_models/thymio2.toml")).unwrap();
-    let mut detector = Detector::load(&models.join(MODEL)).unwrap();
+    let mut detector = Detector::load(&models.join(MODEL), &Default::default()).unwrap();
     let scene = Scene::new(&arena, &model, &SceneOptions::default());
     let mut best = Vec::new();
     for robot in 1..=10 {

@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use clap::{Parser, ValueEnum};
 use vswarm_camera::{FrameCamera, RemapPlan, UnwarpMaps};
 use vswarm_controller::{ControllerConfig, VisionParams};
-use vswarm_detector::Detector;
+use vswarm_detector::{Detector, DetectorArgs};
 use vswarm_spec::load_calibration;
 
 use crate::hardware::{Actuation, Hardware};
@@ -88,6 +88,9 @@ pub struct RobotArgs {
     #[arg(long)]
     pub model: Option<PathBuf>,
 
+    #[command(flatten)]
+    pub detector: DetectorArgs,
+
     /// Misbehave on purpose (tests of the twin): crash@T, hang@T or garbage@T.
     #[arg(long, hide = true, value_parser = parse_fault)]
     pub fault: Option<Fault>,
@@ -163,7 +166,9 @@ pub fn run_robot(args: &RobotArgs) -> Result<(), String> {
     let config = controller_config(args)?;
     let unwarp = unwarp_plan(args)?;
     let detector = match &args.model {
-        Some(path) => Some(Detector::load(path).map_err(|e| e.to_string())?),
+        Some(path) => {
+            Some(Detector::load(path, &args.detector.options()?).map_err(|e| e.to_string())?)
+        }
         None => None,
     };
     let onboard = Onboard::new(config, unwarp, detector);

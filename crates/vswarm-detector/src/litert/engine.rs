@@ -13,9 +13,9 @@ use litert_sys as sys;
 
 use super::api::Api;
 use super::library::litert;
-use crate::quiet::quietly;
 use crate::engine::{Element, Engine, TensorInfo};
 use crate::options::{Accelerator, DetectorOptions, Kernels};
+use crate::quiet::quietly;
 
 /// The opaque-options identifier LiteRT's CPU accelerator reads its settings under.
 const CPU_OPTIONS_ID: &CStr = c"xnnpack";
@@ -122,7 +122,7 @@ impl LitertEngine {
                 Accelerator::Gpu => sys::kLiteRtHwAcceleratorGpu,
             };
             api.check(
-                (api.LiteRtSetOptionsHardwareAccelerators)(self.options, accelerators as i32),
+                (api.LiteRtSetOptionsHardwareAccelerators)(self.options, accelerators),
                 "cannot select the accelerator",
             )?;
             if settings.accelerator == Accelerator::Cpu {
@@ -134,10 +134,14 @@ impl LitertEngine {
                 self.options,
                 &mut self.compiled,
             );
-            api.check(
-                status,
-                &format!("cannot compile the model for the {}", settings.accelerator),
-            )
+            let what = match settings.accelerator {
+                Accelerator::Cpu => "cannot compile the model for the cpu",
+                Accelerator::Gpu => {
+                    "cannot compile the model for the gpu (it needs a Vulkan adapter: libvulkan \
+                     and a driver; --detector-accelerator cpu runs without)"
+                }
+            };
+            api.check(status, what)
         }
     }
 
@@ -153,7 +157,9 @@ impl LitertEngine {
             "num_threads = {}\nkernel_mode = {kernels}\n",
             settings.threads
         );
-        let payload = CString::new(text).expect("no NUL in the options text").into_raw();
+        let payload = CString::new(text)
+            .expect("no NUL in the options text")
+            .into_raw();
         unsafe extern "C" fn free_payload(payload: *mut c_void) {
             // SAFETY: the payload is the CString leaked below; LiteRT calls this once.
             drop(unsafe { CString::from_raw(payload.cast::<c_char>()) });
@@ -372,7 +378,9 @@ impl LitertEngine {
     ) -> Result<T, String> {
         let api = self.api;
         if bytes > self.buffer_size(buffer)? {
-            return Err(format!("a buffer is smaller than the {bytes} bytes of its tensor"));
+            return Err(format!(
+                "a buffer is smaller than the {bytes} bytes of its tensor"
+            ));
         }
         let mut host: *mut c_void = ptr::null_mut();
         // SAFETY: a live buffer; unlocked below whatever the closure does.

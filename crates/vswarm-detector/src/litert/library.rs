@@ -122,7 +122,10 @@ mod tests {
         let fake = dir.join(FILE_NAME);
         std::fs::write(&fake, b"not LiteRT").unwrap();
         let err = check_checksum(&fake).unwrap_err();
-        assert!(err.contains("is not LiteRT 2.1.4's") && err.contains("fetch-litert"), "{err}");
+        assert!(
+            err.contains("is not LiteRT 2.1.4's") && err.contains("fetch-litert"),
+            "{err}"
+        );
         std::fs::remove_dir_all(&dir).unwrap();
     }
 }

@@ -34,5 +34,10 @@ pub fn robot_camera(model: &RobotModel, robot: usize) -> (RobotCalibration, Robo
 
 /// The shared detector with `workers` interpreters.
 pub fn shared_detector(workers: usize) -> DetectorPool {
-    DetectorPool::load(&models_dir(project_root()).join(DETECTOR), workers).unwrap()
+    DetectorPool::load(
+        &models_dir(project_root()).join(DETECTOR),
+        &vswarm_detector::DetectorOptions::default(),
+        workers,
+    )
+    .unwrap()
 }

@@ -1,0 +1,19 @@
+//! Stops the build with how to fetch LiteRT when its library is not in the folder litert-sys links
+//! it from (`LITERT_LIB_DIR`, set in `.cargo/config.toml`), before the linker fails on it.
+
+use std::path::Path;
+
+fn main() {
+    println!("cargo:rerun-if-env-changed=LITERT_LIB_DIR");
+    let Some(dir) = std::env::var_os("LITERT_LIB_DIR") else {
+        return;
+    };
+    let library = Path::new(&dir).join("libLiteRt.so");
+    println!("cargo:rerun-if-changed={}", library.display());
+    if !library.is_file() {
+        panic!(
+            "{} is missing: run scripts/fetch-litert (LiteRT 2.1.4 from PyPI) before building",
+            library.display()
+        );
+    }
+}

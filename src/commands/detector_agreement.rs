@@ -1,0 +1,90 @@
+//! `vswarm-twin detector-agreement`: two detector runtimes on the same rendered frames.
+
+use std::io::Write;
+
+use indicatif::{ProgressBar, ProgressStyle};
+use vswarm_detector::{DetectorOptions, DetectorPool};
+use vswarm_eval::{AgreementReport, agreement};
+use vswarm_render::Look;
+use vswarm_spec::{load_arena, load_robot_model};
+
+use super::project_files::resolve;
+use super::render_rig::{
+    detector_model_path, load_detector_pool, onboard_detection, robot_cameras, seeded_scene,
+};
+use super::vision_params::write_json;
+use crate::cli::DetectorAgreementArgs;
+use crate::error::CliError;
+
+pub fn run(args: &DetectorAgreementArgs) -> Result<(), CliError> {
+    let arena =
+        load_arena(&resolve(&args.arena)).map_err(|e| CliError::bad_input(e.to_string()))?;
+    let model = load_robot_model(&resolve(&args.robot_model))
+        .map_err(|e| CliError::bad_input(e.to_string()))?;
+    let cameras = robot_cameras(&args.render, &model)?;
+    let pool = load_detector_pool(&args.render, &model)?;
+    let against = DetectorOptions {
+        runtime: args.against,
+        ..DetectorOptions::default()
+    };
+    let other = DetectorPool::load(
+        &detector_model_path(&args.render, &model),
+        &against,
+        pool.workers(),
+    )
+    .map_err(|e| CliError::bad_input(e.to_string()))?;
+    let scene = seeded_scene(&arena, &model, args.seed);
+    let progress = ProgressBar::new(args.frames);
+    if let Ok(style) = ProgressStyle::with_template("{bar:40} {pos}/{len} frames, eta {eta}") {
+        progress.set_style(style);
+    }
+    let report = agreement(
+        &arena,
+        &scene,
+        &cameras,
+        &Look::default(),
+        &pool,
+        &other,
+        &onboard_detection(&model),
+        args.frames as usize,
+        args.seed,
+        |done| progress.set_position(done as u64),
+    )
+    .map_err(|e| CliError::failed(e.to_string()))?;
+    progress.finish_and_clear();
+    let mut out = std::io::stdout().lock();
+    let result = if args.json {
+        write_json(&mut out, &report)
+    } else {
+        print_report(&mut out, &report)
+    };
+    result.map_err(|e| CliError::failed(format!("writing the report: {e}")))
+}
+
+fn print_report(out: &mut impl Write, r: &AgreementReport) -> std::io::Result<()> {
+    let figure = |x: Option<f64>, digits: usize| x.map_or("-".into(), |v| format!("{v:.digits$}"));
+    writeln!(
+        out,
+        "detector-agreement: {} against {}, {} frames (seed {})",
+        r.a, r.b, r.frames, r.seed
+    )?;
+    writeln!(
+        out,
+        "  same detections above {} (IoU >= {}): {} frames ({:.1} %)",
+        r.score_threshold,
+        r.iou_threshold,
+        r.frames_agreeing,
+        100.0 * r.agreement
+    )?;
+    writeln!(
+        out,
+        "  detections {} / {}, matched {}, class flips {}",
+        r.detections_a, r.detections_b, r.matched, r.class_flips
+    )?;
+    writeln!(
+        out,
+        "  matched: mean score difference {}, largest box shift {} px",
+        figure(r.mean_score_difference, 3),
+        figure(r.max_box_shift_px, 1)
+    )
+}
