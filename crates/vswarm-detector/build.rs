@@ -11,8 +11,9 @@ fn main() {
     let library = Path::new(&dir).join("libLiteRt.so");
     println!("cargo:rerun-if-changed={}", library.display());
     if !library.is_file() {
-        panic!(
-            "{} is missing: run scripts/fetch-litert (LiteRT 2.1.4 from PyPI) before building",
+        println!(
+            "cargo::error={} is missing: run scripts/fetch-litert (LiteRT 2.1.4 from PyPI) before \
+             building",
             library.display()
         );
     }
