@@ -88,6 +88,34 @@ fn a_sweep_writes_tidy_tables_and_plots() {
 }
 
 #[test]
+fn the_smoke_study_sweeps_in_seconds_and_gives_the_same_tables_twice() {
+    let dir = tempfile::tempdir().unwrap();
+    let study = Path::new(env!("CARGO_MANIFEST_DIR")).join("studies/smoke.toml");
+    let tables: Vec<String> = ["a", "b"]
+        .iter()
+        .map(|out| {
+            let out = dir.path().join(out);
+            assert_ok(&vswarm(
+                &[
+                    "sweep",
+                    study.to_str().unwrap(),
+                    "--out",
+                    out.to_str().unwrap(),
+                    "--no-progress",
+                ],
+                dir.path(),
+            ));
+            String::from_utf8(read(&out.join("results.csv"))).unwrap()
+        })
+        .collect();
+    assert_eq!(tables[0], tables[1]);
+    let rows: Vec<&str> = tables[0].lines().skip(1).collect();
+    assert_eq!(rows.len(), 4, "two gains, two repetitions");
+    let gains: Vec<&str> = rows.iter().map(|r| r.split(',').next().unwrap()).collect();
+    assert_eq!(gains, ["0.25", "0.25", "1.25", "1.25"]);
+}
+
+#[test]
 fn a_sweep_killed_midway_resumes_to_the_same_tables_as_an_uninterrupted_one() {
     let dir = tempfile::tempdir().unwrap();
     write_study(dir.path(), "abm.toml", ABM_STUDY);
