@@ -29,6 +29,7 @@ fn run_without_options_records_ten_minutes_of_ten_robots() {
         "overlap_percent",
         "circularity",
         "largest_cluster",
+        "stand_off_percent",
     ] {
         assert!(v[key]["mean"].is_f64(), "{key}: {v}");
     }
@@ -76,6 +77,7 @@ fn analyze_matches_the_run_summary_and_filters_wall_avoidance() {
         "mean_distance",
         "overlap_percent",
         "largest_cluster",
+        "stand_off_percent",
     ] {
         let (r, a) = (
             run[key]["mean"].as_f64().unwrap(),
@@ -105,6 +107,35 @@ fn analyze_matches_the_run_summary_and_filters_wall_avoidance() {
         .unwrap();
     let p_filtered = filtered["polarization"]["mean"].as_f64().unwrap();
     assert!((p_run - p_filtered).abs() < 1e-9, "{p_run} vs {p_filtered}");
+}
+
+/// Seed 1 at the paper's point: robots meet face to face within minutes and stay (README); the
+/// measure sees it, and the recording gives the same figure.
+#[test]
+fn the_stand_off_measure_sees_robots_stopped_face_to_face() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = json(&vswarm(
+        &[
+            "run",
+            "--duration",
+            "300",
+            "--seed",
+            "1",
+            "--transient",
+            "0",
+            "--json",
+        ],
+        dir.path(),
+    ));
+    let analyzed = json(&vswarm(&["analyze", "run.mcap", "--json"], dir.path()));
+    let (r, a) = (
+        run["stand_off_percent"]["mean"].as_f64().unwrap(),
+        analyzed["stand_off_percent"]["mean"].as_f64().unwrap(),
+    );
+    assert!((r - a).abs() < 1e-9, "run {r} vs analyze {a}");
+    assert!(r > 5.0, "stand-off {r} %");
+    let p = run["polarization"]["mean"].as_f64().unwrap();
+    assert!(p < 0.8, "P {p}: the swarm is not stuck");
 }
 
 #[test]

@@ -3,7 +3,9 @@
 use std::io::Write;
 
 use serde::Serialize;
-use vswarm_metrics::{ClusterConfig, MetricSeries, Space, SwarmSummary, WardInput};
+use vswarm_metrics::{
+    ClusterConfig, MetricSeries, Space, StandOffRule, StandOffSample, SwarmSummary, WardInput,
+};
 use vswarm_record::Recording;
 
 use super::summary_table::write_table;
@@ -48,7 +50,7 @@ pub fn run(args: &AnalyzeArgs) -> Result<(), CliError> {
         },
         ..ClusterConfig::robot(width.hypot(depth))
     };
-    let mut series = MetricSeries::new(space, 0.0, cluster);
+    let mut series = MetricSeries::new(space, 0.0, cluster, StandOffRule::ROBOTS);
     if rec.avoidance.len() != rec.poses.len() {
         return Err(CliError::bad_input(format!(
             "{}: {} pose samples but {} avoidance samples: the recording is incomplete",
@@ -71,7 +73,18 @@ pub fn run(args: &AnalyzeArgs) -> Result<(), CliError> {
             .map(|(id, _)| cause(id) == Some("robot"))
             .collect();
         wall_avoiding.push(frame.robots.iter().any(|(id, _)| cause(id) == Some("wall")));
-        series.record_robots(&positions, &headings, &robot_avoiding);
+        let avoiding: Vec<bool> = frame
+            .robots
+            .iter()
+            .map(|(id, _)| cause(id).is_some())
+            .collect();
+        let sample = StandOffSample {
+            time: frame.time,
+            positions: &positions,
+            headings: &headings,
+            avoiding: &avoiding,
+        };
+        series.record_robots(&sample, &robot_avoiding);
     }
     let first = rec
         .poses

@@ -12,6 +12,7 @@ pub fn write_table(out: &mut impl Write, s: &SwarmSummary, overlap_name: &str) -
         (overlap_name, s.overlap_percent),
         ("circularity", s.circularity),
         ("largest cluster", s.largest_cluster),
+        ("stand-off (%)", s.stand_off_percent),
     ] {
         writeln!(out, "  {name:<28} {:>10.4} +- {:.4}", stat.mean, stat.std)?;
     }

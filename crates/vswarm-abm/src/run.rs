@@ -1,6 +1,6 @@
 //! A whole run of the model with the paper's metrics recorded at every step.
 
-use vswarm_metrics::{ClusterConfig, MetricSeries, Space, SwarmSummary};
+use vswarm_metrics::{ClusterConfig, MetricSeries, Space, StandOffRule, SwarmSummary};
 
 use crate::boundary::Boundary;
 use crate::config::{AbmConfig, ConfigError};
@@ -24,7 +24,8 @@ pub fn run_recorded(
     mut observe: impl FnMut(u64, &Abm),
 ) -> Result<MetricSeries, ConfigError> {
     let mut abm = Abm::new(config.clone())?;
-    let mut series = MetricSeries::new(metric_space(config), config.radius, cluster);
+    let stand_off = StandOffRule::agents(config.radius, config.params.v0);
+    let mut series = MetricSeries::new(metric_space(config), config.radius, cluster, stand_off);
     let mut positions = Vec::with_capacity(config.agents);
     let mut headings = Vec::with_capacity(config.agents);
     observe(0, &abm);

@@ -2,16 +2,19 @@
 //!
 //! Instantaneous metrics of one snapshot of the swarm (positions and headings) in a [`Space`]:
 //! polarization, mean inter-individual distance, overlap, circularity of the convex hull and the
-//! largest polarised cluster by Ward linkage. [`MetricSeries`] collects them step by step and
+//! largest polarised cluster by Ward linkage; and, from two snapshots, the stand-off measure.
+//! [`MetricSeries`] collects them step by step and
 //! summarises a window after the transient. Both the idealised model and the physics twin feed it;
 //! this crate knows neither.
 
 mod cluster;
 mod space;
+mod stand_off;
 mod summary;
 mod swarm;
 
 pub use cluster::{ClusterConfig, Dissimilarity, DistanceScale, WardInput, largest_cluster};
 pub use space::Space;
+pub use stand_off::{StandOffRule, StandOffSample, stand_off_percent};
 pub use summary::{MetricSeries, Stat, SwarmSummary};
 pub use swarm::{circularity, mean_distance, overlap_fraction, polarization};

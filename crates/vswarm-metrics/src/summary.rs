@@ -4,6 +4,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::cluster::{ClusterConfig, largest_cluster};
 use crate::space::Space;
+use crate::stand_off::{StandOffRule, StandOffSample, stand_off_percent};
 use crate::swarm::{circularity, mean_distance, overlap_fraction, polarization};
 
 /// Mean and (population) standard deviation of a metric over a window.
@@ -47,6 +48,10 @@ pub struct SwarmSummary {
     pub overlap_percent: Stat,
     pub circularity: Stat,
     pub largest_cluster: Stat,
+    /// Percent of robot-time standing off (stopped, not avoiding, another robot close ahead; see
+    /// [`StandOffRule`]). Absent from summaries written before the measure: read as 0.
+    #[serde(default)]
+    pub stand_off_percent: Stat,
 }
 
 /// Metrics recorded step by step.
@@ -55,25 +60,32 @@ pub struct MetricSeries {
     space: Space,
     radius: f64,
     cluster: ClusterConfig,
+    stand_off: StandOffRule,
+    /// Time and positions of the latest sample, for speeds.
+    previous: Option<(f64, Vec<[f64; 2]>)>,
     pub polarization: Vec<f64>,
     pub mean_distance: Vec<f64>,
     pub overlap_percent: Vec<f64>,
     pub circularity: Vec<f64>,
     pub largest_cluster: Vec<f64>,
+    pub stand_off_percent: Vec<f64>,
 }
 
 impl MetricSeries {
-    /// An empty series for agents of `radius` in `space`.
-    pub fn new(space: Space, radius: f64, cluster: ClusterConfig) -> Self {
+    /// An empty series for agents of `radius` in `space`, standing off by `stand_off`.
+    pub fn new(space: Space, radius: f64, cluster: ClusterConfig, stand_off: StandOffRule) -> Self {
         Self {
             space,
             radius,
             cluster,
+            stand_off,
+            previous: None,
             polarization: Vec::new(),
             mean_distance: Vec::new(),
             overlap_percent: Vec::new(),
             circularity: Vec::new(),
             largest_cluster: Vec::new(),
+            stand_off_percent: Vec::new(),
         }
     }
 
@@ -87,27 +99,39 @@ impl MetricSeries {
         self.polarization.is_empty()
     }
 
-    /// Records the metrics of one snapshot of agents; overlap is R_o^sim (discs closer than
-    /// `2 radius`).
+    /// Records the metrics of one snapshot of agents (one step after the previous one); overlap is
+    /// R_o^sim (discs closer than `2 radius`).
     pub fn record(&mut self, positions: &[[f64; 2]], headings: &[f64]) {
         let overlap = 100.0 * overlap_fraction(positions, &self.space, self.radius);
-        self.record_with_overlap(positions, headings, overlap);
+        let time = self.previous.as_ref().map_or(0.0, |(t, _)| t + 1.0);
+        let avoiding = vec![false; positions.len()];
+        let sample = StandOffSample {
+            time,
+            positions,
+            headings,
+            avoiding: &avoiding,
+        };
+        self.record_with(&sample, overlap);
     }
 
-    /// Records one snapshot of robots; overlap is R_o^exp, the percent of robots in collision
-    /// avoidance caused by another robot.
-    pub fn record_robots(
-        &mut self,
-        positions: &[[f64; 2]],
-        headings: &[f64],
-        avoiding_robots: &[bool],
-    ) {
+    /// Records one snapshot of robots at `sample.time`; overlap is R_o^exp, the percent of robots
+    /// in collision avoidance caused by another robot.
+    pub fn record_robots(&mut self, sample: &StandOffSample, avoiding_robots: &[bool]) {
         let n = avoiding_robots.len().max(1) as f64;
         let avoiding = avoiding_robots.iter().filter(|&&a| a).count() as f64;
-        self.record_with_overlap(positions, headings, 100.0 * avoiding / n);
+        self.record_with(sample, 100.0 * avoiding / n);
     }
 
-    fn record_with_overlap(&mut self, positions: &[[f64; 2]], headings: &[f64], overlap: f64) {
+    fn record_with(&mut self, sample: &StandOffSample, overlap: f64) {
+        let (positions, headings) = (sample.positions, sample.headings);
+        let previous = self.previous.as_ref().map(|(t, p)| (*t, p.as_slice()));
+        self.stand_off_percent.push(stand_off_percent(
+            &self.stand_off,
+            &self.space,
+            previous,
+            sample,
+        ));
+        self.previous = Some((sample.time, positions.to_vec()));
         self.polarization.push(polarization(headings));
         self.mean_distance
             .push(mean_distance(positions, &self.space));
@@ -131,6 +155,7 @@ impl MetricSeries {
             overlap_percent: stat(&self.overlap_percent),
             circularity: stat(&self.circularity),
             largest_cluster: stat(&self.largest_cluster),
+            stand_off_percent: stat(&self.stand_off_percent),
         }
     }
 }
@@ -153,17 +178,31 @@ mod tests {
             width: 900.0,
             height: 900.0,
         };
-        let mut series = MetricSeries::new(space, 5.5, ClusterConfig::simulation());
+        let mut series = MetricSeries::new(
+            space,
+            5.5,
+            ClusterConfig::simulation(),
+            StandOffRule::agents(5.5, 1.0),
+        );
         let positions = [[100.0, 100.0], [160.0, 100.0], [130.0, 150.0]];
         series.record(&positions, &[0.0, std::f64::consts::PI, 1.0]);
-        for _ in 0..3 {
-            series.record_robots(&positions, &[0.2; 3], &[true, false, false]);
+        for step in 1..4 {
+            let sample = StandOffSample {
+                time: step as f64,
+                positions: &positions,
+                headings: &[0.2; 3],
+                avoiding: &[true, false, false],
+            };
+            series.record_robots(&sample, &[true, false, false]);
         }
         let s = series.summary_after(1);
         assert!((s.polarization.mean - 1.0).abs() < 1e-12);
         assert!(s.polarization.std < 1e-12);
         assert_eq!(s.largest_cluster.mean, 3.0);
         assert!((s.overlap_percent.mean - 100.0 / 3.0).abs() < 1e-9);
+        // Robot 0, stopped with robot 1 ahead, is avoiding; robots 1 and 2 are stopped with
+        // nobody within 45 degrees ahead: no stand-off.
+        assert_eq!(s.stand_off_percent.mean, 0.0);
         let whole = series.summary_after(0);
         assert!(whole.polarization.mean < 1.0);
     }

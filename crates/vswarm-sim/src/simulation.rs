@@ -12,7 +12,9 @@ use serde::{Deserialize, Serialize};
 use vswarm_controller::{
     Controller, ControllerConfig, Detection, Mode, PROX_COUNT, Prox, StepOutput,
 };
-use vswarm_metrics::{ClusterConfig, MetricSeries, Space, SwarmSummary};
+use vswarm_metrics::{
+    ClusterConfig, MetricSeries, Space, StandOffRule, StandOffSample, SwarmSummary,
+};
 use vswarm_physics::{IrReading, IrTarget, Pose2, World};
 use vswarm_spec::{Arena, RobotModel, Scenario, ScenarioEvent};
 
@@ -230,8 +232,12 @@ impl Simulation {
             height: arena.floor.depth_m,
         };
         let r_max = arena.floor.width_m.hypot(arena.floor.depth_m);
-        let metrics =
-            MetricSeries::new(space, model.bounding_radius(), ClusterConfig::robot(r_max));
+        let metrics = MetricSeries::new(
+            space,
+            model.bounding_radius(),
+            ClusterConfig::robot(r_max),
+            StandOffRule::ROBOTS,
+        );
         Ok(Self {
             end_substep: (config.duration_s * rates.substep_hz as f64).round() as u64,
             config: SimConfig {
@@ -668,6 +674,7 @@ impl Simulation {
         let mut positions = Vec::with_capacity(poses.len());
         let mut headings = Vec::with_capacity(poses.len());
         let mut robot_avoiding = Vec::with_capacity(poses.len());
+        let mut any_avoiding = Vec::with_capacity(poses.len());
         let mut wall_avoiding = false;
         for &(id, pose) in &poses {
             positions.push([pose.x, pose.y]);
@@ -676,6 +683,7 @@ impl Simulation {
                 continue;
             };
             robot_avoiding.push(robot.cause == Some(AvoidanceCause::Robot));
+            any_avoiding.push(robot.cause.is_some());
             wall_avoiding |= robot.cause == Some(AvoidanceCause::Wall);
             if !with_status {
                 continue;
@@ -695,8 +703,13 @@ impl Simulation {
                 dpsi: diag.dpsi,
             });
         }
-        self.metrics
-            .record_robots(&positions, &headings, &robot_avoiding);
+        let sample = StandOffSample {
+            time,
+            positions: &positions,
+            headings: &headings,
+            avoiding: &any_avoiding,
+        };
+        self.metrics.record_robots(&sample, &robot_avoiding);
         self.wall_avoidance.push(wall_avoiding);
     }
 

@@ -13,11 +13,12 @@ use crate::study::Study;
 use crate::tables::{Table, read_csv};
 
 /// The metrics drawn, in panel order: column stem and axis label.
-pub const PLOTTED: [(&str, &str); 4] = [
+pub const PLOTTED: [(&str, &str); 5] = [
     ("polarization", "polarization P"),
     ("mean_distance", "mean distance"),
     ("largest_cluster", "largest polarised cluster"),
     ("overlap_percent", "R_o (%)"),
+    ("stand_off_percent", "stand-off (%)"),
 ];
 
 const PANEL_W: u32 = 360;

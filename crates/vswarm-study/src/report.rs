@@ -146,13 +146,14 @@ pub fn write_report(
         md,
         "Each row is one study's sweep of `{parameter}`; optima are the values with the best mean \
          over repetitions (highest P and largest cluster, lowest mean distance and R_o). \"Per \
-         repetition\" lists the P optimum of each repetition alone.\n"
+         repetition\" lists the P optimum of each repetition alone; the stand-off column is the \
+         percent of robot-time standing off at the P optimum.\n"
     );
     let _ = writeln!(
         md,
-        "| study | P optimum | P there (mean ± sd) | P optimum per repetition | largest-cluster optimum | mean-distance optimum | R_o optimum | results |"
+        "| study | P optimum | P there (mean ± sd) | P optimum per repetition | largest-cluster optimum | mean-distance optimum | R_o optimum | stand-off there (%) | results |"
     );
-    let _ = writeln!(md, "|---|---|---|---|---|---|---|---|");
+    let _ = writeln!(md, "|---|---|---|---|---|---|---|---|---|");
     for sweep in std::iter::once(&ideal).chain([&twin]).chain(&ablated) {
         let cell = |stem: &str, max: bool| {
             sweep
@@ -163,9 +164,16 @@ pub fn write_report(
             sweep
                 .optimum("polarization", true)
                 .unwrap_or((f64::NAN, f64::NAN, f64::NAN));
+        let stand_off = sweep
+            .values
+            .iter()
+            .position(|&v| v == p_at)
+            .map_or("-".into(), |i| {
+                format!("{:.1}", sweep.metrics["stand_off_percent"].0[i])
+            });
         let _ = writeln!(
             md,
-            "| {} | {p_at} | {p_mean:.3} ± {p_sd:.3} | {} | {} | {} | {} | `{}` |",
+            "| {} | {p_at} | {p_mean:.3} ± {p_sd:.3} | {} | {} | {} | {} | {stand_off} | `{}` |",
             sweep.label,
             spread(&sweep.optima_by_repetition()),
             cell(BEST[1].0, BEST[1].2),

@@ -54,21 +54,23 @@ pub struct Table {
 }
 
 /// The metrics in table order, with their column stem.
-pub const METRICS: [&str; 5] = [
+pub const METRICS: [&str; 6] = [
     "polarization",
     "mean_distance",
     "overlap_percent",
     "circularity",
     "largest_cluster",
+    "stand_off_percent",
 ];
 
-fn stats(summary: &SwarmSummary) -> [Stat; 5] {
+fn stats(summary: &SwarmSummary) -> [Stat; 6] {
     [
         summary.polarization,
         summary.mean_distance,
         summary.overlap_percent,
         summary.circularity,
         summary.largest_cluster,
+        summary.stand_off_percent,
     ]
 }
 
