@@ -34,6 +34,8 @@ pub struct World {
     bounding_radius: f64,
     robots: Vec<Option<RobotBody>>,
     dt: f64,
+    /// Whether IR rays stop at other robots (false only in ablations).
+    ir_sees_robots: bool,
 }
 
 impl World {
@@ -54,6 +56,7 @@ impl World {
             wall_gaps: arena.walls().map(|w| w.gap_m).collect(),
             bounding_radius: model.bounding_radius(),
             robots: Vec::new(),
+            ir_sees_robots: true,
             dt: 1.0 / substep_hz,
         };
         world.add_walls(arena);
@@ -237,6 +240,12 @@ impl World {
             })
     }
 
+    /// Makes the IR sensors blind to other robots (`false`): an ablation in which robots avoid
+    /// walls only and meet each other by contact.
+    pub fn set_ir_sees_robots(&mut self, sees: bool) {
+        self.ir_sees_robots = sees;
+    }
+
     /// Casts the three rays of each of a robot's IR sensors and returns the noise-free readings.
     pub fn ir_readings(&self, id: RobotId) -> Vec<IrReading> {
         let robot = self.robot(id);
@@ -245,7 +254,11 @@ impl World {
         if !self.anything_in_ir_range(id, &pose) {
             return vec![IrReading::default(); sensors];
         }
-        let filter = QueryFilter::default().exclude_rigid_body(robot.body);
+        let walls_only = |_: ColliderHandle, c: &Collider| c.user_data == WALL_USER_DATA;
+        let mut filter = QueryFilter::default().exclude_rigid_body(robot.body);
+        if !self.ir_sees_robots {
+            filter = filter.predicate(&walls_only);
+        }
         let query = self.physics.broad_phase.as_query_pipeline(
             self.physics.narrow_phase.query_dispatcher(),
             &self.physics.bodies,

@@ -147,4 +147,24 @@ fn sensors_see_other_robots() {
     assert!(reading.value > 1000.0, "{reading:?}");
     // Nothing behind robot a.
     assert!(world.ir_readings(a)[5].value < 1.0);
+    // The ablation: blind to robots, the same sensor reads nothing.
+    world.set_ir_sees_robots(false);
+    let blind = world.ir_readings(a)[2];
+    assert_eq!(blind.nearest_target(), None, "{blind:?}");
+    assert!(blind.value < 1.0, "{blind:?}");
+}
+
+#[test]
+fn sensors_blind_to_robots_still_see_walls() {
+    let model = robot_model();
+    let mut world = World::new(&arena("vswarm_9x6"), &model, SUBSTEP_HZ);
+    world.set_ir_sees_robots(false);
+    let id = world.add_robot(Pose2::new(9.0 - 0.0795 - 0.03, 3.0, 0.0), 1.0);
+    let reading = world.ir_readings(id)[2];
+    assert_eq!(
+        reading.nearest_target(),
+        Some(IrTarget::Wall),
+        "{reading:?}"
+    );
+    assert!(reading.value > 1000.0, "{reading:?}");
 }

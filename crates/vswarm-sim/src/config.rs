@@ -60,6 +60,9 @@ pub struct SimConfig {
     pub vision: VisionSource,
     pub start: StartConfig,
     pub controller: ControllerConfig,
+    /// Whether the IR sensors see other robots. `false` is an ablation: robots avoid walls only
+    /// and meet each other by contact.
+    pub ir_sees_robots: bool,
 }
 
 impl Default for SimConfig {
@@ -77,6 +80,7 @@ impl Default for SimConfig {
             vision: VisionSource::Oracle,
             start: StartConfig::default(),
             controller: ControllerConfig::default(),
+            ir_sees_robots: true,
         }
     }
 }

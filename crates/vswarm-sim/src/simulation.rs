@@ -221,6 +221,7 @@ impl Simulation {
         };
 
         let mut world = World::new(arena, model, config.substep_hz);
+        world.set_ir_sees_robots(config.ir_sees_robots);
         let controller_config = onboard_config(&config.controller, model);
         let mut robots = Vec::with_capacity(poses.len());
         for (id, pose) in poses.iter().enumerate() {

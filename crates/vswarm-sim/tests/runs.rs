@@ -286,3 +286,29 @@ fn two_robots_facing_each_other_settle_in_a_stand_off() {
     );
     assert!(heading.abs() < 0.05, "heading {heading}");
 }
+
+/// Robots started 20 cm apart avoid each other now and then (0.27 % of robot-time here); with the
+/// IR sensors blind to robots (the ablation) none ever avoids a robot, so R_o^exp is 0.
+#[test]
+fn ir_blind_to_robots_leaves_no_robot_avoidance() {
+    let crowded = SimConfig {
+        duration_s: 60.0,
+        seed: 12107104031289375422,
+        start: vswarm_sim::StartConfig {
+            spacing_m: 0.2,
+            ..Default::default()
+        },
+        ..SimConfig::default()
+    };
+    let seeing = run(&crowded).summary(0.0).all.overlap_percent.mean;
+    let blind = run(&SimConfig {
+        ir_sees_robots: false,
+        ..crowded
+    })
+    .summary(0.0)
+    .all
+    .overlap_percent
+    .mean;
+    assert!(seeing > 0.0, "R_o^exp {seeing} % with robots seen");
+    assert_eq!(blind, 0.0);
+}
