@@ -115,6 +115,68 @@ fn the_smoke_study_sweeps_in_seconds_and_gives_the_same_tables_twice() {
     assert_eq!(gains, ["0.25", "0.25", "1.25", "1.25"]);
 }
 
+/// The report on two tiny sweeps of beta0: every optimum with its bootstrap interval, the shift
+/// with its own and a plain verdict, the ablation's likewise, and the plot beside it.
+#[test]
+fn the_report_gives_each_optimum_and_shift_a_bootstrap_interval() {
+    let dir = tempfile::tempdir().unwrap();
+    write_study(
+        dir.path(),
+        "ideal.toml",
+        "model = \"abm\"\nseed = 1\nrepetitions = 4\nsteps = 600\n[fixed]\nboundary = \
+         \"walls\"\n[sweep]\nbeta0 = [0.25, 1.25]\n",
+    );
+    let study = Path::new(env!("CARGO_MANIFEST_DIR")).join("studies/smoke.toml");
+    for (file, out) in [("ideal.toml", "ideal"), (study.to_str().unwrap(), "twin")] {
+        assert_ok(&vswarm(
+            &["sweep", file, "--out", out, "--no-progress"],
+            dir.path(),
+        ));
+    }
+    let report = |out: &str| {
+        assert_ok(&vswarm(
+            &[
+                "report",
+                "--idealised",
+                "ideal",
+                "--twin",
+                "twin",
+                "--ablation",
+                "same again=twin",
+                "--out",
+                out,
+            ],
+            dir.path(),
+        ));
+        String::from_utf8(read(&dir.path().join(out))).unwrap()
+    };
+    let md = report("r.md");
+    let again = report("again.md").replace("again_polarization", "r_polarization");
+    assert_eq!(md, again, "the resamples are seeded");
+    assert!(md.contains("| idealised model | 4 |"), "{md}");
+    assert!(md.contains("| twin | 2 |"), "{md}");
+    assert!(md.contains("Shift twin minus idealised:"), "{md}");
+    assert!(md.contains("95 % bootstrap interval ["), "{md}");
+    assert!(
+        md.contains("Established") || md.contains("Not established"),
+        "{md}"
+    );
+    // The ablation is the twin itself: every paired shift is 0.
+    let row = md
+        .lines()
+        .find(|l| l.starts_with("| same again |") && l.contains("| +0 |"))
+        .unwrap_or_else(|| panic!("{md}"));
+    assert!(row.contains("Not established"), "{row}");
+    assert!(
+        dir.path()
+            .join("r_polarization.png")
+            .metadata()
+            .unwrap()
+            .len()
+            > 1000
+    );
+}
+
 #[test]
 fn a_sweep_killed_midway_resumes_to_the_same_tables_as_an_uninterrupted_one() {
     let dir = tempfile::tempdir().unwrap();

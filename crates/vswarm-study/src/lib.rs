@@ -6,8 +6,10 @@
 //! all cores and keeps each finished one in a [`RunStore`], so an interrupted sweep resumes where
 //! it stopped; [`shards`] splits the runs for a Slurm job array and merges what the array tasks
 //! wrote. [`tables`] writes the tidy results (CSV and Parquet) and their aggregate over
-//! repetitions, [`plot`] draws them, and [`report`] compares the optima of two studies.
+//! repetitions, [`plot`] draws them, and [`report`] compares the optima of two studies with
+//! [`bootstrap`] intervals.
 
+pub mod bootstrap;
 pub mod execute;
 mod hash;
 pub mod params;

@@ -8,6 +8,7 @@ use std::path::{Path, PathBuf};
 
 use plotters::prelude::*;
 
+use crate::bootstrap::{RESAMPLES, interval, mean_intervals, resampled_optima};
 use crate::tables::{METRICS, Table, read_csv};
 
 /// A 1-D sweep's outcome: per value of the gain, each metric's mean and std over repetitions,
@@ -97,12 +98,36 @@ impl Sweep1d {
         best(means, max).map(|i| (self.values[i], means[i], stds[i]))
     }
 
+    /// The P optimum of each bootstrap resample of the repetitions (stream `seed`).
+    fn resampled_optima(&self, seed: u64) -> Vec<f64> {
+        resampled_optima(&self.values, &self.repetitions, seed)
+    }
+
     /// The polarization optimum of each repetition.
     fn optima_by_repetition(&self) -> Vec<f64> {
         self.repetitions
             .iter()
             .filter_map(|p| best(p, true).map(|i| self.values[i]))
             .collect()
+    }
+}
+
+/// `a[j] - b[j]` for paired resamples of two independent sweeps.
+fn differences(a: &[f64], b: &[f64]) -> Vec<f64> {
+    a.iter().zip(b).map(|(x, y)| x - y).collect()
+}
+
+fn bracket(interval: Option<(f64, f64)>) -> String {
+    interval.map_or("-".into(), |(lo, hi)| format!("[{lo}, {hi}]"))
+}
+
+/// Whether a difference's interval says `a` lies above or below `b`, in plain words.
+fn verdict(interval: Option<(f64, f64)>, a: &str, b: &str) -> String {
+    match interval {
+        Some((lo, _)) if lo > 0.0 => format!("Established: {a} is larger than {b}."),
+        Some((_, hi)) if hi < 0.0 => format!("Established: {a} is smaller than {b}."),
+        Some(_) => format!("Not established: the interval includes 0, so {a} may equal {b}."),
+        None => "No repetitions to resample.".into(),
     }
 }
 
@@ -146,15 +171,27 @@ pub fn write_report(
         md,
         "Each row is one study's sweep of `{parameter}`; optima are the values with the best mean \
          over repetitions (highest P and largest cluster, lowest mean distance and R_o). \"Per \
-         repetition\" lists the P optimum of each repetition alone; the stand-off column is the \
-         percent of robot-time standing off at the P optimum.\n"
+         repetition\" lists the P optimum of each repetition alone; the interval is the 95 % \
+         bootstrap interval of the P optimum ({RESAMPLES} resamples of the repetitions, with \
+         replacement); the stand-off column is the percent of robot-time standing off at the P \
+         optimum.\n"
     );
     let _ = writeln!(
         md,
-        "| study | P optimum | P there (mean ± sd) | P optimum per repetition | largest-cluster optimum | mean-distance optimum | R_o optimum | stand-off there (%) | results |"
+        "| study | repetitions | P optimum | its 95 % interval | P there (mean ± sd) | P optimum per repetition | largest-cluster optimum | mean-distance optimum | R_o optimum | stand-off there (%) | results |"
     );
-    let _ = writeln!(md, "|---|---|---|---|---|---|---|---|---|");
-    for sweep in std::iter::once(&ideal).chain([&twin]).chain(&ablated) {
+    let _ = writeln!(md, "|---|---|---|---|---|---|---|---|---|---|---|");
+    let sweeps: Vec<&Sweep1d> = std::iter::once(&ideal)
+        .chain([&twin])
+        .chain(&ablated)
+        .collect();
+    // Each sweep its own resampling stream: the idealised model 0, the twin 1, ablations after.
+    let draws: Vec<Vec<f64>> = sweeps
+        .iter()
+        .enumerate()
+        .map(|(k, sweep)| sweep.resampled_optima(k as u64))
+        .collect();
+    for (sweep, draws) in sweeps.iter().zip(&draws) {
         let cell = |stem: &str, max: bool| {
             sweep
                 .optimum(stem, max)
@@ -173,8 +210,10 @@ pub fn write_report(
             });
         let _ = writeln!(
             md,
-            "| {} | {p_at} | {p_mean:.3} ± {p_sd:.3} | {} | {} | {} | {} | {stand_off} | `{}` |",
+            "| {} | {} | {p_at} | {} | {p_mean:.3} ± {p_sd:.3} | {} | {} | {} | {} | {stand_off} | `{}` |",
             sweep.label,
+            sweep.repetitions.len(),
+            bracket(interval(draws)),
             spread(&sweep.optima_by_repetition()),
             cell(BEST[1].0, BEST[1].2),
             cell(BEST[2].0, BEST[2].2),
@@ -204,6 +243,18 @@ pub fn write_report(
                 "The twin's P-optimal `{parameter}` ({t}) is {direction} the idealised model's \
                  ({i}); ratio twin / idealised: {ratio}.\n"
             );
+            let shifts = differences(&draws[1], &draws[0]);
+            let _ = writeln!(
+                md,
+                "Shift twin minus idealised: {:+} (95 % bootstrap interval {}). {}\n",
+                t - i,
+                bracket(interval(&shifts)),
+                verdict(
+                    interval(&shifts),
+                    "the twin's optimum",
+                    "the idealised model's"
+                )
+            );
         }
         _ => {
             let _ = writeln!(md, "One of the sweeps has no finite polarization.\n");
@@ -216,15 +267,25 @@ pub fn write_report(
             "Each ablation is the twin's sweep with one physical parameter changed; the shift is \
              its P optimum minus the twin's.\n"
         );
-        let _ = writeln!(md, "| ablation | P optimum | shift | P there |");
-        let _ = writeln!(md, "|---|---|---|---|");
-        for sweep in &ablated {
+        let _ = writeln!(
+            md,
+            "| ablation | P optimum | shift | shift's 95 % interval | P there | established |"
+        );
+        let _ = writeln!(md, "|---|---|---|---|---|---|");
+        for (k, sweep) in ablated.iter().enumerate() {
             let (at, mean, _) =
                 sweep
                     .optimum("polarization", true)
                     .unwrap_or((f64::NAN, f64::NAN, f64::NAN));
             let shift = twin_best.map_or(f64::NAN, |t| at - t);
-            let _ = writeln!(md, "| {} | {at} | {shift:+} | {mean:.3} |", sweep.label);
+            let shifts = interval(&differences(&draws[2 + k], &draws[1]));
+            let _ = writeln!(
+                md,
+                "| {} | {at} | {shift:+} | {} | {mean:.3} | {} |",
+                sweep.label,
+                bracket(shifts),
+                verdict(shifts, "its optimum", "the twin's")
+            );
         }
         let _ = writeln!(md);
     }
@@ -233,10 +294,6 @@ pub fn write_report(
         .map_or("report".into(), |s| s.to_string_lossy().into_owned());
     let png = out.with_file_name(format!("{stem}_polarization.png"));
     let svg = out.with_file_name(format!("{stem}_polarization.svg"));
-    let sweeps: Vec<&Sweep1d> = std::iter::once(&ideal)
-        .chain([&twin])
-        .chain(&ablated)
-        .collect();
     draw(
         BitMapBackend::new(&png, (900, 560)).into_drawing_area(),
         parameter,
@@ -273,7 +330,7 @@ where
         .fold(0.0f64, f64::max);
     let mut chart = ChartBuilder::on(&root)
         .caption(
-            format!("polarization against {parameter} (band: ±1 sd over repetitions)"),
+            format!("polarization against {parameter} (band: 95 % bootstrap interval of the mean)"),
             ("sans-serif", 20),
         )
         .margin(15)
@@ -288,17 +345,18 @@ where
         .draw()?;
     for (k, sweep) in sweeps.iter().enumerate() {
         let colour = Palette99::pick(k).to_rgba();
-        let (means, stds) = &sweep.metrics["polarization"];
+        let (means, _) = &sweep.metrics["polarization"];
+        let bands = mean_intervals(&sweep.repetitions, k as u64);
         let mut order: Vec<usize> = (0..sweep.values.len()).collect();
         order.sort_by(|&a, &b| sweep.values[a].total_cmp(&sweep.values[b]));
-        let point = |i: usize, sign: f64| {
-            let sd = if stds[i].is_finite() { stds[i] } else { 0.0 };
-            (sweep.values[i], means[i] + sign * sd)
+        let point = |i: usize, upper: bool| {
+            let (lo, hi) = bands[i].unwrap_or((means[i], means[i]));
+            (sweep.values[i], if upper { hi } else { lo })
         };
         let outline: Vec<(f64, f64)> = order
             .iter()
-            .map(|&i| point(i, 1.0))
-            .chain(order.iter().rev().map(|&i| point(i, -1.0)))
+            .map(|&i| point(i, true))
+            .chain(order.iter().rev().map(|&i| point(i, false)))
             .filter(|p| p.1.is_finite())
             .collect();
         chart.draw_series(std::iter::once(Polygon::new(outline, colour.mix(0.15))))?;

@@ -1,0 +1,143 @@
+//! Bootstrap intervals for a 1-D sweep: its repetitions resampled with replacement, the metric's
+//! mean at each value recomputed, and from that the optimum (or the mean itself). Seeded, so a
+//! report is the same every time it is written.
+
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+/// Resamples per interval.
+pub const RESAMPLES: usize = 2000;
+/// Two-sided level of the intervals.
+pub const LEVEL: f64 = 0.95;
+
+/// `repetitions[r][i]` is repetition r's metric at value index i (NaN where it has none).
+pub struct Resampler<'a> {
+    repetitions: &'a [Vec<f64>],
+    rng: ChaCha8Rng,
+}
+
+impl<'a> Resampler<'a> {
+    pub fn new(repetitions: &'a [Vec<f64>], seed: u64) -> Self {
+        Self {
+            repetitions,
+            rng: ChaCha8Rng::seed_from_u64(seed),
+        }
+    }
+
+    /// The mean over one resample of the repetitions, by value index (NaN where no resampled
+    /// repetition has a value).
+    pub fn resampled_means(&mut self) -> Vec<f64> {
+        let n = self.repetitions.len();
+        let values = self.repetitions.first().map_or(0, Vec::len);
+        let (mut sum, mut count) = (vec![0.0; values], vec![0usize; values]);
+        for _ in 0..n {
+            let r = &self.repetitions[self.rng.random_range(0..n)];
+            for (i, &v) in r.iter().enumerate() {
+                if v.is_finite() {
+                    sum[i] += v;
+                    count[i] += 1;
+                }
+            }
+        }
+        sum.iter()
+            .zip(&count)
+            .map(|(&s, &c)| if c > 0 { s / c as f64 } else { f64::NAN })
+            .collect()
+    }
+}
+
+/// Index of the largest finite value, the first of ties.
+pub fn argmax(values: &[f64]) -> Option<usize> {
+    (0..values.len())
+        .filter(|&i| values[i].is_finite())
+        .fold(None, |best: Option<usize>, i| match best {
+            Some(b) if values[b] >= values[i] => Some(b),
+            _ => Some(i),
+        })
+}
+
+/// The grid value that maximises the mean, for each of `RESAMPLES` resamples.
+pub fn resampled_optima(grid: &[f64], repetitions: &[Vec<f64>], seed: u64) -> Vec<f64> {
+    if repetitions.is_empty() {
+        return Vec::new();
+    }
+    let mut resampler = Resampler::new(repetitions, seed);
+    (0..RESAMPLES)
+        .filter_map(|_| argmax(&resampler.resampled_means()).map(|i| grid[i]))
+        .collect()
+}
+
+/// Per value index, the interval of the mean over `RESAMPLES` resamples.
+pub fn mean_intervals(repetitions: &[Vec<f64>], seed: u64) -> Vec<Option<(f64, f64)>> {
+    let values = repetitions.first().map_or(0, Vec::len);
+    let mut resampler = Resampler::new(repetitions, seed);
+    let mut draws = vec![Vec::with_capacity(RESAMPLES); values];
+    if !repetitions.is_empty() {
+        for _ in 0..RESAMPLES {
+            for (i, m) in resampler.resampled_means().into_iter().enumerate() {
+                if m.is_finite() {
+                    draws[i].push(m);
+                }
+            }
+        }
+    }
+    draws.into_iter().map(|d| interval(&d)).collect()
+}
+
+/// The central `LEVEL` interval of `samples` (percentiles 2.5 and 97.5); `None` if empty.
+pub fn interval(samples: &[f64]) -> Option<(f64, f64)> {
+    if samples.is_empty() {
+        return None;
+    }
+    let mut sorted = samples.to_vec();
+    sorted.sort_by(f64::total_cmp);
+    let at =
+        |q: f64| sorted[((q * (sorted.len() - 1) as f64).round() as usize).min(sorted.len() - 1)];
+    let tail = (1.0 - LEVEL) / 2.0;
+    Some((at(tail), at(1.0 - tail)))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn repetitions_that_agree_give_a_point_interval_and_split_ones_a_wide_one() {
+        let grid = [0.0, 1.0, 2.0];
+        let agree = vec![vec![0.2, 0.9, 0.4]; 10];
+        let optima = resampled_optima(&grid, &agree, 1);
+        assert_eq!(optima.len(), RESAMPLES);
+        assert_eq!(interval(&optima), Some((1.0, 1.0)));
+        // Half the repetitions peak at 0, half at 2.
+        let split: Vec<Vec<f64>> = (0..10)
+            .map(|r| match r % 2 {
+                0 => vec![0.9, 0.5, 0.1],
+                _ => vec![0.1, 0.5, 0.95],
+            })
+            .collect();
+        let (lo, hi) = interval(&resampled_optima(&grid, &split, 1)).unwrap();
+        assert_eq!((lo, hi), (0.0, 2.0));
+    }
+
+    #[test]
+    fn the_interval_of_the_mean_covers_it_and_shrinks_with_agreement() {
+        let noisy: Vec<Vec<f64>> = (0..12)
+            .map(|r| vec![0.5 + 0.04 * (r as f64 - 5.5)])
+            .collect();
+        let (lo, hi) = mean_intervals(&noisy, 3)[0].unwrap();
+        assert!(lo < 0.5 && 0.5 < hi && hi - lo < 0.2, "{lo} {hi}");
+        let quiet = vec![vec![0.5]; 12];
+        assert_eq!(mean_intervals(&quiet, 3)[0], Some((0.5, 0.5)));
+    }
+
+    #[test]
+    fn the_same_seed_gives_the_same_resamples() {
+        let reps: Vec<Vec<f64>> = (0..6).map(|r| vec![r as f64, 6.0 - r as f64]).collect();
+        assert_eq!(
+            resampled_optima(&[1.0, 2.0], &reps, 9),
+            resampled_optima(&[1.0, 2.0], &reps, 9)
+        );
+        assert!(argmax(&[f64::NAN, 1.0, 1.0]) == Some(1));
+        assert_eq!(interval(&[]), None);
+    }
+}
