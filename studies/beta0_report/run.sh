@@ -1,12 +1,14 @@
 #!/usr/bin/env bash
-# The beta0 study: the robot sweep of beta0 in the idealised model and in the twin, the twin's
-# ablations, then the report (beta0_report.md with its plot, in this directory).
+# The beta0 study: the robot sweep of beta0 in the idealised model (10 repetitions) and in the twin
+# (10 repetitions of 60 simulated minutes), six ablations of the twin (5 repetitions each), then the
+# report (beta0_report.md with its plot, in this directory). About 30 min on 2 cores.
+# grip.toml and light.toml are kept but not run: at 4 repetitions they gave the twin's runs exactly.
 # Usage: studies/beta0_report/run.sh [path/to/vswarm-twin]
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 here=studies/beta0_report
 twin="${1:-target/release/vswarm-twin}"
-ablations=(no_motor_lag grip light no_avoidance fast_vision latency lens_fov)
+ablations=(no_motor_lag no_robot_avoidance no_avoidance fast_vision latency lens_fov)
 for study in abm twin "${ablations[@]}"; do
     "$twin" sweep "$here/$study.toml"
 done
