@@ -496,6 +496,11 @@ pub struct RunArgs {
     #[arg(long)]
     pub detector_errors: bool,
 
+    /// The oracle's perception: exact (every visible robot at its geometric box) or estimated
+    /// (the robot model's detector reach and, where enabled, its error model).
+    #[arg(long, value_name = "NAME", default_value = "estimated")]
+    pub perception: vswarm_spec::Perception,
+
     /// The onboard overlap filter (boxes overlapping by more than half are thinned), as the
     /// robots' `OVERLAP_REMOVAL=1`, which is also honoured; off by default, as onboard.
     #[arg(long)]

@@ -139,6 +139,49 @@ fn the_stand_off_measure_sees_robots_stopped_face_to_face() {
 }
 
 #[test]
+fn perception_exact_or_estimated_is_chosen_named_and_checked() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = |perception: &str| {
+        json(&vswarm(
+            &[
+                "run",
+                "--duration",
+                "60",
+                "--seed",
+                "2",
+                "--no-record",
+                "--json",
+                "--perception",
+                perception,
+            ],
+            dir.path(),
+        ))
+    };
+    let (exact, estimated) = (run("exact"), run("estimated"));
+    assert_eq!(exact["perception"], "exact");
+    assert_eq!(estimated["perception"], "estimated");
+    assert_ne!(
+        exact["mean_distance"], estimated["mean_distance"],
+        "geometric boxes without the reach drive another run"
+    );
+    let base = ["run", "--duration", "1", "--out", "x.mcap"];
+    assert_refused(
+        &base,
+        &["--perception", "exact", "--detector-errors"],
+        "--detector-errors needs --perception estimated",
+        dir.path(),
+        ".mcap",
+    );
+    assert_refused(
+        &base,
+        &["--perception", "fuzzy"],
+        "unknown perception 'fuzzy': expected exact or estimated",
+        dir.path(),
+        ".mcap",
+    );
+}
+
+#[test]
 fn every_compression_records_the_same_run() {
     let dir = tempfile::tempdir().unwrap();
     let mut sizes = Vec::new();

@@ -12,7 +12,7 @@ use vswarm_record::{Compression, McapRecorder, RunMetadata};
 use vswarm_sim::{
     NoObserver, Observer, RemoteBrains, SimConfig, Simulation, StartConfig, VisionSource,
 };
-use vswarm_spec::{load_arena, load_robot_model, load_scenario};
+use vswarm_spec::{Perception, load_arena, load_robot_model, load_scenario};
 
 use super::project_files::resolve;
 use super::render_rig::{detector_options, render_rig};
@@ -39,6 +39,8 @@ struct RunReport {
     overlap_removal: bool,
     /// The detector runtime and its settings, when frames go through the detector.
     detector: Option<String>,
+    /// The oracle's perception (`exact` or `estimated`), with oracle vision.
+    perception: Option<String>,
     interrupted: bool,
     /// The same metrics over the samples at which no robot was avoiding a wall.
     without_wall_avoidance: Option<SwarmSummary>,
@@ -77,8 +79,14 @@ pub fn run_with(
     let mut model =
         load_robot_model(&model_path).map_err(|e| CliError::bad_input(e.to_string()))?;
     if args.detector_errors {
+        if args.perception == Perception::Exact {
+            return Err(CliError::bad_input(
+                "--detector-errors needs --perception estimated; exact boxes have no errors",
+            ));
+        }
         model.detector.errors.enabled = true;
     }
+    args.perception.apply(&mut model);
     let mut config = sim_config(args)?;
     let detector = (config.vision == VisionSource::RenderDetector)
         .then(|| detector_options(&args.render).map(|o| o.to_string()))
@@ -187,6 +195,7 @@ pub fn run_with(
         beta0: config.controller.vision.bet0,
         overlap_removal: config.controller.detection.overlap_removal,
         detector,
+        perception: (config.vision == VisionSource::Oracle).then(|| args.perception.to_string()),
         interrupted,
         without_wall_avoidance: summary.without_wall_avoidance,
         steps_without_wall_avoidance: summary.samples_without_wall_avoidance,

@@ -10,6 +10,7 @@ mod calibration;
 mod error;
 mod load;
 pub mod models;
+mod perception;
 mod robot;
 mod scenario;
 
@@ -20,6 +21,7 @@ pub use load::{
     load_arena, load_calibration, load_robot_model, load_scenario, parse_arena, parse_calibration,
     parse_robot_model, parse_scenario,
 };
+pub use perception::Perception;
 pub use robot::{
     Body, CameraMount, CameraSpec, ContactSpec, DetectorErrorSpec, DetectorReachSpec, DetectorSpec,
     IrResponse, IrSensorPose, IrSpec, MotorSpec, Projection, RobotModel, WheelSpec,

@@ -7,6 +7,7 @@ use std::path::{Path, PathBuf};
 use serde::Deserialize;
 use toml::Value;
 use vswarm_sim::VisionSource;
+use vswarm_spec::Perception;
 
 use crate::hash::stable_hash;
 
@@ -99,6 +100,7 @@ struct StudyFile {
     name: Option<String>,
     model: String,
     vision: Option<String>,
+    perception: Option<String>,
     #[serde(default)]
     seed: u64,
     #[serde(default = "one")]
@@ -199,7 +201,27 @@ impl Study {
             None => default.to_path_buf(),
         };
 
-        let fixed: Vec<Assignment> = file.fixed.into_iter().collect();
+        let mut fixed: Vec<Assignment> = file.fixed.into_iter().collect();
+        if let Some(text) = &file.perception {
+            if model == ModelKind::Abm {
+                return Err(at(format!(
+                    "key `perception` = \"{text}\" applies to model \"twin\" only"
+                )));
+            }
+            let perception: Perception = text
+                .parse()
+                .map_err(|e: String| at(format!("key `perception`: {e}")))?;
+            // The perception is a shorthand for robot-model settings: they join [fixed], so the
+            // fingerprint and the runs see them as any fixed parameter.
+            for (name, value) in perception.robot_settings() {
+                if fixed.iter().any(|(f, _)| f == name) {
+                    return Err(at(format!(
+                        "key `perception` = \"{text}\" sets `{name}` itself; remove it from [fixed]"
+                    )));
+                }
+                fixed.push((name.to_string(), value));
+            }
+        }
         let mut swept = Vec::new();
         for (name, values) in file.sweep {
             if fixed.iter().any(|(f, _)| *f == name) {
@@ -520,6 +542,23 @@ mod tests {
     }
 
     #[test]
+    fn exact_perception_is_a_shorthand_for_fixed_robot_settings() {
+        let exact = parse("model = \"twin\"\nperception = \"exact\"\n").unwrap();
+        let names: Vec<&str> = exact.fixed.iter().map(|(n, _)| n.as_str()).collect();
+        assert_eq!(
+            names,
+            [
+                "robot.detector.reach.max_range_m",
+                "robot.detector.reach.min_box_px",
+                "robot.detector.errors.enabled"
+            ]
+        );
+        let estimated = parse("model = \"twin\"\nperception = \"estimated\"\n").unwrap();
+        assert!(estimated.fixed.is_empty());
+        assert_ne!(exact.fingerprint(), estimated.fingerprint());
+    }
+
+    #[test]
     fn bad_study_files_are_refused_naming_the_key() {
         let cases = [
             (
@@ -556,6 +595,18 @@ mod tests {
             (
                 "model = \"abm\"\n[sweep]\nboundary = [\"torus\", 1]\n",
                 "must all be numbers, all text",
+            ),
+            (
+                "model = \"abm\"\nperception = \"exact\"\n",
+                "key `perception` = \"exact\" applies to model \"twin\" only",
+            ),
+            (
+                "model = \"twin\"\nperception = \"fuzzy\"\n",
+                "key `perception`: unknown perception 'fuzzy': expected exact or estimated",
+            ),
+            (
+                "model = \"twin\"\nperception = \"exact\"\n[fixed]\n\"robot.detector.reach.min_box_px\" = 6\n",
+                "sets `robot.detector.reach.min_box_px` itself",
             ),
         ];
         for (text, expected) in cases {
