@@ -31,7 +31,7 @@ pub(crate) struct LitertEngine {
     input: TensorInfo,
     outputs: Vec<TensorInfo>,
     // Read by LiteRT through the environment, which may keep the pointer.
-    _library_dir: CString,
+    library_dir: CString,
 }
 
 // SAFETY: the handles belong to this engine alone and are used only through `&mut self` (or in
@@ -66,7 +66,7 @@ impl LitertEngine {
             output_buffers: Vec::new(),
             input: placeholder(),
             outputs: Vec::new(),
-            _library_dir: library_dir,
+            library_dir,
         };
         // From here on, whatever was created is released by `drop` if a later step fails.
         engine.create_environment(options.accelerator)?;
@@ -93,7 +93,7 @@ impl LitertEngine {
             ),
             env_option_str(
                 sys::kLiteRtEnvOptionTagRuntimeLibraryDir,
-                self._library_dir.as_ptr(),
+                self.library_dir.as_ptr(),
             ),
             env_option_int(
                 sys::kLiteRtEnvOptionTagMinLoggerSeverity,
