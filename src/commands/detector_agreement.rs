@@ -2,50 +2,39 @@
 
 use std::io::Write;
 
-use indicatif::{ProgressBar, ProgressStyle};
 use vswarm_detector::{DetectorOptions, DetectorPool};
 use vswarm_eval::{AgreementReport, agreement};
 use vswarm_render::Look;
-use vswarm_spec::{load_arena, load_robot_model};
 
-use super::project_files::resolve;
 use super::render_rig::{
-    detector_model_path, load_detector_pool, onboard_detection, robot_cameras, seeded_scene,
+    detector_model_path, load_detector_pool, measure_progress, measure_setup, onboard_detection,
 };
 use super::vision_params::write_json;
 use crate::cli::DetectorAgreementArgs;
 use crate::error::CliError;
 
 pub fn run(args: &DetectorAgreementArgs) -> Result<(), CliError> {
-    let arena =
-        load_arena(&resolve(&args.arena)).map_err(|e| CliError::bad_input(e.to_string()))?;
-    let model = load_robot_model(&resolve(&args.robot_model))
-        .map_err(|e| CliError::bad_input(e.to_string()))?;
-    let cameras = robot_cameras(&args.render, &model)?;
-    let pool = load_detector_pool(&args.render, &model)?;
+    let setup = measure_setup(&args.arena, &args.robot_model, &args.render, args.seed)?;
+    let pool = load_detector_pool(&args.render, &setup.model)?;
     let against = DetectorOptions {
         runtime: args.against,
         ..DetectorOptions::default()
     };
     let other = DetectorPool::load(
-        &detector_model_path(&args.render, &model),
+        &detector_model_path(&args.render, &setup.model),
         &against,
         pool.workers(),
     )
     .map_err(|e| CliError::bad_input(e.to_string()))?;
-    let scene = seeded_scene(&arena, &model, args.seed);
-    let progress = ProgressBar::new(args.frames);
-    if let Ok(style) = ProgressStyle::with_template("{bar:40} {pos}/{len} frames, eta {eta}") {
-        progress.set_style(style);
-    }
+    let progress = measure_progress(args.frames, "frames");
     let report = agreement(
-        &arena,
-        &scene,
-        &cameras,
+        &setup.arena,
+        &setup.scene,
+        &setup.cameras,
         &Look::default(),
         &pool,
         &other,
-        &onboard_detection(&model),
+        &onboard_detection(&setup.model),
         args.frames as usize,
         args.seed,
         |done| progress.set_position(done as u64),

@@ -3,13 +3,16 @@
 
 use std::path::{Path, PathBuf};
 
+use indicatif::{ProgressBar, ProgressStyle};
 use vswarm_camera::{FrameCamera, UnwarpMaps};
 use vswarm_controller::DetectionConfig;
 use vswarm_detector::{Detector, DetectorOptions, DetectorPool};
 use vswarm_render::{Look, RobotCamera, Scene, SceneOptions};
 use vswarm_sim::RenderRig;
 use vswarm_spec::models::{MODELS_ENV, models_dir};
-use vswarm_spec::{Arena, RobotCalibration, RobotModel, load_calibration};
+use vswarm_spec::{
+    Arena, RobotCalibration, RobotModel, load_arena, load_calibration, load_robot_model,
+};
 
 use super::project_files::resolve;
 use crate::cli::RenderArgs;
@@ -176,4 +179,44 @@ pub fn render_rig(
         look: Look::default(),
         detector,
     })
+}
+
+/// What the rendered-scene measures (`vision-eval`, `detector-agreement`) start from: the arena,
+/// the robot model, the robots' cameras and the scene seeded by `seed`.
+pub struct MeasureSetup {
+    pub arena: Arena,
+    pub model: RobotModel,
+    pub cameras: Vec<RobotCamera>,
+    pub scene: Scene,
+}
+
+/// Loads a measure's setup from the command line's files.
+pub fn measure_setup(
+    arena: &Path,
+    robot_model: &Path,
+    render: &RenderArgs,
+    seed: u64,
+) -> Result<MeasureSetup, CliError> {
+    let arena = load_arena(&resolve(arena)).map_err(|e| CliError::bad_input(e.to_string()))?;
+    let model =
+        load_robot_model(&resolve(robot_model)).map_err(|e| CliError::bad_input(e.to_string()))?;
+    let cameras = robot_cameras(render, &model)?;
+    let scene = seeded_scene(&arena, &model, seed);
+    Ok(MeasureSetup {
+        arena,
+        model,
+        cameras,
+        scene,
+    })
+}
+
+/// A progress bar over `len` items called `unit`.
+pub fn measure_progress(len: u64, unit: &str) -> ProgressBar {
+    let progress = ProgressBar::new(len);
+    if let Ok(style) =
+        ProgressStyle::with_template(&format!("{{bar:40}} {{pos}}/{{len}} {unit}, eta {{eta}}"))
+    {
+        progress.set_style(style);
+    }
+    progress
 }

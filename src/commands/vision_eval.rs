@@ -3,35 +3,24 @@
 
 use std::io::Write;
 
-use indicatif::{ProgressBar, ProgressStyle};
 use serde::Serialize;
 use vswarm_eval::{BandReport, EvalReport, evaluate};
 use vswarm_render::Look;
-use vswarm_spec::{load_arena, load_robot_model};
 
-use super::project_files::resolve;
-use super::render_rig::{load_detector_pool, onboard_detection, robot_cameras, seeded_scene};
+use super::render_rig::{load_detector_pool, measure_progress, measure_setup, onboard_detection};
 use super::vision_params::write_json;
 use crate::cli::VisionEvalArgs;
 use crate::error::CliError;
 
 pub fn run(args: &VisionEvalArgs) -> Result<(), CliError> {
-    let arena =
-        load_arena(&resolve(&args.arena)).map_err(|e| CliError::bad_input(e.to_string()))?;
-    let model = load_robot_model(&resolve(&args.robot_model))
-        .map_err(|e| CliError::bad_input(e.to_string()))?;
-    let cameras = robot_cameras(&args.render, &model)?;
-    let pool = load_detector_pool(&args.render, &model)?;
-    let scene = seeded_scene(&arena, &model, args.seed);
-    let onboard = onboard_detection(&model);
-    let progress = ProgressBar::new(args.scenes);
-    if let Ok(style) = ProgressStyle::with_template("{bar:40} {pos}/{len} scenes, eta {eta}") {
-        progress.set_style(style);
-    }
+    let setup = measure_setup(&args.arena, &args.robot_model, &args.render, args.seed)?;
+    let pool = load_detector_pool(&args.render, &setup.model)?;
+    let onboard = onboard_detection(&setup.model);
+    let progress = measure_progress(args.scenes, "scenes");
     let report = evaluate(
-        &arena,
-        &scene,
-        &cameras,
+        &setup.arena,
+        &setup.scene,
+        &setup.cameras,
         &Look::default(),
         &pool,
         &onboard,
