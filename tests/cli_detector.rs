@@ -6,7 +6,7 @@ mod common;
 use std::path::Path;
 use std::process::{Command, Output};
 
-use common::json;
+use common::{assert_refused_output, json};
 use vswarm_spec::models::models_for_test;
 
 const MODEL: &str = "thymio_ssd_fpnlite320_unwarped_uint8.tflite";
@@ -26,17 +26,7 @@ fn twin(args: &[&str], dir: &Path, env: &[(&str, &Path)]) -> Output {
 
 /// Exit code 2, one line on stderr containing `needle`, no output, no recording left.
 fn assert_refused_with(output: &Output, needle: &str, dir: &Path) {
-    let stderr = String::from_utf8_lossy(&output.stderr);
-    assert_eq!(output.status.code(), Some(2), "{stderr}");
-    assert_eq!(stderr.trim_end().lines().count(), 1, "{stderr}");
-    assert!(stderr.contains(needle), "{needle:?} not in {stderr}");
-    assert!(output.stdout.is_empty());
-    let left: Vec<_> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .filter(|n| n.ends_with(".mcap") || n.starts_with(".vswarm-partial"))
-        .collect();
-    assert!(left.is_empty(), "left {left:?}");
+    assert_refused_output(output, needle, needle, dir, ".mcap");
 }
 
 const RUN: [&str; 7] = [

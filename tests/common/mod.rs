@@ -31,18 +31,30 @@ pub fn json(output: &Output) -> serde_json::Value {
 /// partial output left in `dir`.
 pub fn assert_refused(prefix: &[&str], args: &[&str], needle: &str, dir: &Path, extension: &str) {
     let full: Vec<&str> = prefix.iter().chain(args).copied().collect();
-    let o = vswarm(&full, dir);
+    assert_refused_output(
+        &vswarm(&full, dir),
+        &format!("{args:?}"),
+        needle,
+        dir,
+        extension,
+    );
+}
+
+/// Checks that `o` (of the command described by `what`, run in `dir`) is a refusal: exit code 2,
+/// one line on stderr containing `needle`, nothing on stdout, and no file ending in `extension`
+/// nor any partial output left in `dir`.
+pub fn assert_refused_output(o: &Output, what: &str, needle: &str, dir: &Path, extension: &str) {
     let stderr = String::from_utf8_lossy(&o.stderr);
-    assert_eq!(o.status.code(), Some(2), "{args:?}: {stderr}");
-    assert_eq!(stderr.trim_end().lines().count(), 1, "{args:?}: {stderr}");
-    assert!(stderr.contains(needle), "{args:?}: {stderr}");
-    assert!(o.stdout.is_empty(), "{args:?} printed output");
+    assert_eq!(o.status.code(), Some(2), "{what}: {stderr}");
+    assert_eq!(stderr.trim_end().lines().count(), 1, "{what}: {stderr}");
+    assert!(stderr.contains(needle), "{what}: {stderr}");
+    assert!(o.stdout.is_empty(), "{what} printed output");
     let left: Vec<String> = std::fs::read_dir(dir)
         .unwrap()
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
         .filter(|n| n.ends_with(extension) || n.starts_with(".vswarm-partial"))
         .collect();
-    assert!(left.is_empty(), "{args:?} left {left:?}");
+    assert!(left.is_empty(), "{what} left {left:?}");
 }
 
 /// Checks that a command succeeded, showing what it printed if not.
