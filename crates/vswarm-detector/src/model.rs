@@ -131,26 +131,6 @@ impl Detector {
         self.engine.outputs()
     }
 
-    /// The values the decoding reads of each output (in the graph's order): 4 N of the boxes,
-    /// N of the scores and of the classes, 1 of the count, for the layouts' N.
-    pub fn values_read(&self) -> Vec<usize> {
-        let shapes: Vec<Vec<usize>> = self
-            .output_tensors()
-            .iter()
-            .map(|o| o.dims.clone())
-            .collect();
-        let mut read = vec![0; shapes.len()];
-        if let Some((boxes, count, pair)) = roles_by_shape(&shapes) {
-            let slots = shapes[boxes][1];
-            read[boxes] = 4 * slots;
-            read[count] = 1;
-            for i in pair {
-                read[i] = slots;
-            }
-        }
-        read
-    }
-
     /// The model's raw detections (normalised boxes, every slot of the output, best first as
     /// the model orders them) for an unwarped RGB frame.
     pub fn detect(&mut self, unwarped: &RgbImage) -> Result<Vec<Detection>, DetectorError> {

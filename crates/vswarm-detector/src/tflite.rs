@@ -65,7 +65,7 @@ fn info(tensor: &Tensor, fallback_name: &str) -> TensorInfo {
     let element = match tensor.data_type() {
         DataType::Uint8 => Element::Uint8,
         DataType::Float32 => Element::Float32,
-        _ => Element::Other("not uint8 or float32"),
+        _ => Element::Other,
     };
     let quantization = tensor
         .quantization_parameters()
@@ -109,15 +109,7 @@ impl Engine for TfliteEngine {
                     .interpreter
                     .output(i)
                     .map_err(|e| format!("no output {i}: {e}"))?;
-                let n = info.value_count();
-                Ok(match info.element {
-                    Element::Uint8 => tensor.data::<u8>()[..n]
-                        .iter()
-                        .map(|&v| info.dequantize(v as f32))
-                        .collect(),
-                    Element::Float32 => tensor.data::<f32>()[..n].to_vec(),
-                    Element::Other(what) => return Err(format!("output {i} is {what}")),
-                })
+                info.values_from(tensor.data::<u8>())
             })
             .collect()
     }

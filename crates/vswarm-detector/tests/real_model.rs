@@ -84,8 +84,8 @@ fn litert_gives_the_same_detections_on_one_thread_and_on_two() {
 }
 
 /// LiteRT's post-processing outputs are declared with shape `[]`: buffers sized from that would
-/// be 1 byte and overrun. Every buffer must be as large as the compiled layout and as what the
-/// decoding reads.
+/// be 1 byte and overrun. Every buffer must hold the compiled layout the decoding reads: 40 bytes
+/// of boxes, 10 of scores and of classes, 1 of count.
 #[test]
 fn every_output_buffer_holds_exactly_what_the_decoding_reads() {
     let Some(dir) = models_for_test(root(), MODEL, "detector") else {
@@ -94,7 +94,6 @@ fn every_output_buffer_holds_exactly_what_the_decoding_reads() {
     for runtime in RUNTIMES {
         let detector = Detector::load(&dir.join(MODEL), &options(runtime)).unwrap();
         let outputs = detector.output_tensors();
-        let read = detector.values_read();
         let mut dims: Vec<Vec<usize>> = outputs.iter().map(|o| o.dims.clone()).collect();
         dims.sort();
         assert_eq!(
@@ -102,19 +101,24 @@ fn every_output_buffer_holds_exactly_what_the_decoding_reads() {
             [vec![1], vec![1, 10], vec![1, 10], vec![1, 10, 4]],
             "{runtime}"
         );
-        for (tensor, values) in outputs.iter().zip(read) {
+        let mut bytes: Vec<usize> = outputs.iter().map(|o| o.buffer_bytes).collect();
+        bytes.sort();
+        assert_eq!(bytes, [1, 10, 10, 40], "{runtime}");
+        for tensor in outputs {
             assert_eq!(tensor.element, Element::Uint8, "{runtime} {}", tensor.name);
-            assert_eq!(tensor.buffer_bytes, values, "{runtime} {}", tensor.name);
             assert_eq!(
                 tensor.layout_bytes(),
-                Some(values),
+                Some(tensor.buffer_bytes),
                 "{runtime} {}",
                 tensor.name
             );
             assert!(tensor.quantization.is_some(), "{runtime} {}", tensor.name);
         }
-        let input = detector.input_tensor();
-        assert_eq!(input.buffer_bytes, 320 * 320 * 3, "{runtime}");
+        assert_eq!(
+            detector.input_tensor().buffer_bytes,
+            320 * 320 * 3,
+            "{runtime}"
+        );
     }
 }
 

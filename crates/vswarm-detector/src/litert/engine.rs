@@ -95,10 +95,6 @@ impl LitertEngine {
                 sys::kLiteRtEnvOptionTagRuntimeLibraryDir,
                 self.library_dir.as_ptr(),
             ),
-            env_option_int(
-                sys::kLiteRtEnvOptionTagMinLoggerSeverity,
-                sys::kLiteRtLogSeverityError as i64,
-            ),
         ];
         // SAFETY: `options` outlives the call (LiteRT copies it); the strings it points to live
         // as long as the engine.
@@ -321,7 +317,7 @@ impl LitertEngine {
             let element = match ranked.element_type {
                 sys::kLiteRtElementTypeUInt8 => Element::Uint8,
                 sys::kLiteRtElementTypeFloat32 => Element::Float32,
-                _ => Element::Other("not uint8 or float32"),
+                _ => Element::Other,
             };
             let info = TensorInfo {
                 name: if name.is_empty() {
@@ -446,9 +442,7 @@ impl Engine for LitertEngine {
             .iter()
             .zip(&self.output_buffers)
             .map(|(info, &buffer)| {
-                let bytes = info
-                    .layout_bytes()
-                    .ok_or_else(|| format!("{} is {:?}", info.name, info.element))?;
+                let bytes = info.buffer_bytes;
                 self.with_locked(
                     buffer,
                     sys::kLiteRtTensorBufferLockModeRead,
@@ -457,15 +451,9 @@ impl Engine for LitertEngine {
                         // SAFETY: the locked memory holds at least `bytes` bytes (checked by
                         // `with_locked`), and nothing writes it while locked for reading.
                         let raw = unsafe { std::slice::from_raw_parts(memory, bytes) };
-                        match info.element {
-                            Element::Float32 => raw
-                                .chunks_exact(4)
-                                .map(|b| f32::from_ne_bytes([b[0], b[1], b[2], b[3]]))
-                                .collect(),
-                            _ => raw.iter().map(|&v| info.dequantize(v as f32)).collect(),
-                        }
+                        info.values_from(raw)
                     },
-                )
+                )?
             })
             .collect()
     }
@@ -515,7 +503,7 @@ fn layout_dims(layout: &sys::LiteRtLayout) -> Vec<usize> {
 fn placeholder() -> TensorInfo {
     TensorInfo {
         name: String::new(),
-        element: Element::Other("unset"),
+        element: Element::Other,
         dims: Vec::new(),
         buffer_bytes: 0,
         quantization: None,
