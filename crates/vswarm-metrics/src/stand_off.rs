@@ -68,20 +68,24 @@ pub fn stand_off_percent(
     if n == 0 || before.len() != n || dt <= 0.0 {
         return 0.0;
     }
+    let cos_half_angle = rule.half_angle.cos();
     let standing = (0..n)
         .filter(|&i| {
             let heading = now.headings[i];
             let (c, s) = (heading.cos(), heading.sin());
             let [dx, dy] = space.displacement(before[i], now.positions[i]);
             let speed = (dx * c + dy * s) / dt;
-            let someone_ahead = (0..n).filter(|&j| j != i).any(|j| {
-                let [x, y] = space.displacement(now.positions[i], now.positions[j]);
-                let distance = x.hypot(y);
-                let ahead = (x * c + y * s) / distance.max(f64::MIN_POSITIVE);
-                distance < rule.range && ahead >= rule.half_angle.cos()
-            });
             let avoiding = now.avoiding.get(i).copied().unwrap_or(true);
-            !avoiding && speed.abs() < rule.max_speed && someone_ahead
+            let someone_ahead = || {
+                (0..n).filter(|&j| j != i).any(|j| {
+                    let [x, y] = space.displacement(now.positions[i], now.positions[j]);
+                    let distance = x.hypot(y);
+                    let ahead = (x * c + y * s) / distance.max(f64::MIN_POSITIVE);
+                    distance < rule.range && ahead >= cos_half_angle
+                })
+            };
+            // The pairwise search only for robots that are stopped and not avoiding.
+            !avoiding && speed.abs() < rule.max_speed && someone_ahead()
         })
         .count();
     100.0 * standing as f64 / n as f64

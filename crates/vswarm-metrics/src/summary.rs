@@ -131,7 +131,10 @@ impl MetricSeries {
             previous,
             sample,
         ));
-        self.previous = Some((sample.time, positions.to_vec()));
+        let (time, kept) = self.previous.get_or_insert_with(|| (0.0, Vec::new()));
+        *time = sample.time;
+        kept.clear();
+        kept.extend_from_slice(positions);
         self.polarization.push(polarization(headings));
         self.mean_distance
             .push(mean_distance(positions, &self.space));

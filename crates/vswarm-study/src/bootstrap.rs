@@ -46,13 +46,14 @@ impl<'a> Resampler<'a> {
     }
 }
 
-/// Index of the largest finite value, the first of ties.
-pub fn argmax(values: &[f64]) -> Option<usize> {
+/// Index of the best finite value (largest if `max`): the rule of the report's optima, and of
+/// each resample's.
+pub fn best(values: &[f64], max: bool) -> Option<usize> {
     (0..values.len())
         .filter(|&i| values[i].is_finite())
-        .fold(None, |best: Option<usize>, i| match best {
-            Some(b) if values[b] >= values[i] => Some(b),
-            _ => Some(i),
+        .max_by(|&a, &b| {
+            let ord = values[a].total_cmp(&values[b]);
+            if max { ord } else { ord.reverse() }
         })
 }
 
@@ -63,7 +64,7 @@ pub fn resampled_optima(grid: &[f64], repetitions: &[Vec<f64>], seed: u64) -> Ve
     }
     let mut resampler = Resampler::new(repetitions, seed);
     (0..RESAMPLES)
-        .filter_map(|_| argmax(&resampler.resampled_means()).map(|i| grid[i]))
+        .filter_map(|_| best(&resampler.resampled_means(), true).map(|i| grid[i]))
         .collect()
 }
 
@@ -137,7 +138,8 @@ mod tests {
             resampled_optima(&[1.0, 2.0], &reps, 9),
             resampled_optima(&[1.0, 2.0], &reps, 9)
         );
-        assert!(argmax(&[f64::NAN, 1.0, 1.0]) == Some(1));
+        assert_eq!(best(&[f64::NAN, 1.0, 0.5], true), Some(1));
+        assert_eq!(best(&[f64::NAN, 1.0, 0.5], false), Some(2));
         assert_eq!(interval(&[]), None);
     }
 }

@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 
 use plotters::prelude::*;
 
-use crate::bootstrap::{RESAMPLES, interval, mean_intervals, resampled_optima};
+use crate::bootstrap::{RESAMPLES, best, interval, mean_intervals, resampled_optima};
 use crate::tables::{METRICS, Table, read_csv};
 
 /// A 1-D sweep's outcome: per value of the gain, each metric's mean and std over repetitions,
@@ -80,16 +80,6 @@ fn read_sweep(label: &str, dir: &Path, parameter: &str) -> Result<Sweep1d, Strin
         metrics,
         repetitions,
     })
-}
-
-/// Index of the best finite value (largest if `max`).
-fn best(values: &[f64], max: bool) -> Option<usize> {
-    (0..values.len())
-        .filter(|&i| values[i].is_finite())
-        .max_by(|&a, &b| {
-            let ord = values[a].total_cmp(&values[b]);
-            if max { ord } else { ord.reverse() }
-        })
 }
 
 impl Sweep1d {
