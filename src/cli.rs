@@ -34,6 +34,17 @@ pub enum Command {
     /// they give the same detections above the onboard threshold, and how far scores and boxes
     /// move.
     DetectorAgreement(DetectorAgreementArgs),
+    /// Fit a perception model to the real detector: render random scenes, detect, and write
+    /// how often it finds robots by their true box, where its boxes lie, their scores and its
+    /// false positives (a file for `--perception FILE.toml`).
+    FitDetector(FitDetectorArgs),
+    /// Compare the real detector with the oracle driven by a fitted perception file on the same
+    /// fresh scenes: recall and box offsets by box height, false positives per frame.
+    PerceptionCheck(PerceptionCheckArgs),
+    /// The perception validation report: runs of the same seeds under several vision sources
+    /// (`run --json` reports), each metric's mean and 95 % interval, each source's paired
+    /// difference from the reference, and the detection-level check.
+    PerceptionReport(PerceptionReportArgs),
     /// Software in the loop: the `run` job with every robot's controller in its own process of the
     /// onboard binary, stepped in lockstep with the world over Unix sockets.
     Sil(SilArgs),
@@ -253,6 +264,26 @@ pub struct ReportArgs {
     pub out: PathBuf,
 }
 
+#[derive(Debug, Args)]
+pub struct PerceptionReportArgs {
+    /// The reference source's runs, as LABEL=FILE (the reports of `run --json`, one after
+    /// another).
+    #[arg(long, value_name = "LABEL=FILE", value_parser = parse_labelled_dir)]
+    pub reference: (String, PathBuf),
+
+    /// Another source's runs, as LABEL=FILE (repeatable).
+    #[arg(long, value_name = "LABEL=FILE", value_parser = parse_labelled_dir)]
+    pub source: Vec<(String, PathBuf)>,
+
+    /// A `perception-check --json` report for the detection level.
+    #[arg(long, value_name = "FILE")]
+    pub check: Option<PathBuf>,
+
+    /// The Markdown file to write.
+    #[arg(long, value_name = "FILE", default_value = "perception_validation.md")]
+    pub out: PathBuf,
+}
+
 fn parse_labelled_dir(text: &str) -> Result<(String, PathBuf), String> {
     let (label, dir) = text
         .split_once('=')
@@ -305,6 +336,62 @@ pub struct VisionEvalArgs {
 
     /// Seed of the scenes, the room's layout and the sensor noise.
     #[arg(long, default_value = "0")]
+    pub seed: u64,
+
+    /// Arena description (TOML).
+    #[arg(long, value_name = "FILE", default_value = "arenas/vswarm_9x6.toml")]
+    pub arena: PathBuf,
+
+    /// Robot model (TOML).
+    #[arg(long, value_name = "FILE", default_value = "robot_models/thymio2.toml")]
+    pub robot_model: PathBuf,
+
+    /// Print the report as one JSON object.
+    #[arg(long)]
+    pub json: bool,
+
+    #[command(flatten)]
+    pub render: RenderArgs,
+}
+
+#[derive(Debug, Args)]
+pub struct FitDetectorArgs {
+    /// Number of random scenes (one frame each), at least 1.
+    #[arg(long, default_value = "5000", value_parser = parse_count, allow_negative_numbers = true)]
+    pub scenes: u64,
+
+    /// Seed of the scenes, the room's layout and the sensor noise.
+    #[arg(long, default_value = "0")]
+    pub seed: u64,
+
+    /// The fitted perception file to write (TOML).
+    #[arg(long, value_name = "FILE.toml")]
+    pub out: PathBuf,
+
+    /// Arena description (TOML).
+    #[arg(long, value_name = "FILE", default_value = "arenas/vswarm_9x6.toml")]
+    pub arena: PathBuf,
+
+    /// Robot model (TOML).
+    #[arg(long, value_name = "FILE", default_value = "robot_models/thymio2.toml")]
+    pub robot_model: PathBuf,
+
+    #[command(flatten)]
+    pub render: RenderArgs,
+}
+
+#[derive(Debug, Args)]
+pub struct PerceptionCheckArgs {
+    /// The fitted perception file (from fit-detector).
+    #[arg(value_name = "FILE.toml")]
+    pub fitted: PathBuf,
+
+    /// Number of fresh random scenes (one frame each), at least 1.
+    #[arg(long, default_value = "1000", value_parser = parse_count, allow_negative_numbers = true)]
+    pub scenes: u64,
+
+    /// Seed of the scenes and of the oracle's draws; use another than the fit's.
+    #[arg(long, default_value = "1")]
     pub seed: u64,
 
     /// Arena description (TOML).
@@ -496,9 +583,10 @@ pub struct RunArgs {
     #[arg(long)]
     pub detector_errors: bool,
 
-    /// The oracle's perception: exact (every visible robot at its geometric box) or estimated
-    /// (the robot model's detector reach and, where enabled, its error model).
-    #[arg(long, value_name = "NAME", default_value = "estimated")]
+    /// The oracle's perception: exact (every visible robot at its geometric box), estimated
+    /// (the robot model's detector reach and, where enabled, its error model) or FILE.toml (a
+    /// perception model fitted to the real detector by `fit-detector`).
+    #[arg(long, value_name = "NAME|FILE.toml", default_value = "estimated")]
     pub perception: vswarm_spec::Perception,
 
     /// The onboard overlap filter (boxes overlapping by more than half are thinned), as the

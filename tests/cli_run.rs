@@ -138,8 +138,16 @@ fn the_stand_off_measure_sees_robots_stopped_face_to_face() {
     assert!(p < 0.8, "P {p}: the swarm is not stuck");
 }
 
+/// The shipped perception model fitted to the real detector.
+fn fitted_file() -> String {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("robot_models/perception/thymio_ssd_fitted.toml")
+        .display()
+        .to_string()
+}
+
 #[test]
-fn perception_exact_or_estimated_is_chosen_named_and_checked() {
+fn perception_exact_estimated_or_fitted_is_chosen_named_and_checked() {
     let dir = tempfile::tempdir().unwrap();
     let run = |perception: &str| {
         json(&vswarm(
@@ -157,28 +165,110 @@ fn perception_exact_or_estimated_is_chosen_named_and_checked() {
             dir.path(),
         ))
     };
-    let (exact, estimated) = (run("exact"), run("estimated"));
+    let fitted_path = fitted_file();
+    let (exact, estimated, fitted) = (run("exact"), run("estimated"), run(&fitted_path));
     assert_eq!(exact["perception"], "exact");
     assert_eq!(estimated["perception"], "estimated");
+    assert_eq!(fitted["perception"], fitted_path.as_str());
     assert_ne!(
         exact["mean_distance"], estimated["mean_distance"],
         "geometric boxes without the reach drive another run"
     );
-    let base = ["run", "--duration", "1", "--out", "x.mcap"];
-    assert_refused(
-        &base,
-        &["--perception", "exact", "--detector-errors"],
-        "--detector-errors needs --perception estimated",
-        dir.path(),
-        ".mcap",
+    assert_ne!(
+        fitted["mean_distance"], estimated["mean_distance"],
+        "the fitted detector drives another run"
     );
+    let base = ["run", "--duration", "1", "--out", "x.mcap"];
+    for perception in ["exact", fitted_path.as_str()] {
+        assert_refused(
+            &base,
+            &["--perception", perception, "--detector-errors"],
+            "--detector-errors needs --perception estimated",
+            dir.path(),
+            ".mcap",
+        );
+    }
     assert_refused(
         &base,
         &["--perception", "fuzzy"],
-        "unknown perception 'fuzzy': expected exact or estimated",
+        "unknown perception 'fuzzy': expected exact, estimated or a fitted perception file",
         dir.path(),
         ".mcap",
     );
+}
+
+#[test]
+fn a_fitted_perception_gives_byte_identical_recordings() {
+    let dir = tempfile::tempdir().unwrap();
+    let fitted = fitted_file();
+    let record = |out: &str| {
+        let o = vswarm(
+            &[
+                "run",
+                "--duration",
+                "30",
+                "--seed",
+                "5",
+                "--perception",
+                &fitted,
+                "--out",
+                out,
+            ],
+            dir.path(),
+        );
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        std::fs::read(dir.path().join(out)).unwrap()
+    };
+    assert!(
+        record("a.mcap") == record("b.mcap"),
+        "same seed and file, different bytes"
+    );
+}
+
+#[test]
+fn bad_fitted_perception_files_are_refused_naming_file_and_key() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = std::fs::read_to_string(fitted_file()).unwrap();
+    let cases = [
+        (
+            "other_format.toml",
+            text.replacen("format = 1", "format = 2", 1),
+            "key `format`: 2 is not readable here",
+        ),
+        (
+            "no_sha.toml",
+            text.lines()
+                .filter(|l| !l.starts_with("model_sha256"))
+                .collect::<Vec<_>>()
+                .join("\n"),
+            "missing field `model_sha256`",
+        ),
+        (
+            "improbable.toml",
+            text.replacen("recall = 0.0\n", "recall = -0.5\n", 1),
+            "key `by_height[0].recall`: -0.5 is not a probability",
+        ),
+    ];
+    for (name, body, needle) in cases {
+        std::fs::write(dir.path().join(name), body).unwrap();
+        let o = vswarm(
+            &[
+                "run",
+                "--duration",
+                "1",
+                "--out",
+                "x.mcap",
+                "--perception",
+                name,
+            ],
+            dir.path(),
+        );
+        common::assert_refused_output(&o, name, needle, dir.path(), ".mcap");
+        assert!(
+            String::from_utf8_lossy(&o.stderr).contains(name),
+            "the message names the file"
+        );
+    }
 }
 
 #[test]

@@ -6,6 +6,7 @@ mod calibrate;
 mod conformance;
 mod dataset;
 mod detector_agreement;
+mod fit_detector;
 mod project_files;
 mod render_rig;
 mod run;
@@ -28,11 +29,14 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Command::Calibrate(args) => calibrate::run(&args),
         Command::VisionEval(args) => vision_eval::run(&args),
         Command::DetectorAgreement(args) => detector_agreement::run(&args),
+        Command::FitDetector(args) => fit_detector::fit(&args),
+        Command::PerceptionCheck(args) => fit_detector::check(&args),
         Command::Sil(args) => sil::run(&args),
         Command::View(args) => view::run(&args),
         Command::Sweep(args) => sweep::run(&args),
         Command::Plot(args) => sweep::plot(&args),
         Command::Report(args) => sweep::report(&args),
+        Command::PerceptionReport(args) => sweep::perception_report(&args),
         Command::Dataset(args) => dataset::run(&args),
         Command::Conformance(args) => conformance::run(&args),
     }

@@ -32,6 +32,8 @@ struct RunReport {
     robots: usize,
     duration_s: f64,
     simulated_s: f64,
+    /// Wall-clock time of the simulation loop, s.
+    wall_s: f64,
     transient_s: f64,
     alpha0: f64,
     beta0: f64,
@@ -39,7 +41,7 @@ struct RunReport {
     overlap_removal: bool,
     /// The detector runtime and its settings, when frames go through the detector.
     detector: Option<String>,
-    /// The oracle's perception (`exact` or `estimated`), with oracle vision.
+    /// The oracle's perception (`exact`, `estimated` or a fitted file), with oracle vision.
     perception: Option<String>,
     interrupted: bool,
     /// The same metrics over the samples at which no robot was avoiding a wall.
@@ -79,14 +81,24 @@ pub fn run_with(
     let mut model =
         load_robot_model(&model_path).map_err(|e| CliError::bad_input(e.to_string()))?;
     if args.detector_errors {
-        if args.perception == Perception::Exact {
-            return Err(CliError::bad_input(
-                "--detector-errors needs --perception estimated; exact boxes have no errors",
-            ));
+        if args.perception != Perception::Estimated {
+            return Err(CliError::bad_input(format!(
+                "--detector-errors needs --perception estimated; {} has errors of its own or none",
+                args.perception
+            )));
         }
         model.detector.errors.enabled = true;
     }
-    args.perception.apply(&mut model);
+    let perception = match &args.perception {
+        Perception::Fitted(path) => {
+            let path = resolve(path);
+            vswarm_spec::load_fitted_perception(&path)
+                .map_err(|e| CliError::bad_input(format!("--perception: {e}")))?;
+            Perception::Fitted(path)
+        }
+        other => other.clone(),
+    };
+    perception.apply(&mut model);
     let mut config = sim_config(args)?;
     let detector = (config.vision == VisionSource::RenderDetector)
         .then(|| detector_options(&args.render).map(|o| o.to_string()))
@@ -154,6 +166,7 @@ pub fn run_with(
         progress.set_style(style);
     }
     let mut ticks = 0u64;
+    let started = std::time::Instant::now();
     let observer: &mut dyn Observer = match recorder.as_mut() {
         Some(r) => r,
         None => &mut NoObserver,
@@ -165,6 +178,7 @@ pub fn run_with(
         }
         stop.load(Ordering::SeqCst) || (fail_fast && s.first_dead().is_some())
     });
+    let wall_s = started.elapsed().as_secs_f64();
     progress.finish_and_clear();
     if let Some(failure) = sim.failure() {
         // The recording is dropped unfinished: nothing is left behind.
@@ -190,12 +204,13 @@ pub fn run_with(
         robots: config.robots,
         duration_s: config.duration_s,
         simulated_s: sim.time(),
+        wall_s,
         transient_s: transient,
         alpha0: config.controller.vision.alpha0(),
         beta0: config.controller.vision.bet0,
         overlap_removal: config.controller.detection.overlap_removal,
         detector,
-        perception: (config.vision == VisionSource::Oracle).then(|| args.perception.to_string()),
+        perception: (config.vision == VisionSource::Oracle).then(|| perception.to_string()),
         interrupted,
         without_wall_avoidance: summary.without_wall_avoidance,
         steps_without_wall_avoidance: summary.samples_without_wall_avoidance,

@@ -16,7 +16,9 @@ use vswarm_study::{
 
 use super::project_files::resolve;
 use super::render_rig::render_rig;
-use crate::cli::{CollectArgs, PlotArgs, RenderArgs, ReportArgs, SweepAction, SweepArgs};
+use crate::cli::{
+    CollectArgs, PerceptionReportArgs, PlotArgs, RenderArgs, ReportArgs, SweepAction, SweepArgs,
+};
 use crate::error::CliError;
 
 fn load_study(path: &Path) -> Result<Study, CliError> {
@@ -295,6 +297,19 @@ pub fn report(args: &ReportArgs) -> Result<(), CliError> {
         &args.out,
     )
     .map_err(CliError::failed)?;
+    print!("{text}");
+    Ok(())
+}
+
+pub fn perception_report(args: &PerceptionReportArgs) -> Result<(), CliError> {
+    let (label, file) = &args.reference;
+    let text = vswarm_study::validation::write_validation(
+        (label, file),
+        &args.source,
+        args.check.as_deref(),
+        &args.out,
+    )
+    .map_err(CliError::bad_input)?;
     print!("{text}");
     Ok(())
 }

@@ -6,12 +6,17 @@
 //! frames.
 
 mod agreement;
+mod fit;
 mod matching;
 mod report;
 mod scenes;
 mod stream;
 
 pub use agreement::{AGREEMENT_IOU, AgreementReport, FrameAgreement, agreement, compare_frame};
+pub use fit::{
+    ASPECT_FROM, CheckBin, DetectorSetup, FitCheck, FitTally, HEIGHT_FROM_PX, VISIBLE_FROM,
+    check_fit, fit_detector,
+};
 pub use matching::{Match, iou, match_boxes};
 pub use report::{
     BandReport, EvalReport, FULL_VIEW_FRACTION, FalsePositiveCauses, IOU_THRESHOLD, NEAR_M,

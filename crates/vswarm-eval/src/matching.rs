@@ -1,14 +1,6 @@
 //! Matching detections to true boxes by intersection over union.
 
-/// Intersection over union of two boxes `[xmin, ymin, xmax, ymax]`.
-pub fn iou(a: [f64; 4], b: [f64; 4]) -> f64 {
-    let w = (a[2].min(b[2]) - a[0].max(b[0])).max(0.0);
-    let h = (a[3].min(b[3]) - a[1].max(b[1])).max(0.0);
-    let inter = w * h;
-    let area = |r: [f64; 4]| (r[2] - r[0]).max(0.0) * (r[3] - r[1]).max(0.0);
-    let union = area(a) + area(b) - inter;
-    if union > 0.0 { inter / union } else { 0.0 }
-}
+pub use vswarm_render::iou;
 
 /// A detection paired with a true box.
 #[derive(Clone, Copy, Debug, PartialEq)]

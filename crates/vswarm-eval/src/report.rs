@@ -335,7 +335,7 @@ fn score_frame(
 }
 
 /// Whether more than half of a box's labelled pixels belong to people beyond the walls.
-fn mostly_distractor(view: &vswarm_render::View, b: [f64; 4]) -> bool {
+pub(crate) fn mostly_distractor(view: &vswarm_render::View, b: [f64; 4]) -> bool {
     let w = view.unwarped.width() as usize;
     let h = view.unwarped.height() as usize;
     let (x0, x1) = (b[0].max(0.0) as usize, (b[2].ceil() as usize).min(w));

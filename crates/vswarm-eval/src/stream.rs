@@ -22,6 +22,8 @@ pub struct SceneStream<'a> {
 pub struct SceneFrame {
     pub view: LabelledView,
     pub layout: EvalScene,
+    /// Index of the camera (in the stream's cameras) that saw it.
+    pub camera: usize,
 }
 
 impl<'a> SceneStream<'a> {
@@ -39,6 +41,11 @@ impl<'a> SceneStream<'a> {
             look,
             rng: ChaCha8Rng::seed_from_u64(seed),
         }
+    }
+
+    /// The cameras frames are seen by.
+    pub fn cameras(&self) -> &'a [RobotCamera] {
+        self.cameras
     }
 
     /// The next `n` frames, rendered on a thread each.
@@ -76,7 +83,11 @@ impl<'a> SceneStream<'a> {
         views
             .into_iter()
             .zip(jobs)
-            .map(|(view, (layout, _, _))| SceneFrame { view, layout })
+            .map(|(view, (layout, camera, _))| SceneFrame {
+                view,
+                layout,
+                camera,
+            })
             .collect()
     }
 }

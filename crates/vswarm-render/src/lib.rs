@@ -18,7 +18,7 @@ mod view;
 pub use look::{Look, motion_blur};
 pub use robot_parts::RobotColours;
 pub use scene::{FrameObjects, Instance, Scene, SceneOptions};
-pub use truth::{TruthBox, boxes_from_instances};
+pub use truth::{TruthBox, boxes_from_instances, iou};
 pub use view::{LabelledView, RobotCamera, View, render_labelled_view, render_view};
 
 /// A robot's pose on the floor: x, y (m) and heading (rad, counter-clockwise from +x).

@@ -18,6 +18,17 @@ pub struct TruthBox {
     pub truncated: bool,
 }
 
+/// Intersection over union of two boxes `[xmin, ymin, xmax, ymax]`: how labelled boxes and
+/// detections are matched.
+pub fn iou(a: [f64; 4], b: [f64; 4]) -> f64 {
+    let w = (a[2].min(b[2]) - a[0].max(b[0])).max(0.0);
+    let h = (a[3].min(b[3]) - a[1].max(b[1])).max(0.0);
+    let inter = w * h;
+    let area = |r: [f64; 4]| (r[2] - r[0]).max(0.0) * (r[3] - r[1]).max(0.0);
+    let union = area(a) + area(b) - inter;
+    if union > 0.0 { inter / union } else { 0.0 }
+}
+
 /// The boxes of every robot and distractor visible in `instances` (`width` x `height`,
 /// row-major codes of [`Instance::code`]), ordered by instance.
 pub fn boxes_from_instances(instances: &[u16], width: usize, height: usize) -> Vec<TruthBox> {

@@ -12,6 +12,7 @@
 
 mod brains;
 mod config;
+mod fitted;
 mod observer;
 mod oracle;
 mod rates;

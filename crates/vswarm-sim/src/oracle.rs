@@ -1,12 +1,18 @@
 //! The oracle vision source: the boxes a perfect detector would report in the unwarped frame,
 //! computed from geometry, and an optional imitation of the real detector's errors.
 
+use std::sync::Arc;
+
 use rand::Rng;
 use rand_distr::{Distribution, Normal, Poisson};
 use vswarm_camera::{FrameCamera, Vec3};
 use vswarm_controller::Detection;
 use vswarm_physics::Pose2;
-use vswarm_spec::{CameraMount, DetectorErrorSpec, DetectorReachSpec, Projection, RobotModel};
+use vswarm_spec::{
+    CameraMount, DetectorErrorSpec, DetectorReachSpec, FittedPerception, Projection, RobotModel,
+};
+
+use crate::fitted::draw_fitted;
 
 /// A ground-truth box of one robot as seen from another, in pixels of the unwarped frame.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -18,6 +24,11 @@ pub struct OracleBox {
     pub ymax: f64,
     /// Distance from the camera to the robot's axle, m.
     pub distance_m: f64,
+    /// Whether the robot's box touches the frame's edge.
+    pub truncated: bool,
+    /// Share of the robot's columns in the frame that this box shows (nearer robots hide the
+    /// rest).
+    pub visible_fraction: f64,
 }
 
 /// Projects robots into a robot's camera.
@@ -36,6 +47,8 @@ pub struct Oracle {
     height: f64,
     reach: DetectorReachSpec,
     errors: DetectorErrorSpec,
+    /// The fitted perception that replaces `reach` and `errors`, if any.
+    fitted: Option<Arc<FittedPerception>>,
     /// Horizontal angles of the frame's left and right edges, rad.
     half_angles: (f64, f64),
 }
@@ -53,7 +66,19 @@ impl Oracle {
             height: model.body.height_m,
             reach: model.detector.reach.clone(),
             errors: model.detector.errors.clone(),
+            fitted: None,
         }
+    }
+
+    /// The same oracle drawing its detections from a fitted perception model.
+    pub fn with_fitted(mut self, fitted: Arc<FittedPerception>) -> Self {
+        self.fitted = Some(fitted);
+        self
+    }
+
+    /// The frame the boxes are in.
+    pub fn camera(&self) -> &FrameCamera {
+        &self.camera
     }
 
     /// A world point in `viewer`'s camera frame (x right, y down, z forward), m.
@@ -251,9 +276,11 @@ impl Oracle {
             .collect();
         candidates.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
 
+        let (w, h) = (self.camera.width as f64, self.camera.height as f64);
         let mut covered: Vec<(f64, f64)> = Vec::new();
         let mut out = Vec::new();
         for (distance, id, b) in candidates {
+            let truncated = b[0] <= 0.0 || b[1] <= 0.0 || b[2] >= w || b[3] >= h;
             for (from, to) in visible_stretches((b[0], b[2]), &covered) {
                 out.push(OracleBox {
                     robot: id,
@@ -262,6 +289,8 @@ impl Oracle {
                     xmax: to,
                     ymax: b[3],
                     distance_m: distance,
+                    truncated,
+                    visible_fraction: (to - from) / (b[2] - b[0]),
                 });
             }
             cover(&mut covered, (b[0], b[2]));
@@ -300,8 +329,11 @@ impl Oracle {
 
     /// The detector's output for ground truth `truth`: every box within reach as a class-0
     /// detection, or, with the error model on, with misses, jitter and false positives drawn from
-    /// `rng`.
+    /// `rng`; with a fitted perception, what it draws.
     pub fn detections(&self, truth: &[OracleBox], rng: &mut impl Rng) -> Vec<Detection> {
+        if let Some(fitted) = &self.fitted {
+            return draw_fitted(fitted, truth, &self.camera, rng);
+        }
         let truth = &self.reached(truth);
         let (w, h) = (self.camera.width as f64, self.camera.height as f64);
         let e = &self.errors;
@@ -426,6 +458,8 @@ mod tests {
             xmax,
             ymax: 100.0,
             distance_m,
+            truncated: false,
+            visible_fraction: 1.0,
         }
     }
 

@@ -222,6 +222,12 @@ impl Simulation {
 
         let mut world = World::new(arena, model, config.substep_hz);
         world.set_ir_sees_robots(config.ir_sees_robots);
+        let mut oracle = Oracle::new(model);
+        if let Some(path) = &model.detector.fitted {
+            let fitted = vswarm_spec::load_fitted_perception(path)
+                .map_err(|e| SetupError(format!("the perception: {e}")))?;
+            oracle = oracle.with_fitted(std::sync::Arc::new(fitted));
+        }
         let controller_config = onboard_config(&config.controller, model);
         let mut robots = Vec::with_capacity(poses.len());
         for (id, pose) in poses.iter().enumerate() {
@@ -249,7 +255,7 @@ impl Simulation {
             model: model.clone(),
             rates,
             world,
-            oracle: Oracle::new(model),
+            oracle,
             rig: if config.vision == VisionSource::Oracle {
                 None
             } else {

@@ -8,6 +8,7 @@
 mod arena;
 mod calibration;
 mod error;
+mod fitted;
 mod load;
 pub mod models;
 mod perception;
@@ -17,6 +18,11 @@ mod scenario;
 pub use arena::{Arena, Floor, Wall};
 pub use calibration::RobotCalibration;
 pub use error::SpecError;
+pub use fitted::{
+    DetectionCell, DetectionTable, FITTED_PERCEPTION_FORMAT, FalsePositiveCause, FalsePositives,
+    FittedPerception, HeightBin, Provenance, bin_of, grid, load_fitted_perception,
+    parse_fitted_perception,
+};
 pub use load::{
     load_arena, load_calibration, load_robot_model, load_scenario, parse_arena, parse_calibration,
     parse_robot_model, parse_scenario,

@@ -10,7 +10,7 @@ use crate::error::SpecError;
 use crate::robot::RobotModel;
 use crate::scenario::Scenario;
 
-fn parse<T: DeserializeOwned>(text: &str) -> Result<T, SpecError> {
+pub(crate) fn parse<T: DeserializeOwned>(text: &str) -> Result<T, SpecError> {
     toml::from_str(text).map_err(|e| {
         let message = e.message().to_string();
         SpecError {

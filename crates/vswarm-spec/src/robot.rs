@@ -204,6 +204,10 @@ pub struct DetectorSpec {
     pub max_detections: usize,
     pub reach: DetectorReachSpec,
     pub errors: DetectorErrorSpec,
+    /// A fitted perception file (`fit-detector`) the oracle draws its detections from instead of
+    /// `reach` and `errors`; unset in robot model files, set by `--perception FILE.toml`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub fitted: Option<std::path::PathBuf>,
 }
 
 /// How far the real detector sees and how small a box it reports: the oracle's geometric boxes

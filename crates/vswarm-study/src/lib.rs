@@ -20,6 +20,7 @@ pub mod store;
 pub mod study;
 pub mod sweep;
 pub mod tables;
+pub mod validation;
 
 pub use execute::{RunOutcome, TwinBuilder};
 pub use params::{RunSetup, TwinSetup};

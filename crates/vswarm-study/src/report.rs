@@ -301,7 +301,7 @@ pub fn write_report(
         "![polarization against {parameter}]({})",
         png.file_name().expect("named").to_string_lossy()
     );
-    std::fs::write(out, &md).map_err(|e| format!("{}: {e}", out.display()))?;
+    crate::tables::write_atomically(out, &md)?;
     Ok(md)
 }
 

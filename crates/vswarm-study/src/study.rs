@@ -208,9 +208,14 @@ impl Study {
                     "key `perception` = \"{text}\" applies to model \"twin\" only"
                 )));
             }
-            let perception: Perception = text
-                .parse()
-                .map_err(|e: String| at(format!("key `perception`: {e}")))?;
+            let perception = text
+                .parse::<Perception>()
+                .map_err(|e: String| at(format!("key `perception`: {e}")))?
+                .relative_to(base);
+            if let Perception::Fitted(file) = &perception {
+                vswarm_spec::load_fitted_perception(file)
+                    .map_err(|e| at(format!("key `perception` = \"{text}\": {e}")))?;
+            }
             // The perception is a shorthand for robot-model settings: they join [fixed], so the
             // fingerprint and the runs see them as any fixed parameter.
             for (name, value) in perception.robot_settings() {
@@ -559,6 +564,20 @@ mod tests {
     }
 
     #[test]
+    fn a_fitted_perception_is_found_beside_the_study_file() {
+        let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+        let study = root.join("studies/perception_validation/fitted.toml");
+        let text = "model = \"twin\"\nperception = \"../../robot_models/perception/thymio_ssd_fitted.toml\"\n";
+        let defaults = (Path::new("arena.toml"), Path::new("robot.toml"));
+        let fitted = Study::parse(text, &study, defaults).unwrap();
+        assert_eq!(fitted.fixed.len(), 1);
+        let (name, value) = &fitted.fixed[0];
+        assert_eq!(name, "robot.detector.fitted");
+        let path = value.as_str().unwrap();
+        assert!(Path::new(path).is_file(), "{path}");
+    }
+
+    #[test]
     fn bad_study_files_are_refused_naming_the_key() {
         let cases = [
             (
@@ -602,7 +621,11 @@ mod tests {
             ),
             (
                 "model = \"twin\"\nperception = \"fuzzy\"\n",
-                "key `perception`: unknown perception 'fuzzy': expected exact or estimated",
+                "key `perception`: unknown perception 'fuzzy': expected exact, estimated or a fitted",
+            ),
+            (
+                "model = \"twin\"\nperception = \"absent.toml\"\n",
+                "key `perception` = \"absent.toml\": studies/absent.toml: cannot read",
             ),
             (
                 "model = \"twin\"\nperception = \"exact\"\n[fixed]\n\"robot.detector.reach.min_box_px\" = 6\n",

@@ -265,6 +265,19 @@ impl Column {
     }
 }
 
+/// Writes `text` to `path` through a temporary file beside it, so that no half-written file is
+/// left behind.
+pub(crate) fn write_atomically(path: &Path, text: &str) -> Result<(), String> {
+    use std::io::Write as _;
+    let fail = |e: String| format!("{}: {e}", path.display());
+    let mut file =
+        tempfile::NamedTempFile::new_in(parent(path)).map_err(|e| fail(e.to_string()))?;
+    file.write_all(text.as_bytes())
+        .map_err(|e| fail(e.to_string()))?;
+    file.persist(path).map_err(|e| fail(e.to_string()))?;
+    Ok(())
+}
+
 fn parent(path: &Path) -> &Path {
     match path.parent() {
         Some(p) if !p.as_os_str().is_empty() => p,
