@@ -2,8 +2,9 @@
 //!
 //! 1. Ten robots, oracle vision, one simulated hour, recording to MCAP at 30 Hz (LZ4, the
 //!    default, and uncompressed), on one core; the same run without recording is the baseline of
-//!    the same invocation. Each variant runs `--repeat N` times (default 3), interleaved, and the
-//!    fastest and median times are reported: this machine's timings vary by 10-20 % between runs.
+//!    the same invocation; and the same two served live (`--live`, no client connected) against
+//!    them. Each variant runs `--repeat N` times (default 3), interleaved, and the fastest and
+//!    median times are reported: this machine's timings vary by 10-20 % between runs.
 //! 2. Scaling with 10, 50 and 200 robots in the 18 x 12 m arena (two simulated minutes each,
 //!    without recording), as seconds of wall time per simulated hour.
 //!
@@ -21,19 +22,46 @@ fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
 }
 
-fn timed(arena: &str, config: &SimConfig, record: Option<Compression>) -> (f64, u64) {
+/// Where a timed run goes: recorded (with this compression) or not, served live or not.
+#[derive(Clone, Copy)]
+struct Output {
+    record: Option<Compression>,
+    live: bool,
+}
+
+const NOTHING: Output = Output {
+    record: None,
+    live: false,
+};
+
+fn timed(arena: &str, config: &SimConfig, output: Output) -> (f64, u64) {
     let arena = load_arena(&root().join(arena)).expect("arena");
     let model = load_robot_model(&root().join("robot_models/thymio2.toml")).expect("model");
     let dir = tempfile::tempdir().expect("temp dir");
     let start = Instant::now();
     let mut sim = Simulation::new(&arena, &model, config).expect("setup");
-    let messages = if let Some(compression) = record {
-        let mut recorder = McapRecorder::create_with_compression(
-            &dir.path().join("bench.mcap"),
-            RunMetadata::default(),
-            compression,
-        )
-        .expect("recorder");
+    let recorder = match output.record {
+        Some(compression) => Some(
+            McapRecorder::create_with_compression(
+                &dir.path().join("bench.mcap"),
+                RunMetadata::default(),
+                compression,
+            )
+            .expect("recorder"),
+        ),
+        None => output
+            .live
+            .then(|| McapRecorder::unrecorded(RunMetadata::default())),
+    };
+    let recorder = recorder.map(|r| {
+        if output.live {
+            r.serving("127.0.0.1:0".parse().expect("address"))
+                .expect("live server")
+        } else {
+            r
+        }
+    });
+    let messages = if let Some(mut recorder) = recorder {
         sim.run(&mut recorder, |_| false);
         let count = recorder.message_count();
         recorder.finish().expect("finish");
@@ -60,10 +88,22 @@ fn main() {
     println!(
         "twin_hour: 10 robots, oracle vision, {duration} simulated s, one core, {repeat} repeats"
     );
+    let recording = |record, live| Output { record, live };
     let variants = [
-        ("recording at 30 Hz, lz4", Some(Compression::Lz4)),
-        ("recording, uncompressed", Some(Compression::None)),
-        ("no recording (baseline)", None),
+        (
+            "recording at 30 Hz, lz4",
+            recording(Some(Compression::Lz4), false),
+        ),
+        (
+            "recording, uncompressed",
+            recording(Some(Compression::None), false),
+        ),
+        ("no recording (baseline)", NOTHING),
+        (
+            "lz4 recording, live",
+            recording(Some(Compression::Lz4), true),
+        ),
+        ("live only, no client", recording(None, true)),
     ];
     let mut walls = vec![Vec::new(); variants.len()];
     let mut messages = 0;
@@ -100,7 +140,7 @@ fn main() {
             },
             ..SimConfig::default()
         };
-        let (wall, _) = timed("arenas/vswarm_18x12.toml", &config, None);
+        let (wall, _) = timed("arenas/vswarm_18x12.toml", &config, NOTHING);
         println!(
             "  {robots:>4} robots {wall:>7.2} s wall, {:>7.2} s per simulated hour, {:>6.0}x real time",
             wall * 30.0,

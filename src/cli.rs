@@ -255,6 +255,11 @@ pub struct ReportArgs {
     #[arg(long, value_name = "LABEL=DIR", value_parser = parse_labelled_dir)]
     pub ablation: Vec<(String, PathBuf)>,
 
+    /// Output directories of the twin's study under other perception models (the same sweep
+    /// with `perception = ...`), as LABEL=DIR (repeatable).
+    #[arg(long, value_name = "LABEL=DIR", value_parser = parse_labelled_dir)]
+    pub perception: Vec<(String, PathBuf)>,
+
     /// The swept gain whose optimum is compared.
     #[arg(long, default_value = "beta0")]
     pub parameter: String,
@@ -606,6 +611,17 @@ pub struct RunArgs {
     #[arg(long)]
     pub no_record: bool,
 
+    /// Serve the run live to Foxglove (its WebSocket protocol; open a connection to
+    /// ws://ADDR in Foxglove), with the recording's topics.
+    #[arg(long, value_name = "ADDR", num_args = 0..=1, default_missing_value = "127.0.0.1:8765",
+          value_parser = parse_address)]
+    pub live: Option<std::net::SocketAddr>,
+
+    /// With --live, run at this many times real time, or `max` for as fast as it goes.
+    #[arg(long, value_name = "X|max", default_value = "1", value_parser = parse_speed,
+          allow_negative_numbers = true)]
+    pub speed: Speed,
+
     /// Chunk compression of the recording.
     #[arg(long, value_enum, default_value = "lz4")]
     pub compression: CompressionArg,
@@ -814,6 +830,30 @@ fn parse_seconds_or_zero(text: &str) -> Result<f64, String> {
         Ok(s) if s >= 0.0 && s.is_finite() => Ok(s),
         _ => Err("expected a number of seconds >= 0".into()),
     }
+}
+
+/// How fast a live run goes.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Speed {
+    /// Simulated seconds per wall-clock second.
+    Times(f64),
+    /// As fast as the machine runs it.
+    Max,
+}
+
+fn parse_speed(text: &str) -> Result<Speed, String> {
+    if text == "max" {
+        return Ok(Speed::Max);
+    }
+    match text.parse::<f64>() {
+        Ok(x) if x.is_finite() && x > 0.0 => Ok(Speed::Times(x)),
+        _ => Err("expected a number of times real time > 0, or max".into()),
+    }
+}
+
+fn parse_address(text: &str) -> Result<std::net::SocketAddr, String> {
+    text.parse()
+        .map_err(|_| "expected HOST:PORT with an IP address, e.g. 127.0.0.1:8765".into())
 }
 
 fn parse_count(text: &str) -> Result<u64, String> {

@@ -1,7 +1,7 @@
 //! The paper's torus findings in the idealised model: full FOV, N = 10, T = 20000 steps, metrics
 //! averaged over the second half and over five seeds.
 //!
-//! The flocking point (alpha0 = 0.5, beta0 = 0.01) is named in the README.
+//! The flocking point (alpha0 = 0.5, beta0 = 0.01) is named in docs/findings.md.
 
 use vswarm_abm::{AbmConfig, Boundary, run_summary};
 use vswarm_metrics::{ClusterConfig, SwarmSummary};

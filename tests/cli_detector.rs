@@ -197,7 +197,7 @@ fn the_runtimes_agree_on_most_rendered_frames() {
     assert_eq!(report["a"], "litert (cpu, xnnpack kernels, 1 thread)");
     assert_eq!(report["b"], "tflitec (1 thread)");
     let agreement = report["agreement"].as_f64().unwrap();
-    // 0.89 here; 0.924 on 1000 frames of seed 1 (README). A 200-frame sample is +-0.04 at 95 %,
+    // 0.89 here; 0.924 on 1000 frames of seed 1 (docs/vision.md). A 200-frame sample is +-0.04 at 95 %,
     // so the guard sits below that.
     assert!(agreement >= 0.85, "{report}");
     assert!(report["matched"].as_u64().unwrap() > 100, "{report}");

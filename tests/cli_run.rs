@@ -109,7 +109,7 @@ fn analyze_matches_the_run_summary_and_filters_wall_avoidance() {
     assert!((p_run - p_filtered).abs() < 1e-9, "{p_run} vs {p_filtered}");
 }
 
-/// Seed 1 at the paper's point: robots meet face to face within minutes and stay (README); the
+/// Seed 1 at the paper's point: robots meet face to face within minutes and stay (docs/running.md); the
 /// measure sees it, and the recording gives the same figure.
 #[test]
 fn the_stand_off_measure_sees_robots_stopped_face_to_face() {

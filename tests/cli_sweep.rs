@@ -143,6 +143,8 @@ fn the_report_gives_each_optimum_and_shift_a_bootstrap_interval() {
                 "twin",
                 "--ablation",
                 "same again=twin",
+                "--perception",
+                "same perception=twin",
                 "--out",
                 out,
             ],
@@ -167,6 +169,12 @@ fn the_report_gives_each_optimum_and_shift_a_bootstrap_interval() {
         .find(|l| l.starts_with("| same again |") && l.contains("| +0 |"))
         .unwrap_or_else(|| panic!("{md}"));
     assert!(row.contains("Not established"), "{row}");
+    assert!(md.contains("## Perception models"), "{md}");
+    assert!(
+        md.lines()
+            .any(|l| l.starts_with("| same perception | 2 |") && l.contains("| +0 |")),
+        "{md}"
+    );
     assert!(
         dir.path()
             .join("r_polarization.png")
@@ -174,6 +182,83 @@ fn the_report_gives_each_optimum_and_shift_a_bootstrap_interval() {
             .unwrap()
             .len()
             > 1000
+    );
+}
+
+/// A `run --json` report of `seed` with polarization `p` and mean distance `d` (other metrics
+/// fixed), as the validation reads it.
+fn run_report(seed: u64, p: f64, d: f64) -> String {
+    let stat = |m: f64| format!("{{\"mean\": {m}, \"std\": 0.1}}");
+    format!(
+        "{{\"polarization\": {}, \"mean_distance\": {}, \"overlap_percent\": {}, \
+         \"circularity\": {}, \"largest_cluster\": {}, \"stand_off_percent\": {}, \
+         \"seed\": {seed}, \"simulated_s\": 120.0, \"wall_s\": 12.0}}\n",
+        stat(p),
+        stat(d),
+        stat(0.0),
+        stat(0.5),
+        stat(5.0),
+        stat(10.0)
+    )
+}
+
+#[test]
+fn the_perception_report_pairs_seeds_and_names_the_closest_source() {
+    let dir = tempfile::tempdir().unwrap();
+    let write = |name: &str, runs: &[(u64, f64, f64)]| {
+        let text: String = runs.iter().map(|&(s, p, d)| run_report(s, p, d)).collect();
+        std::fs::write(dir.path().join(name), text).unwrap();
+    };
+    write(
+        "reference.json",
+        &[(1, 0.5, 2.0), (2, 0.7, 2.4), (3, 0.6, 1.6)],
+    );
+    // Off by a constant on every seed: a difference the pairing establishes.
+    write(
+        "shifted.json",
+        &[(1, 0.8, 2.0), (2, 1.0, 2.4), (3, 0.9, 1.6)],
+    );
+    write(
+        "near.json",
+        &[(1, 0.52, 2.0), (2, 0.68, 2.4), (3, 0.61, 1.6)],
+    );
+    let o = vswarm(
+        &[
+            "perception-report",
+            "--reference",
+            "detector=reference.json",
+            "--source",
+            "shifted=shifted.json",
+            "--source",
+            "near=near.json",
+            "--out",
+            "v.md",
+        ],
+        dir.path(),
+    );
+    assert_ok(&o);
+    let md = String::from_utf8(read(&dir.path().join("v.md"))).unwrap();
+    assert!(md.contains("| detector | 3 | 0.600 ["), "{md}");
+    assert!(md.contains("| 0.100 |"), "cost 12 s per 120 s: {md}");
+    // The second table's row: the paired differences.
+    let shifted = md
+        .lines()
+        .filter(|l| l.starts_with("| shifted | 3 |"))
+        .nth(1)
+        .unwrap_or_else(|| panic!("{md}"));
+    assert!(
+        shifted.contains("| 0.300 [0.300, 0.300] (differs) |"),
+        "{shifted}"
+    );
+    assert!(shifted.contains("| 0.000 [0.000, 0.000] |"), "{shifted}");
+    assert!(md.contains("Closest to `detector`: **near**"), "{md}");
+    std::fs::write(dir.path().join("bad.json"), "{\"seed\": 1}").unwrap();
+    common::assert_refused(
+        &["perception-report", "--out", "w.md"],
+        &["--reference", "d=bad.json"],
+        "bad.json: run 1 is not a `run --json` report",
+        dir.path(),
+        "w.md",
     );
 }
 

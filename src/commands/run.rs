@@ -18,7 +18,7 @@ use super::project_files::resolve;
 use super::render_rig::{detector_options, render_rig};
 use super::summary_table::write_table;
 use super::vision_params::{vision_params, write_json};
-use crate::cli::{CompressionArg, RunArgs, VisionArg};
+use crate::cli::{CompressionArg, RunArgs, Speed, VisionArg};
 use crate::error::CliError;
 
 /// The `--json` output: the `abm --json` shape plus what identifies the run.
@@ -128,22 +128,23 @@ pub fn run_with(
         sim = sim.with_remote_brains(brains);
     }
 
-    let mut recorder = if args.no_record {
-        None
+    let mut metadata = RunMetadata::default();
+    metadata
+        .entries
+        .insert("arena_file".into(), arena_path.display().to_string());
+    metadata
+        .entries
+        .insert("robot_model_file".into(), model_path.display().to_string());
+    metadata
+        .entries
+        .insert("arena_width_m".into(), arena.floor.width_m.to_string());
+    metadata
+        .entries
+        .insert("arena_depth_m".into(), arena.floor.depth_m.to_string());
+    let recorder = if args.no_record {
+        args.live
+            .map(|_| McapRecorder::unrecorded(metadata).with_frame_rate(args.frame_record_hz))
     } else {
-        let mut metadata = RunMetadata::default();
-        metadata
-            .entries
-            .insert("arena_file".into(), arena_path.display().to_string());
-        metadata
-            .entries
-            .insert("robot_model_file".into(), model_path.display().to_string());
-        metadata
-            .entries
-            .insert("arena_width_m".into(), arena.floor.width_m.to_string());
-        metadata
-            .entries
-            .insert("arena_depth_m".into(), arena.floor.depth_m.to_string());
         Some(
             McapRecorder::create_with_compression(
                 &args.out,
@@ -153,6 +154,26 @@ pub fn run_with(
             .map_err(|e| CliError::bad_input(e.to_string()))?
             .with_frame_rate(args.frame_record_hz),
         )
+    };
+    let mut recorder = match (recorder, args.live) {
+        (Some(r), Some(address)) => {
+            let r = r
+                .serving(address)
+                .map_err(|e| CliError::bad_input(e.to_string()))?;
+            if let Some(live) = r.live() {
+                eprintln!(
+                    "serving live at ws://{} (Foxglove: Open connection, Foxglove WebSocket)",
+                    live.address()
+                );
+            }
+            Some(r)
+        }
+        (r, _) => r,
+    };
+    // Live runs keep to --speed times real time; others run flat out.
+    let pace = match (args.live, args.speed) {
+        (Some(_), Speed::Times(x)) => Some(x),
+        _ => None,
     };
 
     let stop = Arc::new(AtomicBool::new(false));
@@ -176,6 +197,12 @@ pub fn run_with(
         if ticks.is_multiple_of(500) {
             progress.set_position((s.progress() * 1000.0) as u64);
         }
+        if let Some(speed) = pace {
+            let due = std::time::Duration::from_secs_f64(s.time() / speed);
+            if let Some(wait) = due.checked_sub(started.elapsed()) {
+                std::thread::sleep(wait);
+            }
+        }
         stop.load(Ordering::SeqCst) || (fail_fast && s.first_dead().is_some())
     });
     let wall_s = started.elapsed().as_secs_f64();
@@ -187,12 +214,10 @@ pub fn run_with(
     let interrupted = !sim.finished();
 
     let recording = match recorder {
-        Some(r) => Some(
-            r.finish()
-                .map_err(|e| CliError::failed(e.to_string()))?
-                .display()
-                .to_string(),
-        ),
+        Some(r) => r
+            .finish()
+            .map_err(|e| CliError::failed(e.to_string()))?
+            .map(|path| path.display().to_string()),
         None => None,
     };
     let transient = args.transient.unwrap_or(sim.time() / 2.0);

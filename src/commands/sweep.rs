@@ -289,11 +289,17 @@ pub fn report(args: &ReportArgs) -> Result<(), CliError> {
         .iter()
         .map(|(label, dir)| (label.as_str(), dir.as_path()))
         .collect();
+    let perceptions: Vec<(&str, &Path)> = args
+        .perception
+        .iter()
+        .map(|(label, dir)| (label.as_str(), dir.as_path()))
+        .collect();
     let text = report::write_report(
         &args.parameter,
         &args.idealised,
         &args.twin,
         &ablations,
+        &perceptions,
         &args.out,
     )
     .map_err(CliError::failed)?;

@@ -10,21 +10,21 @@ cd "$(dirname "$0")/../.."
 here=studies/perception_validation
 twin="${1:-target/release/vswarm-twin}"
 fitted=robot_models/perception/thymio_ssd_fitted.toml
-mkdir -p "$here/runs"
 
-# runs LABEL ARGS...: the ten seeds' `run --json` reports into runs/LABEL.json (kept if complete).
+# runs LABEL ARGS...: each seed's `run --json` report into runs/LABEL/SEED.json (a seed already
+# there is kept, so an interrupted study resumes), then all ten into runs/LABEL.json.
 runs() {
     local label=$1
     shift
-    local out="$here/runs/$label.json"
-    if [[ -s "$out" ]]; then
-        echo "$out: done"
-        return
-    fi
+    mkdir -p "$here/runs/$label"
     for seed in $(seq 1 10); do
-        "$twin" run --duration 120 --transient 30 --seed "$seed" --no-record --json "$@"
-    done >"$out.partial"
-    mv "$out.partial" "$out"
+        local out="$here/runs/$label/$seed.json"
+        if [[ ! -s "$out" ]]; then
+            "$twin" run --duration 120 --transient 30 --seed "$seed" --no-record --json "$@" >"$out.partial"
+            mv "$out.partial" "$out"
+        fi
+    done
+    for seed in $(seq 1 10); do cat "$here/runs/$label/$seed.json"; done >"$here/runs/$label.json"
 }
 
 runs exact --perception exact

@@ -8,6 +8,7 @@
 //! complete: they are written beside their final path and renamed at the end.
 
 mod frames;
+mod live;
 mod messages;
 mod pending_file;
 mod reader;
@@ -15,7 +16,10 @@ mod scene;
 mod writer;
 
 pub use frames::{annotations_topic, calibration_topic, raw_image_topic, unwarped_image_topic};
-pub use messages::{AvoidanceMessage, FaultMessage, LogMessage, StatusMessage, VisionMessage};
+pub use live::LiveServer;
+pub use messages::{
+    AvoidanceMessage, FaultMessage, LogMessage, StatusMessage, SwarmMessage, VisionMessage,
+};
 pub use pending_file::PendingFile;
 pub use reader::{PoseFrame, ReadError, Recording};
 pub use writer::{Compression, McapRecorder, RecordError, RunMetadata};
@@ -26,6 +30,8 @@ pub const TF_TOPIC: &str = "/tf";
 pub const POSES_TOPIC: &str = "/robots/poses";
 /// Topic of the robots' avoidance state at every pose sample.
 pub const AVOIDANCE_TOPIC: &str = "/robots/avoidance";
+/// Topic of the swarm's polarization and avoidance count at every pose sample.
+pub const SWARM_TOPIC: &str = "/swarm";
 /// Topic of the arena and robot shapes.
 pub const SCENE_TOPIC: &str = "/scene";
 /// Name of the MCAP metadata record describing the run.

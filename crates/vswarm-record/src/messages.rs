@@ -38,6 +38,16 @@ pub struct AvoidanceMessage {
     pub causes: Vec<Option<String>>,
 }
 
+/// The swarm's state at one pose sample: what a live plot follows.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SwarmMessage {
+    pub time: f64,
+    /// Polarization of the robots' headings, 0-1.
+    pub polarization: f64,
+    /// Robots avoiding a wall or a robot.
+    pub avoiding: usize,
+}
+
 /// One camera cycle of a robot.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct VisionMessage {
@@ -94,6 +104,16 @@ pub(crate) const AVOIDANCE_SCHEMA: &str = r#"{
     "time": {"type": "number"},
     "robots": {"type": "array", "items": {"type": "integer"}},
     "causes": {"type": "array", "items": {"type": ["string", "null"]}}
+  }
+}"#;
+
+pub(crate) const SWARM_SCHEMA: &str = r#"{
+  "type": "object",
+  "title": "vswarm.Swarm",
+  "properties": {
+    "time": {"type": "number", "description": "simulated time, s"},
+    "polarization": {"type": "number", "description": "polarization of the headings, 0-1"},
+    "avoiding": {"type": "integer", "description": "robots avoiding a wall or a robot"}
   }
 }"#;
 

@@ -19,15 +19,16 @@ use vswarm_sim::{
 };
 
 use crate::frames;
+use crate::live::LiveServer;
 use crate::messages::{
     AVOIDANCE_SCHEMA, AvoidanceMessage, FAULT_SCHEMA, FaultMessage, LOG_SCHEMA, LogMessage,
-    STATUS_SCHEMA, StatusMessage, VISION_SCHEMA, VisionMessage,
+    STATUS_SCHEMA, SWARM_SCHEMA, StatusMessage, SwarmMessage, VISION_SCHEMA, VisionMessage,
 };
 use crate::pending_file::PendingFile;
 use crate::scene;
 use crate::{
-    AVOIDANCE_TOPIC, FAULTS_TOPIC, POSES_TOPIC, RUN_METADATA, SCENE_TOPIC, TF_TOPIC, log_topic,
-    status_topic, vision_topic,
+    AVOIDANCE_TOPIC, FAULTS_TOPIC, POSES_TOPIC, RUN_METADATA, SCENE_TOPIC, SWARM_TOPIC, TF_TOPIC,
+    log_topic, status_topic, vision_topic,
 };
 
 /// What the recording's metadata says about the run.
@@ -74,11 +75,17 @@ struct RobotChannels {
     calibration_logged: bool,
 }
 
-/// Writes a run to an MCAP file; finish with [`McapRecorder::finish`] or nothing is left.
+/// Writes a run to an MCAP file, serves it live, or both; finish with [`McapRecorder::finish`]
+/// or no file is left.
 pub struct McapRecorder {
-    path: PathBuf,
+    /// The recording's path; `None` when the run is only served live.
+    path: Option<PathBuf>,
     context: Arc<Context>,
     writer: Option<McapWriterHandle<PendingFile>>,
+    live: Option<LiveServer>,
+    /// The whole scene as it stands, for clients that subscribe late.
+    live_scene: Option<SceneUpdate>,
+    swarm: Arc<RawChannel>,
     tf: Channel<FrameTransforms>,
     poses: Channel<PosesInFrame>,
     scene: Channel<SceneUpdate>,
@@ -140,6 +147,7 @@ impl McapRecorder {
     ) -> Result<Self, RecordError> {
         let file = PendingFile::create(path).map_err(RecordError)?;
         let context = Context::new();
+        let mut recorder = Self::on_context(context.clone(), metadata);
         let compression = match compression {
             Compression::None => None,
             Compression::Lz4 => Some(McapCompression::Lz4),
@@ -154,21 +162,47 @@ impl McapRecorder {
             .context(&context)
             .create(file)
             .map_err(|e| RecordError(format!("output {}: {e}", path.display())))?;
+        recorder.path = Some(path.to_path_buf());
+        recorder.writer = Some(writer);
+        Ok(recorder)
+    }
+
+    /// A recorder that writes no file: for a run that is only served live.
+    pub fn unrecorded(metadata: RunMetadata) -> Self {
+        Self::on_context(Context::new(), metadata)
+    }
+
+    /// Also serves the run live at `address` (Foxglove's WebSocket protocol).
+    pub fn serving(mut self, address: std::net::SocketAddr) -> Result<Self, RecordError> {
+        self.live = Some(LiveServer::start(&self.context, address)?);
+        Ok(self)
+    }
+
+    /// The live server, when serving.
+    pub fn live(&self) -> Option<&LiveServer> {
+        self.live.as_ref()
+    }
+
+    fn on_context(context: Arc<Context>, metadata: RunMetadata) -> Self {
         let avoidance = json_channel(
             &context,
             AVOIDANCE_TOPIC.into(),
             "vswarm.Avoidance",
             AVOIDANCE_SCHEMA,
         );
-        Ok(Self {
-            path: path.to_path_buf(),
+        let swarm = json_channel(&context, SWARM_TOPIC.into(), "vswarm.Swarm", SWARM_SCHEMA);
+        Self {
+            path: None,
             avoidance,
+            swarm,
             faults: None,
             tf: ChannelBuilder::new(TF_TOPIC).context(&context).build(),
             poses: ChannelBuilder::new(POSES_TOPIC).context(&context).build(),
             scene: ChannelBuilder::new(SCENE_TOPIC).context(&context).build(),
             context,
-            writer: Some(writer),
+            writer: None,
+            live: None,
+            live_scene: None,
             robots: Vec::new(),
             metadata,
             error: None,
@@ -177,7 +211,7 @@ impl McapRecorder {
             frame_interval: None,
             json_buffer: Vec::new(),
             scene_robots: Vec::new(),
-        })
+        }
     }
 
     /// Records each robot's camera frames (raw and unwarped JPEG, boxes) at up to `hz` per
@@ -249,16 +283,43 @@ impl McapRecorder {
         self.messages
     }
 
-    /// Closes the file and renames it into place.
-    pub fn finish(mut self) -> Result<PathBuf, RecordError> {
+    /// Stops serving, closes the file and renames it into place; `None` without a file.
+    pub fn finish(mut self) -> Result<Option<PathBuf>, RecordError> {
+        if let Some(live) = self.live.take() {
+            live.stop();
+        }
         if let Some(e) = self.error.take() {
             return Err(RecordError(e));
         }
-        let writer = self.writer.take().expect("finish is called once");
+        let (Some(writer), Some(path)) = (self.writer.take(), &self.path) else {
+            return Ok(None);
+        };
         let file = writer
             .close()
-            .map_err(|e| RecordError(format!("writing {}: {e}", self.path.display())))?;
-        file.finish().map_err(RecordError)
+            .map_err(|e| RecordError(format!("writing {}: {e}", path.display())))?;
+        file.finish().map(Some).map_err(RecordError)
+    }
+
+    /// Whether nothing would take a message: no file and no live client (an unwatched live run
+    /// then costs next to nothing).
+    fn unheard(&self) -> bool {
+        self.writer.is_none() && self.live.as_ref().is_none_or(|l| l.clients() == 0)
+    }
+
+    /// Sends the current scene to live clients that subscribed to it since the last call.
+    fn serve_late_subscribers(&self, time: u64) {
+        let (Some(live), Some(scene)) = (&self.live, &self.live_scene) else {
+            return;
+        };
+        for sink in live.take_scene_subscribers() {
+            self.scene.log_with_meta_to_sink(
+                scene,
+                PartialMetadata {
+                    log_time: Some(time),
+                },
+                Some(sink),
+            );
+        }
     }
 }
 
@@ -312,10 +373,17 @@ impl Observer for McapRecorder {
         self.scene.log_with_time(&update, 0u64);
         self.messages += 1;
         self.scene_robots = ids;
+        if self.live.is_some() {
+            self.live_scene = Some(update);
+        }
     }
 
     fn poses(&mut self, sample: &PoseSample) {
         let t = nanos(sample.time);
+        self.serve_late_subscribers(t);
+        if self.unheard() {
+            return;
+        }
         self.tf.log_with_time(
             &FrameTransforms {
                 transforms: scene::transforms(sample.robots, t),
@@ -335,9 +403,20 @@ impl Observer for McapRecorder {
         };
         let channel = self.avoidance.clone();
         self.log_json(&channel, sample.time, &avoidance);
+        let headings: Vec<f64> = sample.robots.iter().map(|(_, p)| p.theta).collect();
+        let swarm = SwarmMessage {
+            time: sample.time,
+            polarization: millionths(vswarm_metrics::polarization(&headings)),
+            avoiding: sample.avoidance.iter().filter(|c| c.is_some()).count(),
+        };
+        let channel = self.swarm.clone();
+        self.log_json(&channel, sample.time, &swarm);
     }
 
     fn status(&mut self, s: &RobotStatus) {
+        if self.unheard() {
+            return;
+        }
         let msg = StatusMessage {
             time: s.time,
             prox: s.prox,
@@ -369,6 +448,9 @@ impl Observer for McapRecorder {
         let update = scene::scene_change(sim.arena(), sim.model(), &ids, &gone, t);
         self.scene.log_with_time(&update, t);
         self.messages += 1;
+        if self.live.is_some() {
+            self.live_scene = Some(scene::scene(sim.arena(), sim.model(), &ids, t));
+        }
         self.scene_robots = ids;
     }
 
@@ -410,6 +492,9 @@ impl Observer for McapRecorder {
     }
 
     fn vision(&mut self, v: &VisionSample) {
+        if self.unheard() {
+            return;
+        }
         let (w, h) = self.frame_size;
         let msg = VisionMessage {
             capture_time: v.capture_time,
@@ -451,6 +536,9 @@ impl Observer for McapRecorder {
         let Some(interval) = self.frame_interval else {
             return;
         };
+        if self.unheard() {
+            return;
+        }
         let size = self.frame_size;
         let lens = f.frame.lens;
         if f.time + 1e-9 < self.robot(f.robot).next_frame {

@@ -135,7 +135,7 @@ fn ten_minutes_of_the_default_run_keep_robots_inside_and_apart() {
 fn the_paper_parameters_order_the_swarm_beyond_chance_and_turning_does_it() {
     // Random headings give a polarization of about 0.28 for ten robots. Over four seeds the
     // second half of ten minutes must be clearly more ordered, some run must flock (the others
-    // lose robots to stand-offs, see the README), and the same runs without turning (beta0 = 0)
+    // lose robots to stand-offs, see docs/findings.md), and the same runs without turning (beta0 = 0)
     // must be clearly less ordered.
     let polarizations = |beta0: f64| -> Vec<f64> {
         (0..4)

@@ -143,14 +143,18 @@ pub fn write_report(
     idealised: &Path,
     twin: &Path,
     ablations: &[(&str, &Path)],
+    perceptions: &[(&str, &Path)],
     out: &Path,
 ) -> Result<String, String> {
     let ideal = read_sweep("idealised model", idealised, parameter)?;
     let twin = read_sweep("twin", twin, parameter)?;
-    let ablated = ablations
-        .iter()
-        .map(|(label, dir)| read_sweep(label, dir, parameter))
-        .collect::<Result<Vec<_>, _>>()?;
+    let read_all = |dirs: &[(&str, &Path)]| {
+        dirs.iter()
+            .map(|(label, dir)| read_sweep(label, dir, parameter))
+            .collect::<Result<Vec<_>, _>>()
+    };
+    let ablated = read_all(ablations)?;
+    let perceived = read_all(perceptions)?;
 
     let mut md = String::new();
     let _ = writeln!(
@@ -174,8 +178,10 @@ pub fn write_report(
     let sweeps: Vec<&Sweep1d> = std::iter::once(&ideal)
         .chain([&twin])
         .chain(&ablated)
+        .chain(&perceived)
         .collect();
-    // Each sweep its own resampling stream: the idealised model 0, the twin 1, ablations after.
+    // Each sweep its own resampling stream: the idealised model 0, the twin 1, ablations and
+    // perception models after.
     let draws: Vec<Vec<f64>> = sweeps
         .iter()
         .enumerate()
@@ -250,35 +256,24 @@ pub fn write_report(
             let _ = writeln!(md, "One of the sweeps has no finite polarization.\n");
         }
     }
-    if !ablated.is_empty() {
-        let _ = writeln!(md, "## Ablations\n");
-        let _ = writeln!(
-            md,
-            "Each ablation is the twin's sweep with one physical parameter changed; the shift is \
-             its P optimum minus the twin's.\n"
-        );
-        let _ = writeln!(
-            md,
-            "| ablation | P optimum | shift | shift's 95 % interval | P there | established |"
-        );
-        let _ = writeln!(md, "|---|---|---|---|---|---|");
-        for (k, sweep) in ablated.iter().enumerate() {
-            let (at, mean, _) =
-                sweep
-                    .optimum("polarization", true)
-                    .unwrap_or((f64::NAN, f64::NAN, f64::NAN));
-            let shift = twin_best.map_or(f64::NAN, |t| at - t);
-            let shifts = interval(&differences(&draws[2 + k], &draws[1]));
-            let _ = writeln!(
-                md,
-                "| {} | {at} | {shift:+} | {} | {mean:.3} | {} |",
-                sweep.label,
-                bracket(shifts),
-                verdict(shifts, "its optimum", "the twin's")
-            );
-        }
-        let _ = writeln!(md);
-    }
+    let twin_draws = &draws[1];
+    write_variants(
+        &mut md,
+        "Ablations",
+        "Each ablation is the twin's sweep with one physical parameter changed",
+        &ablated,
+        &draws[2..2 + ablated.len()],
+        (twin_best, twin_draws),
+    );
+    write_variants(
+        &mut md,
+        "Perception models",
+        "Each row is the twin's sweep with the oracle's boxes drawn from another perception model \
+         (the twin's own rows use the robot model's estimated detector)",
+        &perceived,
+        &draws[2 + ablated.len()..],
+        (twin_best, twin_draws),
+    );
     let stem = out
         .file_stem()
         .map_or("report".into(), |s| s.to_string_lossy().into_owned());
@@ -303,6 +298,53 @@ pub fn write_report(
     );
     crate::tables::write_atomically(out, &md)?;
     Ok(md)
+}
+
+/// A row group of sweeps compared with the twin's: each one's P optimum, its shift from the
+/// twin's (`twin`: the twin's optimum and resampled optima) with the shift's interval, and
+/// whether the shift is established.
+fn write_variants(
+    md: &mut String,
+    title: &str,
+    intro: &str,
+    sweeps: &[Sweep1d],
+    draws: &[Vec<f64>],
+    (twin_best, twin_draws): (Option<f64>, &[f64]),
+) {
+    if sweeps.is_empty() {
+        return;
+    }
+    let _ = writeln!(
+        md,
+        "## {title}
+"
+    );
+    let _ = writeln!(
+        md,
+        "{intro}; the shift is its P optimum minus the twin's.\n"
+    );
+    let _ = writeln!(
+        md,
+        "| study | repetitions | P optimum | shift | shift's 95 % interval | P there | established |"
+    );
+    let _ = writeln!(md, "|---|---|---|---|---|---|---|");
+    for (sweep, own) in sweeps.iter().zip(draws) {
+        let (at, mean, _) =
+            sweep
+                .optimum("polarization", true)
+                .unwrap_or((f64::NAN, f64::NAN, f64::NAN));
+        let shift = twin_best.map_or(f64::NAN, |t| at - t);
+        let shifts = interval(&differences(own, twin_draws));
+        let _ = writeln!(
+            md,
+            "| {} | {} | {at} | {shift:+} | {} | {mean:.3} | {} |",
+            sweep.label,
+            sweep.repetitions.len(),
+            bracket(shifts),
+            verdict(shifts, "its optimum", "the twin's")
+        );
+    }
+    let _ = writeln!(md);
 }
 
 fn draw<DB: DrawingBackend>(
