@@ -429,6 +429,8 @@ pub struct CheckBin {
 /// The detector against the oracle driven by a fitted model, on the same fresh frames.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct FitCheck {
+    /// Where the checked model came from.
+    pub fitted: Provenance,
     pub frames: usize,
     pub seed: u64,
     pub bins: Vec<CheckBin>,
@@ -502,6 +504,7 @@ pub fn check_fit(
         ratio(n, t.frames)
     };
     Ok(FitCheck {
+        fitted: fitted.provenance.clone(),
         frames: detector.frames(),
         seed,
         bins,

@@ -269,7 +269,9 @@ pub fn write_report(
         &mut md,
         "Perception models",
         "Each row is the twin's sweep with the oracle's boxes drawn from another perception model \
-         (the twin's own rows use the robot model's estimated detector)",
+         (the twin's own rows use the robot model's estimated detector, which stands for the \
+         robots' own); a fitted model stands for the detector model it was fitted to, which need \
+         not be the robots'",
         &perceived,
         &draws[2 + ablated.len()..],
         (twin_best, twin_draws),

@@ -99,6 +99,7 @@ fn read_source(label: &str, file: &Path) -> Result<Source, String> {
 /// The detection-level comparison as `perception-check --json` writes it.
 #[derive(Deserialize)]
 struct Check {
+    fitted: vswarm_spec::Provenance,
     frames: usize,
     seed: u64,
     bins: Vec<CheckBin>,
@@ -308,6 +309,13 @@ fn write_check(md: &mut String, path: &Path) -> Result<(), String> {
     let _ = writeln!(
         md,
         "\n## Detection level: the fitted oracle against the detector\n"
+    );
+    let p = &check.fitted;
+    let _ = writeln!(
+        md,
+        "The fitted model was fitted by {} to `{}` (sha256 {}) on {} frames (seed {}, {}). It \
+         stands for that detector model, not necessarily for the robots' own.\n",
+        p.program, p.model_file, p.model_sha256, p.frames, p.seed, p.runtime
     );
     let _ = writeln!(
         md,
