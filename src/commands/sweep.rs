@@ -21,10 +21,11 @@ use crate::cli::{
 };
 use crate::error::CliError;
 
+/// The study file (found in the project when the path is not there), read and checked.
 fn load_study(path: &Path) -> Result<Study, CliError> {
     let arena = resolve(Path::new("arenas/vswarm_9x6.toml"));
     let robot = resolve(Path::new("robot_models/thymio2.toml"));
-    Study::load(path, (&arena, &robot)).map_err(|e| CliError::bad_input(e.to_string()))
+    Study::load(&resolve(path), (&arena, &robot)).map_err(|e| CliError::bad_input(e.to_string()))
 }
 
 /// The default output directory: beside the study file, named after it.
