@@ -333,6 +333,18 @@ pub struct ViewArgs {
     pub render: RenderArgs,
 }
 
+/// The arena and robot model a measure renders its scenes in.
+#[derive(Debug, Args)]
+pub struct MeasureFiles {
+    /// Arena description (TOML).
+    #[arg(long, value_name = "FILE", default_value = "arenas/vswarm_9x6.toml")]
+    pub arena: PathBuf,
+
+    /// Robot model (TOML).
+    #[arg(long, value_name = "FILE", default_value = "robot_models/thymio2.toml")]
+    pub robot_model: PathBuf,
+}
+
 #[derive(Debug, Args)]
 pub struct VisionEvalArgs {
     /// Number of random scenes (one frame each), at least 1.
@@ -343,13 +355,8 @@ pub struct VisionEvalArgs {
     #[arg(long, default_value = "0")]
     pub seed: u64,
 
-    /// Arena description (TOML).
-    #[arg(long, value_name = "FILE", default_value = "arenas/vswarm_9x6.toml")]
-    pub arena: PathBuf,
-
-    /// Robot model (TOML).
-    #[arg(long, value_name = "FILE", default_value = "robot_models/thymio2.toml")]
-    pub robot_model: PathBuf,
+    #[command(flatten)]
+    pub files: MeasureFiles,
 
     /// Print the report as one JSON object.
     #[arg(long)]
@@ -373,13 +380,8 @@ pub struct FitDetectorArgs {
     #[arg(long, value_name = "FILE.toml")]
     pub out: PathBuf,
 
-    /// Arena description (TOML).
-    #[arg(long, value_name = "FILE", default_value = "arenas/vswarm_9x6.toml")]
-    pub arena: PathBuf,
-
-    /// Robot model (TOML).
-    #[arg(long, value_name = "FILE", default_value = "robot_models/thymio2.toml")]
-    pub robot_model: PathBuf,
+    #[command(flatten)]
+    pub files: MeasureFiles,
 
     #[command(flatten)]
     pub render: RenderArgs,
@@ -399,13 +401,8 @@ pub struct PerceptionCheckArgs {
     #[arg(long, default_value = "1")]
     pub seed: u64,
 
-    /// Arena description (TOML).
-    #[arg(long, value_name = "FILE", default_value = "arenas/vswarm_9x6.toml")]
-    pub arena: PathBuf,
-
-    /// Robot model (TOML).
-    #[arg(long, value_name = "FILE", default_value = "robot_models/thymio2.toml")]
-    pub robot_model: PathBuf,
+    #[command(flatten)]
+    pub files: MeasureFiles,
 
     /// Print the report as one JSON object.
     #[arg(long)]
@@ -429,13 +426,8 @@ pub struct DetectorAgreementArgs {
     #[arg(long, value_name = "NAME", default_value = "tflitec")]
     pub against: vswarm_detector::Runtime,
 
-    /// Arena description (TOML).
-    #[arg(long, value_name = "FILE", default_value = "arenas/vswarm_9x6.toml")]
-    pub arena: PathBuf,
-
-    /// Robot model (TOML).
-    #[arg(long, value_name = "FILE", default_value = "robot_models/thymio2.toml")]
-    pub robot_model: PathBuf,
+    #[command(flatten)]
+    pub files: MeasureFiles,
 
     /// Print the report as one JSON object.
     #[arg(long)]

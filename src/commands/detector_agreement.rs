@@ -9,12 +9,12 @@ use vswarm_render::Look;
 use super::render_rig::{
     detector_model_path, load_detector_pool, measure_progress, measure_setup, onboard_detection,
 };
-use super::vision_params::write_json;
+use super::vision_params::print_report;
 use crate::cli::DetectorAgreementArgs;
 use crate::error::CliError;
 
 pub fn run(args: &DetectorAgreementArgs) -> Result<(), CliError> {
-    let setup = measure_setup(&args.arena, &args.robot_model, &args.render, args.seed)?;
+    let setup = measure_setup(&args.files, &args.render, args.seed)?;
     let pool = load_detector_pool(&args.render, &setup.model)?;
     let against = DetectorOptions {
         runtime: args.against,
@@ -41,16 +41,10 @@ pub fn run(args: &DetectorAgreementArgs) -> Result<(), CliError> {
     )
     .map_err(|e| CliError::failed(e.to_string()))?;
     progress.finish_and_clear();
-    let mut out = std::io::stdout().lock();
-    let result = if args.json {
-        write_json(&mut out, &report)
-    } else {
-        print_report(&mut out, &report)
-    };
-    result.map_err(|e| CliError::failed(format!("writing the report: {e}")))
+    print_report(args.json, &report, |out, r| print_table(out, r))
 }
 
-fn print_report(out: &mut impl Write, r: &AgreementReport) -> std::io::Result<()> {
+fn print_table(out: &mut impl Write, r: &AgreementReport) -> std::io::Result<()> {
     let figure = |x: Option<f64>, digits: usize| x.map_or("-".into(), |v| format!("{v:.digits$}"));
     writeln!(
         out,

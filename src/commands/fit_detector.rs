@@ -14,7 +14,7 @@ use super::project_files::resolve;
 use super::render_rig::{
     detector_model_path, load_detector_pool, measure_progress, measure_setup, onboard_detection,
 };
-use super::vision_params::write_json;
+use super::vision_params::print_report;
 use crate::cli::{FitDetectorArgs, PerceptionCheckArgs};
 use crate::error::CliError;
 
@@ -28,7 +28,7 @@ pub fn fit(args: &FitDetectorArgs) -> Result<(), CliError> {
             args.out.display()
         )));
     }
-    let setup = measure_setup(&args.arena, &args.robot_model, &args.render, args.seed)?;
+    let setup = measure_setup(&args.files, &args.render, args.seed)?;
     let pool = load_detector_pool(&args.render, &setup.model)?;
     let model_file = detector_model_path(&args.render, &setup.model);
     let model_sha256 = sha256_of(&model_file)?;
@@ -56,7 +56,7 @@ pub fn fit(args: &FitDetectorArgs) -> Result<(), CliError> {
         runtime: pool.options().to_string(),
         frames: tally.frames(),
         seed: args.seed,
-        arena: args.arena.display().to_string(),
+        arena: args.files.arena.display().to_string(),
         score_threshold: onboard.score_threshold,
         max_detections: onboard.max_detections,
         iou_threshold: IOU_THRESHOLD,
@@ -98,7 +98,7 @@ pub fn fit(args: &FitDetectorArgs) -> Result<(), CliError> {
 pub fn check(args: &PerceptionCheckArgs) -> Result<(), CliError> {
     let path = resolve(&args.fitted);
     let fitted = load_fitted_perception(&path).map_err(|e| CliError::bad_input(e.to_string()))?;
-    let setup = measure_setup(&args.arena, &args.robot_model, &args.render, args.seed)?;
+    let setup = measure_setup(&args.files, &args.render, args.seed)?;
     let pool = load_detector_pool(&args.render, &setup.model)?;
     let look = Look::default();
     let stream = SceneStream::new(&setup.arena, &setup.scene, &setup.cameras, &look, args.seed);
@@ -119,13 +119,7 @@ pub fn check(args: &PerceptionCheckArgs) -> Result<(), CliError> {
     )
     .map_err(|e| CliError::failed(e.to_string()))?;
     progress.finish_and_clear();
-    let mut out = std::io::stdout().lock();
-    let result = if args.json {
-        write_json(&mut out, &report)
-    } else {
-        print_check(&mut out, &path, &report)
-    };
-    result.map_err(|e| CliError::failed(format!("writing the report: {e}")))
+    print_report(args.json, &report, |out, r| print_check(out, &path, r))
 }
 
 /// Bins with fewer true boxes are shown but not judged.

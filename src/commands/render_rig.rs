@@ -15,7 +15,7 @@ use vswarm_spec::{
 };
 
 use super::project_files::resolve;
-use crate::cli::RenderArgs;
+use crate::cli::{MeasureFiles, RenderArgs};
 use crate::error::CliError;
 
 fn project_root() -> &'static Path {
@@ -192,14 +192,14 @@ pub struct MeasureSetup {
 
 /// Loads a measure's setup from the command line's files.
 pub fn measure_setup(
-    arena: &Path,
-    robot_model: &Path,
+    files: &MeasureFiles,
     render: &RenderArgs,
     seed: u64,
 ) -> Result<MeasureSetup, CliError> {
-    let arena = load_arena(&resolve(arena)).map_err(|e| CliError::bad_input(e.to_string()))?;
-    let model =
-        load_robot_model(&resolve(robot_model)).map_err(|e| CliError::bad_input(e.to_string()))?;
+    let arena =
+        load_arena(&resolve(&files.arena)).map_err(|e| CliError::bad_input(e.to_string()))?;
+    let model = load_robot_model(&resolve(&files.robot_model))
+        .map_err(|e| CliError::bad_input(e.to_string()))?;
     let cameras = robot_cameras(render, &model)?;
     let scene = seeded_scene(&arena, &model, seed);
     Ok(MeasureSetup {

@@ -8,12 +8,12 @@ use vswarm_eval::{BandReport, EvalReport, evaluate};
 use vswarm_render::Look;
 
 use super::render_rig::{load_detector_pool, measure_progress, measure_setup, onboard_detection};
-use super::vision_params::write_json;
+use super::vision_params::print_report;
 use crate::cli::VisionEvalArgs;
 use crate::error::CliError;
 
 pub fn run(args: &VisionEvalArgs) -> Result<(), CliError> {
-    let setup = measure_setup(&args.arena, &args.robot_model, &args.render, args.seed)?;
+    let setup = measure_setup(&args.files, &args.render, args.seed)?;
     let pool = load_detector_pool(&args.render, &setup.model)?;
     let onboard = onboard_detection(&setup.model);
     let progress = measure_progress(args.scenes, "scenes");
@@ -30,20 +30,13 @@ pub fn run(args: &VisionEvalArgs) -> Result<(), CliError> {
     )
     .map_err(|e| CliError::failed(e.to_string()))?;
     progress.finish_and_clear();
-    let mut out = std::io::stdout().lock();
-    let detector = pool.options().to_string();
-    let result = if args.json {
-        write_json(
-            &mut out,
-            &Labelled {
-                detector,
-                report: &report,
-            },
-        )
-    } else {
-        print_table(&mut out, &detector, &report)
+    let labelled = Labelled {
+        detector: pool.options().to_string(),
+        report: &report,
     };
-    result.map_err(|e| CliError::failed(format!("writing the report: {e}")))
+    print_report(args.json, &labelled, |out, l| {
+        print_table(out, &l.detector, l.report)
+    })
 }
 
 /// The report with the detector that made it.

@@ -36,6 +36,21 @@ pub fn vision_params(
     Ok(params)
 }
 
+/// Prints `report` to stdout as one line of JSON with `json`, else as `table` writes it.
+pub fn print_report<T: Serialize>(
+    json: bool,
+    report: &T,
+    table: impl FnOnce(&mut std::io::StdoutLock, &T) -> io::Result<()>,
+) -> Result<(), crate::error::CliError> {
+    let mut out = std::io::stdout().lock();
+    let result = if json {
+        write_json(&mut out, report)
+    } else {
+        table(&mut out, report)
+    };
+    result.map_err(|e| crate::error::CliError::failed(format!("writing the report: {e}")))
+}
+
 /// Writes `report` as one line of JSON.
 pub fn write_json(out: &mut impl Write, report: &impl Serialize) -> io::Result<()> {
     serde_json::to_writer(&mut *out, report).map_err(io::Error::other)?;
