@@ -148,7 +148,9 @@ fn bad_live_arguments_are_refused_without_a_recording() {
             ".mcap",
         );
     }
-    // Without --live no server is started: a busy default port does not matter.
+    // Without --live no server is started: a busy default port does not matter (the bind fails
+    // only when something else holds the port already, which keeps it busy just the same).
+    let _default_port = TcpListener::bind("127.0.0.1:8765");
     let o = vswarm(&["run", "--duration", "1", "--no-record"], dir.path());
     assert!(o.status.success());
 }

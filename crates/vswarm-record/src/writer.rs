@@ -78,10 +78,9 @@ struct RobotChannels {
 /// Writes a run to an MCAP file, serves it live, or both; finish with [`McapRecorder::finish`]
 /// or no file is left.
 pub struct McapRecorder {
-    /// The recording's path; `None` when the run is only served live.
-    path: Option<PathBuf>,
     context: Arc<Context>,
-    writer: Option<McapWriterHandle<PendingFile>>,
+    /// The recording and its final path; `None` when the run is only served live.
+    file: Option<(McapWriterHandle<PendingFile>, PathBuf)>,
     live: Option<LiveServer>,
     /// The whole scene as it stands, for clients that subscribe late.
     live_scene: Option<SceneUpdate>,
@@ -162,8 +161,7 @@ impl McapRecorder {
             .context(&context)
             .create(file)
             .map_err(|e| RecordError(format!("output {}: {e}", path.display())))?;
-        recorder.path = Some(path.to_path_buf());
-        recorder.writer = Some(writer);
+        recorder.file = Some((writer, path.to_path_buf()));
         Ok(recorder)
     }
 
@@ -192,7 +190,6 @@ impl McapRecorder {
         );
         let swarm = json_channel(&context, SWARM_TOPIC.into(), "vswarm.Swarm", SWARM_SCHEMA);
         Self {
-            path: None,
             avoidance,
             swarm,
             faults: None,
@@ -200,7 +197,7 @@ impl McapRecorder {
             poses: ChannelBuilder::new(POSES_TOPIC).context(&context).build(),
             scene: ChannelBuilder::new(SCENE_TOPIC).context(&context).build(),
             context,
-            writer: None,
+            file: None,
             live: None,
             live_scene: None,
             robots: Vec::new(),
@@ -291,7 +288,7 @@ impl McapRecorder {
         if let Some(e) = self.error.take() {
             return Err(RecordError(e));
         }
-        let (Some(writer), Some(path)) = (self.writer.take(), &self.path) else {
+        let Some((writer, path)) = self.file.take() else {
             return Ok(None);
         };
         let file = writer
@@ -303,7 +300,7 @@ impl McapRecorder {
     /// Whether nothing would take a message: no file and no live client (an unwatched live run
     /// then costs next to nothing).
     fn unheard(&self) -> bool {
-        self.writer.is_none() && self.live.as_ref().is_none_or(|l| l.clients() == 0)
+        self.file.is_none() && self.live.as_ref().is_none_or(|l| l.clients() == 0)
     }
 
     /// Sends the current scene to live clients that subscribed to it since the last call.
@@ -358,7 +355,7 @@ impl Observer for McapRecorder {
         }
         entries.insert("arena".into(), sim.arena().name.clone());
         entries.insert("robot_model".into(), sim.model().name.clone());
-        if let Some(w) = &self.writer
+        if let Some((w, _)) = &self.file
             && let Err(e) = w.write_metadata(RUN_METADATA, entries)
         {
             self.error.get_or_insert(format!("writing metadata: {e}"));

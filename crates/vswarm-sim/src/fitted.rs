@@ -3,7 +3,7 @@
 //! false positives added by cause.
 
 use rand::Rng;
-use rand_distr::{Distribution, Normal, Poisson};
+use rand_distr::{Distribution, Poisson, StandardNormal};
 use vswarm_camera::FrameCamera;
 use vswarm_controller::Detection;
 use vswarm_render::iou;
@@ -85,8 +85,8 @@ fn offset_box(
     for _ in 0..OFFSET_DRAWS {
         let mut edges = [0.0; 4];
         for k in 0..4 {
-            let noise = Normal::new(0.0, sd[k].max(1e-12)).expect("finite spread");
-            edges[k] = truth[k] + (mean[k] + noise.sample(rng)) * size[k];
+            let noise: f64 = StandardNormal.sample(rng);
+            edges[k] = truth[k] + (mean[k] + sd[k] * noise) * size[k];
         }
         let rect = clipped(edges, frame);
         if iou(rect, truth) >= threshold {
