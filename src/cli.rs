@@ -663,8 +663,24 @@ pub struct RunArgs {
     #[arg(long, default_value = "1", value_parser = parse_seconds_or_zero)]
     pub frame_record_hz: f64,
 
+    /// Seconds a condition of a robot's status (held in avoidance, stalled, pressed) must last
+    /// to be reported as a fault.
+    #[arg(long, value_name = "SECONDS", default_value = "5", value_parser = parse_seconds,
+          allow_negative_numbers = true)]
+    pub fault_after: f64,
+
+    /// A candidate fix of the back-stop deadlock in every robot's controller: onboard (none, the
+    /// robots' code), pass-forward (a forward vision command goes through a back trigger) or
+    /// step-forward (a back trigger steps forward instead of stopping).
+    #[arg(long, value_name = "FIX", default_value = "onboard", value_parser = parse_avoidance_fix)]
+    pub avoidance_fix: vswarm_controller::avoidance::AvoidanceFix,
+
     #[command(flatten)]
     pub render: RenderArgs,
+}
+
+fn parse_avoidance_fix(text: &str) -> Result<vswarm_controller::avoidance::AvoidanceFix, String> {
+    vswarm_controller::avoidance::AvoidanceFix::from_name(text)
 }
 
 #[derive(Debug, Args)]
@@ -687,6 +703,11 @@ pub struct AnalyzeArgs {
     /// Input of Ward's method in the largest-cluster metric (robot dissimilarity, cut at 0.1653).
     #[arg(long, value_enum, default_value = "precomputed")]
     pub cluster_input: ClusterInputArg,
+
+    /// Seconds a condition of a robot's status must last to be reported as a fault.
+    #[arg(long, value_name = "SECONDS", default_value = "5", value_parser = parse_seconds,
+          allow_negative_numbers = true)]
+    pub fault_after: f64,
 }
 
 /// The arena's boundary in the idealised model.

@@ -3,10 +3,13 @@
 use std::io::Write;
 
 use serde::Serialize;
+use vswarm_faults::{FaultConfig, FaultMonitor};
 use vswarm_metrics::{
     ClusterConfig, MetricSeries, Space, StandOffRule, StandOffSample, SwarmSummary, WardInput,
 };
 use vswarm_record::Recording;
+
+use super::fault_report::{FaultsJson, write_faults};
 
 use super::summary_table::write_table;
 use super::vision_params::write_json;
@@ -23,6 +26,37 @@ struct AnalyzeReport {
     /// Time points in the recording after the transient.
     available_steps: usize,
     exclude_wall_avoidance: bool,
+    /// Faults found in the robots' status samples over the whole recording.
+    #[serde(flatten)]
+    faults: FaultsJson,
+}
+
+/// The behavioural faults in a recording's status samples, found as the run found them.
+fn faults_of(rec: &Recording, args: &AnalyzeArgs) -> Result<FaultsJson, CliError> {
+    let config = FaultConfig {
+        after_s: args.fault_after,
+        ..FaultConfig::default()
+    };
+    let mut samples = Vec::new();
+    for (&robot, messages) in &rec.status {
+        for m in messages {
+            samples.push(m.sample(robot).ok_or_else(|| {
+                CliError::bad_input(format!(
+                    "{}: /robot{robot}/status at {} s: unknown mode `{}`",
+                    args.recording.display(),
+                    m.time,
+                    m.mode
+                ))
+            })?);
+        }
+    }
+    // The run's order: by time, robots in id order at each instant.
+    samples.sort_by(|a, b| a.time.total_cmp(&b.time).then(a.robot.cmp(&b.robot)));
+    let mut monitor = FaultMonitor::new(config.clone());
+    for sample in &samples {
+        monitor.observe(sample);
+    }
+    Ok(FaultsJson::of(&monitor.report(), config.after_s))
 }
 
 pub fn run(args: &AnalyzeArgs) -> Result<(), CliError> {
@@ -100,7 +134,9 @@ pub fn run(args: &AnalyzeArgs) -> Result<(), CliError> {
             args.recording.display()
         )));
     }
+    let faults = faults_of(&rec, args)?;
     let report = AnalyzeReport {
+        faults,
         summary: series.summary_of(kept.iter().copied()),
         steps: kept.len(),
         seed: rec.metadata.get("seed").and_then(|s| s.parse().ok()),
@@ -124,6 +160,7 @@ pub fn run(args: &AnalyzeArgs) -> Result<(), CliError> {
             }
         )
         .and_then(|()| write_table(&mut out, &report.summary, "robot avoidance R_o^exp (%)"))
+        .and_then(|()| write_faults(&mut out, &report.faults))
     };
     result.map_err(|e| CliError::failed(format!("writing the summary: {e}")))
 }

@@ -6,6 +6,7 @@ mod calibrate;
 mod conformance;
 mod dataset;
 mod detector_agreement;
+mod fault_report;
 mod fit_detector;
 mod project_files;
 mod render_rig;

@@ -14,6 +14,7 @@ use vswarm_sim::{
 };
 use vswarm_spec::{Perception, load_arena, load_robot_model, load_scenario};
 
+use super::fault_report::{FaultsJson, write_faults};
 use super::project_files::resolve;
 use super::render_rig::{detector_options, render_rig};
 use super::summary_table::write_table;
@@ -47,6 +48,10 @@ struct RunReport {
     /// The same metrics over the samples at which no robot was avoiding a wall.
     without_wall_avoidance: Option<SwarmSummary>,
     steps_without_wall_avoidance: usize,
+    /// The candidate deadlock fix in the controllers (`onboard`: none).
+    avoidance_fix: String,
+    #[serde(flatten)]
+    faults: FaultsJson,
     recording: Option<String>,
 }
 
@@ -239,6 +244,8 @@ pub fn run_with(
         interrupted,
         without_wall_avoidance: summary.without_wall_avoidance,
         steps_without_wall_avoidance: summary.samples_without_wall_avoidance,
+        avoidance_fix: config.controller.avoidance.fix.to_string(),
+        faults: FaultsJson::of(&sim.faults(), config.faults.after_s),
         recording,
     };
     print_report(&report, args.json)?;
@@ -288,6 +295,8 @@ fn sim_config(args: &RunArgs) -> Result<SimConfig, CliError> {
         .apply_onboard_env(|key| std::env::var(key).ok())
         .map_err(|e| CliError::bad_input(format!("environment: {e}")))?;
     config.controller.detection.overlap_removal |= args.overlap_removal;
+    config.controller.avoidance.fix = args.avoidance_fix;
+    config.faults.after_s = args.fault_after;
     Ok(config)
 }
 
@@ -319,10 +328,25 @@ fn print_report(report: &RunReport, json: bool) -> Result<(), CliError> {
                 report.transient_s
             )?;
             write_table(&mut out, &report.summary, "robot avoidance R_o^exp (%)")?;
-            if let Some(s) = &report.without_wall_avoidance {
-                writeln!(out, " without wall avoidance:")?;
-                write_table(&mut out, s, "robot avoidance R_o^exp (%)")?;
+            match &report.without_wall_avoidance {
+                Some(s) => {
+                    writeln!(
+                        out,
+                        " without wall avoidance ({} of {} time points kept):",
+                        report.steps_without_wall_avoidance, report.steps
+                    )?;
+                    write_table(&mut out, s, "robot avoidance R_o^exp (%)")?;
+                }
+                None => writeln!(
+                    out,
+                    " without wall avoidance: no time point kept of {}",
+                    report.steps
+                )?,
             }
+            if report.avoidance_fix != "onboard" {
+                writeln!(out, "avoidance fix: {}", report.avoidance_fix)?;
+            }
+            write_faults(&mut out, &report.faults)?;
             if let Some(path) = &report.recording {
                 writeln!(out, "recording: {path}")?;
             }

@@ -12,6 +12,10 @@
 //! stopping), otherwise a fresh turn starts from that reading. A trigger during the forward step
 //! starts a whole new routine. Triggers during the blind turn are ignored, and the stop is a busy
 //! wait that reads nothing.
+//!
+//! [`AvoidanceFix`] holds candidate repairs of the back-stop deadlock the twin found (a robot
+//! with an obstacle behind it stops again at every vision command while its back sensor stays
+//! over the threshold). They are off by default: the default is the onboard code.
 
 use serde::{Deserialize, Serialize};
 
@@ -44,6 +48,61 @@ pub struct AvoidanceConfig {
     pub symmetry_margin: f64,
     /// The blind turn is taken only while the centre sensor reads below this.
     pub centre_limit: i32,
+    /// A candidate repair of the back-stop deadlock; `onboard` (the default) is the robots' code.
+    pub fix: AvoidanceFix,
+}
+
+/// Candidate repairs of the back-stop deadlock, as a robot team might try them. Each changes only
+/// what a reading with a back sensor over the threshold (and no front sensor over it) leads to.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum AvoidanceFix {
+    /// The onboard code: such a reading decides a stop.
+    #[default]
+    Onboard,
+    /// When the vision command that finds such a trigger drives forward (v > 0), the command goes
+    /// to the wheels instead of a stop; a reversing command still stops.
+    PassForward,
+    /// Such a reading decides the forward step (the routine's 20 mm at 125) instead of a stop.
+    StepForward,
+}
+
+impl AvoidanceFix {
+    /// Every fix, the onboard code first.
+    pub const ALL: [AvoidanceFix; 3] = [
+        AvoidanceFix::Onboard,
+        AvoidanceFix::PassForward,
+        AvoidanceFix::StepForward,
+    ];
+
+    /// The name used on the command line, in study files and in reports.
+    pub fn name(self) -> &'static str {
+        match self {
+            AvoidanceFix::Onboard => "onboard",
+            AvoidanceFix::PassForward => "pass-forward",
+            AvoidanceFix::StepForward => "step-forward",
+        }
+    }
+
+    /// The fix of this name, or the error listing the names.
+    pub fn from_name(name: &str) -> Result<Self, String> {
+        Self::ALL
+            .into_iter()
+            .find(|f| f.name() == name)
+            .ok_or_else(|| {
+                let names: Vec<_> = Self::ALL.iter().map(|f| f.name()).collect();
+                format!(
+                    "unknown avoidance fix `{name}` (expected one of {})",
+                    names.join(", ")
+                )
+            })
+    }
+}
+
+impl std::fmt::Display for AvoidanceFix {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
 }
 
 impl Default for AvoidanceConfig {
@@ -58,6 +117,7 @@ impl Default for AvoidanceConfig {
             back_threshold: 2000,
             symmetry_margin: 500.0,
             centre_limit: 3000,
+            fix: AvoidanceFix::Onboard,
         }
     }
 }
@@ -116,10 +176,34 @@ impl Manoeuvre {
 
 /// What a routine does with a reading: stop, or turn (then step forward) with this manoeuvre.
 fn decide(config: &AvoidanceConfig, reading: &Prox) -> Manoeuvre {
-    if reading[5] > config.back_threshold || reading[6] > config.back_threshold {
-        Manoeuvre::BackStop
-    } else {
+    if !config.back_over(reading) {
         turn_for(config, reading)
+    } else if config.fix == AvoidanceFix::StepForward && !config.front_over(reading) {
+        Manoeuvre::Forward
+    } else {
+        Manoeuvre::BackStop
+    }
+}
+
+impl AvoidanceConfig {
+    /// Whether a back sensor (5-6) of `reading` is over the back threshold.
+    pub fn back_over(&self, reading: &Prox) -> bool {
+        reading[5] > self.back_threshold || reading[6] > self.back_threshold
+    }
+
+    /// Whether a front sensor (0-4) of `reading` is over the back threshold (the fixes' test for
+    /// an obstacle ahead too).
+    pub fn front_over(&self, reading: &Prox) -> bool {
+        reading[..5].iter().any(|&p| p > self.back_threshold)
+    }
+
+    /// Whether, under [`AvoidanceFix::PassForward`], a vision command of speed `v` that finds a
+    /// trigger on `reading` goes to the wheels instead of starting the routine.
+    pub fn passes_forward(&self, reading: &Prox, v: f64) -> bool {
+        self.fix == AvoidanceFix::PassForward
+            && v > 0.0
+            && self.back_over(reading)
+            && !self.front_over(reading)
     }
 }
 
@@ -336,6 +420,75 @@ mod tests {
         // A trigger during the forward step starts a whole new routine.
         let e = a.on_sample(&cfg, &cal, 0.7, Some(&Trigger::Back(BEHIND)));
         assert_eq!(e, RoutineEvent::Started(Manoeuvre::BackStop));
+    }
+
+    #[test]
+    fn step_forward_replaces_the_stop_only_without_an_obstacle_ahead() {
+        let cfg = AvoidanceConfig {
+            fix: AvoidanceFix::StepForward,
+            ..AvoidanceConfig::default()
+        };
+        // Back over 2000, front clear: the forward step (0.444 s at 125) instead of a stop.
+        assert_eq!(decide(&cfg, &BEHIND), Manoeuvre::Forward);
+        // Back and front over: sandwiched, the onboard stop.
+        assert_eq!(
+            decide(&cfg, &[3000, 3000, 0, 0, 0, 0, 2100]),
+            Manoeuvre::BackStop
+        );
+        // Front only: the onboard turns, unchanged.
+        assert_eq!(decide(&cfg, &LEFT_OBSTACLE), Manoeuvre::TurnRight);
+        assert_eq!(decide(&cfg, &AHEAD), Manoeuvre::BlindTurnRight);
+        // A back sensor at exactly the threshold is not over it.
+        assert_eq!(
+            decide(&cfg, &[0, 0, 0, 0, 0, 2000, 0]),
+            Manoeuvre::BlindTurnRight
+        );
+        // A trigger during the forward step starts a new routine: forward again.
+        let cal = MotorCalibration::default();
+        let mut a = Avoidance::default();
+        assert_eq!(a.start(&cfg, 0.0, &BEHIND), Manoeuvre::Forward);
+        let e = a.on_sample(&cfg, &cal, 0.1, Some(&Trigger::Back(BEHIND)));
+        assert_eq!(e, RoutineEvent::Started(Manoeuvre::Forward));
+        // 20 mm at 125 units (0.36 mm/s per unit) take 0.444 s: over with the sample at 0.6.
+        assert_eq!(a.on_sample(&cfg, &cal, 0.5, None), RoutineEvent::Continues);
+        assert_eq!(
+            a.on_sample(&cfg, &cal, 0.6, None),
+            RoutineEvent::Finished(Manoeuvre::Forward)
+        );
+    }
+
+    #[test]
+    fn pass_forward_lets_only_forward_commands_through_a_back_trigger() {
+        let cfg = AvoidanceConfig {
+            fix: AvoidanceFix::PassForward,
+            ..AvoidanceConfig::default()
+        };
+        assert!(cfg.passes_forward(&BEHIND, 76.0));
+        // Reversing, or at rest: the onboard stop.
+        assert!(!cfg.passes_forward(&BEHIND, -125.0));
+        assert!(!cfg.passes_forward(&BEHIND, 0.0));
+        // An obstacle ahead too, or none behind: not this fix's case.
+        assert!(!cfg.passes_forward(&[2500, 0, 0, 0, 0, 2500, 0], 76.0));
+        assert!(!cfg.passes_forward(&LEFT_OBSTACLE, 76.0));
+        // The onboard code never passes.
+        assert!(!AvoidanceConfig::default().passes_forward(&BEHIND, 76.0));
+        // The decision itself is the onboard one.
+        assert_eq!(decide(&cfg, &BEHIND), Manoeuvre::BackStop);
+    }
+
+    #[test]
+    fn fixes_have_one_name_each() {
+        for fix in AvoidanceFix::ALL {
+            assert_eq!(AvoidanceFix::from_name(fix.name()), Ok(fix));
+            let json = serde_json::to_string(&fix).unwrap();
+            assert_eq!(json, format!("\"{}\"", fix.name()));
+        }
+        let err = AvoidanceFix::from_name("reverse").unwrap_err();
+        assert!(
+            err.contains("`reverse`") && err.contains("step-forward"),
+            "{err}"
+        );
+        assert_eq!(AvoidanceConfig::default().fix, AvoidanceFix::Onboard);
     }
 
     #[test]

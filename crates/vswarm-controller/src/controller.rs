@@ -259,7 +259,7 @@ impl Controller {
         }
         self.held = None;
         match self.unread.take() {
-            Some(Some(trigger)) => {
+            Some(Some(trigger)) if !cfg.avoidance.passes_forward(trigger.reading(), command.v) => {
                 let m = self
                     .avoidance
                     .start(&cfg.avoidance, time, trigger.reading());
@@ -289,6 +289,7 @@ impl Controller {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::avoidance::AvoidanceConfig;
 
     const CLEAR: Prox = [0; 7];
     const WALL_AHEAD: Prox = [3000, 3000, 2500, 2900, 2900, 0, 0];
@@ -423,6 +424,83 @@ mod tests {
                 right: -125
             }
         );
+    }
+
+    const WALL_BEHIND: Prox = [0, 0, 0, 0, 0, 2150, 2150];
+
+    /// Runs a cruising controller for `seconds` from 1.0 s at 50 Hz with frames at 5 Hz and
+    /// `prox` throughout; returns the fate of every frame's command and every step's output.
+    fn hold_reading(
+        config: ControllerConfig,
+        prox: Prox,
+        seconds: f64,
+    ) -> (Vec<CommandFate>, Vec<StepOutput>) {
+        let mut c = Controller::new(config);
+        c.step(-0.2, &CLEAR, Some(&[]));
+        c.step(0.0, &CLEAR, Some(&[]));
+        c.step(1.0, &CLEAR, Some(&[]));
+        let (mut fates, mut outputs) = (Vec::new(), Vec::new());
+        for k in 51..=50 + (seconds * 50.0) as u64 {
+            let frame = k.is_multiple_of(10);
+            let out = c.step(k as f64 * 0.02, &prox, frame.then_some(&[][..]));
+            fates.extend(out.diagnostics.fate);
+            outputs.push(out);
+        }
+        (fates, outputs)
+    }
+
+    #[test]
+    fn a_lasting_obstacle_behind_stops_the_onboard_robot_at_every_command() {
+        // The deadlock: the back sensors stay over 2000, the sliding window triggers at every
+        // sample, and every vision command finds a trigger and stops the robot for 0.5 s.
+        let (fates, outputs) = hold_reading(ControllerConfig::default(), WALL_BEHIND, 20.0);
+        assert!(!fates.is_empty());
+        assert!(!fates.contains(&CommandFate::Wheels), "{fates:?}");
+        let last_second = &outputs[outputs.len() - 50..];
+        assert!(last_second.iter().all(|o| o.mode != Mode::Vision));
+        assert!(last_second.iter().all(|o| o.targets == MotorTargets::STOP));
+        // The controller's own speed keeps relaxing towards V0 meanwhile: it wants to go.
+        assert!(last_second[49].diagnostics.vision.v > 0.0);
+    }
+
+    #[test]
+    fn the_fixes_free_a_robot_with_a_lasting_obstacle_behind() {
+        use crate::avoidance::AvoidanceFix;
+        let with = |fix| ControllerConfig {
+            avoidance: AvoidanceConfig {
+                fix,
+                ..AvoidanceConfig::default()
+            },
+            ..ControllerConfig::default()
+        };
+        // pass-forward: every command drives forward (v > 0) and goes to the wheels.
+        let (fates, outputs) = hold_reading(with(AvoidanceFix::PassForward), WALL_BEHIND, 5.0);
+        assert!(fates.iter().all(|&f| f == CommandFate::Wheels), "{fates:?}");
+        assert!(outputs.iter().all(|o| o.mode == Mode::Vision));
+        assert!(outputs.last().unwrap().targets.left > 0);
+        // step-forward: the routine steps forward at 125/125 instead of stopping.
+        let (_, outputs) = hold_reading(with(AvoidanceFix::StepForward), WALL_BEHIND, 5.0);
+        assert!(
+            outputs
+                .iter()
+                .any(|o| o.mode == Mode::Avoiding(Manoeuvre::Forward))
+        );
+        assert!(
+            outputs
+                .iter()
+                .all(|o| o.mode != Mode::Avoiding(Manoeuvre::BackStop))
+        );
+        // With an obstacle ahead as well, both keep the onboard stop.
+        let sandwiched: Prox = [0, 0, 2600, 0, 0, 2150, 2150];
+        for fix in [AvoidanceFix::PassForward, AvoidanceFix::StepForward] {
+            let (_, outputs) = hold_reading(with(fix), sandwiched, 3.0);
+            assert!(
+                outputs
+                    .iter()
+                    .any(|o| o.mode == Mode::Avoiding(Manoeuvre::BackStop)),
+                "{fix}"
+            );
+        }
     }
 
     #[test]

@@ -18,4 +18,4 @@ mod world;
 pub use drive::{MAX_SKIDS, MotorState, WheelState};
 pub use ir::{IrHit, IrModel, IrReading, IrTarget};
 pub use pose::Pose2;
-pub use world::{RobotId, World};
+pub use world::{RobotId, TOUCH_DISTANCE_M, Touching, World};

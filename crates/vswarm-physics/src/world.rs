@@ -16,8 +16,22 @@ const SOLVER_ITERATIONS: usize = 2;
 /// `user_data` of wall colliders; robot colliders carry their id + 1.
 const WALL_USER_DATA: u128 = 0;
 
+/// Shapes at most this far apart count as touching, m (contacts hold bodies within about a
+/// tenth of a millimetre of each other).
+pub const TOUCH_DISTANCE_M: f64 = 0.001;
+
+/// What a robot's body touches.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct Touching {
+    /// A wall.
+    pub wall: bool,
+    /// Other robots, by id in increasing order.
+    pub robots: Vec<RobotId>,
+}
+
 struct RobotBody {
     body: RigidBodyHandle,
+    collider: ColliderHandle,
     motors: MotorState,
     friction: FrictionWarmStart,
 }
@@ -110,9 +124,10 @@ impl World {
             .friction(self.model.contact.friction)
             .restitution(self.model.contact.restitution)
             .user_data(id as u128 + 1);
-        let (handle, _) = self.physics.insert(body, collider);
+        let (handle, collider) = self.physics.insert(body, collider);
         self.robots.push(Some(RobotBody {
             body: handle,
+            collider,
             motors: MotorState::new(gain),
             friction: FrictionWarmStart::default(),
         }));
@@ -215,6 +230,32 @@ impl World {
             regulated: robot.motors.regulated,
             ground: drive::ground_speeds(body, &self.model),
         }
+    }
+
+    /// What a robot's body touches after the last substep: contacts of the physics, with the
+    /// shapes at most [`TOUCH_DISTANCE_M`] apart.
+    pub fn touching(&self, id: RobotId) -> Touching {
+        let own = self.robot(id).collider;
+        let mut touching = Touching::default();
+        for pair in self.physics.contact_pairs_with(own) {
+            let Some((_, contact)) = pair.find_deepest_contact() else {
+                continue;
+            };
+            if contact.dist > TOUCH_DISTANCE_M {
+                continue;
+            }
+            let other = if pair.collider1 == own {
+                pair.collider2
+            } else {
+                pair.collider1
+            };
+            match self.physics.colliders[other].user_data {
+                WALL_USER_DATA => touching.wall = true,
+                data => touching.robots.push(data as usize - 1),
+            }
+        }
+        touching.robots.sort_unstable();
+        touching
     }
 
     /// Whether anything (a wall face or another robot) is close enough to `id` for an IR ray to

@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 
-use vswarm_physics::{IrTarget, Pose2, World};
+use vswarm_physics::{IrTarget, Pose2, Touching, World};
 use vswarm_spec::{Arena, RobotModel, load_arena, load_robot_model};
 
 /// The twin's default substep rate.
@@ -89,6 +89,30 @@ fn a_robot_driving_into_a_wall_stops_there_with_slipping_wheels() {
     assert!(slip.iter().all(|s| *s > 0.09), "wheel slip {slip:?} m/s");
     let p = world.pose(id);
     assert!(p.x + 0.08 > 8.99, "stopped short at {p:?}");
+    assert_eq!(
+        world.touching(id),
+        Touching {
+            wall: true,
+            robots: vec![]
+        }
+    );
+}
+
+#[test]
+fn touching_names_what_a_body_is_pressed_against() {
+    let mut world = World::new(&arena("open_30x30"), &robot_model(), SUBSTEP_HZ);
+    let a = world.add_robot(Pose2::new(14.5, 15.0, 0.0), 1.0);
+    let b = world.add_robot(Pose2::new(15.5, 15.0, std::f64::consts::PI), 1.0);
+    let far = world.add_robot(Pose2::new(5.0, 5.0, 0.0), 1.0);
+    world.step();
+    assert_eq!(world.touching(a), Touching::default());
+    world.set_motor_targets(a, 300, 300);
+    world.set_motor_targets(b, 300, 300);
+    run(&mut world, 6.0);
+    assert_eq!(world.touching(a).robots, vec![b]);
+    assert_eq!(world.touching(b).robots, vec![a]);
+    assert!(!world.touching(a).wall);
+    assert_eq!(world.touching(far), Touching::default());
 }
 
 #[test]

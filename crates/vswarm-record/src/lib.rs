@@ -7,6 +7,7 @@
 //! The run's configuration, seed and program version are MCAP metadata. Files appear only when
 //! complete: they are written beside their final path and renamed at the end.
 
+mod events;
 mod frames;
 mod live;
 mod messages;
@@ -15,6 +16,7 @@ mod reader;
 mod scene;
 mod writer;
 
+pub use events::FaultEventMessage;
 pub use frames::{annotations_topic, calibration_topic, raw_image_topic, unwarped_image_topic};
 pub use live::LiveServer;
 pub use messages::{
@@ -54,6 +56,13 @@ pub fn log_topic(id: usize) -> String {
 
 /// Robots whose programs stopped answering (software in the loop).
 pub const FAULTS_TOPIC: &str = "/sil/faults";
+
+/// Behavioural faults found in the robots' status, as log lines (Foxglove's Log panel).
+pub const EVENTS_TOPIC: &str = "/events";
+/// Markers at the places of the faults under way (Foxglove's 3D panel).
+pub const EVENT_MARKERS_TOPIC: &str = "/events/markers";
+/// Behavioural faults found and ended, whole, as JSON.
+pub const FAULT_EVENTS_TOPIC: &str = "/events/faults";
 
 /// The frame id of robot `id` in transforms and the scene.
 pub fn robot_frame(id: usize) -> String {

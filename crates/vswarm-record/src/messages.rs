@@ -1,7 +1,13 @@
 //! The project's own message types, stored as JSON with a JSON schema.
 
-use serde::{Deserialize, Serialize};
+use serde::{Deserialize, Deserializer, Serialize};
 use vswarm_controller::PixelBox;
+use vswarm_faults::{Activity, StatusSample};
+
+/// A number that JSON wrote as `null` because it was not finite reads back as NaN.
+fn null_as_nan<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+    Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::NAN))
+}
 
 /// A robot's sensors, actuators and controller state at one instant.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -22,10 +28,64 @@ pub struct StatusMessage {
     pub mode: String,
     /// While avoiding: `robot` or `wall`.
     pub avoidance_cause: Option<String>,
-    /// The vision model's speed (motor units) and latest dv, dpsi.
+    /// The vision model's speed (motor units) and latest dv, dpsi; `null` if not finite.
+    #[serde(deserialize_with = "null_as_nan")]
     pub v: f64,
+    #[serde(deserialize_with = "null_as_nan")]
     pub dv: f64,
+    #[serde(deserialize_with = "null_as_nan")]
     pub dpsi: f64,
+    /// The robot's position (wheel axle's middle), m to the micrometre, and heading, rad.
+    #[serde(default)]
+    pub position_m: [f64; 2],
+    #[serde(default)]
+    pub heading_rad: f64,
+    /// Whether the body touches a wall, and which robots it touches.
+    #[serde(default)]
+    pub touching_wall: bool,
+    #[serde(default)]
+    pub touching_robots: Vec<usize>,
+}
+
+impl StatusMessage {
+    /// The message of a status sample, with the regulated wheel speeds (mm/s) and heading that
+    /// the sample does not carry.
+    pub fn of(sample: &StatusSample, wheel_speed_mm_s: [f64; 2], heading_rad: f64) -> Self {
+        Self {
+            time: sample.time,
+            prox: sample.prox,
+            targets: sample.targets,
+            wheel_speed_mm_s,
+            ground_speed_mm_s: sample.ground_speed_mm_s,
+            mode: sample.activity.name().into(),
+            avoidance_cause: None,
+            v: sample.v,
+            dv: sample.dv,
+            dpsi: sample.dpsi,
+            position_m: sample.position_m,
+            heading_rad,
+            touching_wall: sample.touching_wall,
+            touching_robots: sample.touching_robots.clone(),
+        }
+    }
+
+    /// The status sample of robot `robot` this message records; `None` for an unknown mode.
+    pub fn sample(&self, robot: usize) -> Option<StatusSample> {
+        Some(StatusSample {
+            robot,
+            time: self.time,
+            position_m: self.position_m,
+            prox: self.prox,
+            targets: self.targets,
+            ground_speed_mm_s: self.ground_speed_mm_s,
+            activity: Activity::from_name(&self.mode)?,
+            v: self.v,
+            dv: self.dv,
+            dpsi: self.dpsi,
+            touching_wall: self.touching_wall,
+            touching_robots: self.touching_robots.clone(),
+        })
+    }
 }
 
 /// Which robots are in collision avoidance, and why, at one pose sample.
@@ -130,7 +190,11 @@ pub(crate) const STATUS_SCHEMA: &str = r#"{
     "avoidance_cause": {"type": ["string", "null"]},
     "v": {"type": "number"},
     "dv": {"type": "number"},
-    "dpsi": {"type": "number"}
+    "dpsi": {"type": "number"},
+    "position_m": {"type": "array", "items": {"type": "number"}, "description": "x, y, m"},
+    "heading_rad": {"type": "number"},
+    "touching_wall": {"type": "boolean"},
+    "touching_robots": {"type": "array", "items": {"type": "integer"}}
   }
 }"#;
 

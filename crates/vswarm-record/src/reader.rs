@@ -8,9 +8,10 @@ use foxglove::Decode;
 use foxglove::messages::FrameTransforms;
 use vswarm_physics::Pose2;
 
+use crate::events::FaultEventMessage;
 use crate::messages::{AvoidanceMessage, FaultMessage, LogMessage, StatusMessage, VisionMessage};
 use crate::scene::heading_of;
-use crate::{AVOIDANCE_TOPIC, FAULTS_TOPIC, RUN_METADATA, TF_TOPIC};
+use crate::{AVOIDANCE_TOPIC, FAULT_EVENTS_TOPIC, FAULTS_TOPIC, RUN_METADATA, TF_TOPIC};
 
 /// The robots' ground-truth poses at one instant.
 #[derive(Clone, Debug, PartialEq)]
@@ -50,6 +51,8 @@ pub struct Recording {
     pub faults: Vec<FaultMessage>,
     /// Each robot program's log lines (software in the loop).
     pub logs: BTreeMap<usize, Vec<LogMessage>>,
+    /// Behavioural faults found and ended during the run, in time order.
+    pub fault_events: Vec<FaultEventMessage>,
 }
 
 fn robot_of(topic: &str, suffix: &str) -> Option<usize> {
@@ -106,6 +109,10 @@ impl Recording {
                 let s: StatusMessage =
                     serde_json::from_slice(&message.data).map_err(|e| bad(&e))?;
                 rec.status.entry(id).or_default().push(s);
+            } else if topic == FAULT_EVENTS_TOPIC {
+                let f: FaultEventMessage =
+                    serde_json::from_slice(&message.data).map_err(|e| bad(&e))?;
+                rec.fault_events.push(f);
             } else if topic == FAULTS_TOPIC {
                 let f: FaultMessage = serde_json::from_slice(&message.data).map_err(|e| bad(&e))?;
                 rec.faults.push(f);

@@ -6,18 +6,20 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use foxglove::messages::{
-    CameraCalibration, CompressedImage, FrameTransforms, ImageAnnotations, PosesInFrame,
+    CameraCalibration, CompressedImage, FrameTransforms, ImageAnnotations, Log, PosesInFrame,
     SceneUpdate,
 };
 use foxglove::{
     Channel, ChannelBuilder, Context, McapCompression, McapWriteOptions, McapWriter,
     McapWriterHandle, PartialMetadata, RawChannel, Schema,
 };
-use vswarm_controller::{Mode, PixelBox, avoidance::Manoeuvre};
+use vswarm_controller::PixelBox;
+use vswarm_faults::{FaultEvent, precision};
 use vswarm_sim::{
     AvoidanceCause, FrameSample, Observer, PoseSample, RobotStatus, Simulation, VisionSample,
 };
 
+use crate::events::{self, FAULT_EVENT_SCHEMA, FaultEventMessage};
 use crate::frames;
 use crate::live::LiveServer;
 use crate::messages::{
@@ -27,8 +29,9 @@ use crate::messages::{
 use crate::pending_file::PendingFile;
 use crate::scene;
 use crate::{
-    AVOIDANCE_TOPIC, FAULTS_TOPIC, POSES_TOPIC, RUN_METADATA, SCENE_TOPIC, SWARM_TOPIC, TF_TOPIC,
-    log_topic, status_topic, vision_topic,
+    AVOIDANCE_TOPIC, EVENT_MARKERS_TOPIC, EVENTS_TOPIC, FAULT_EVENTS_TOPIC, FAULTS_TOPIC,
+    POSES_TOPIC, RUN_METADATA, SCENE_TOPIC, SWARM_TOPIC, TF_TOPIC, log_topic, status_topic,
+    vision_topic,
 };
 
 /// What the recording's metadata says about the run.
@@ -90,6 +93,9 @@ pub struct McapRecorder {
     scene: Channel<SceneUpdate>,
     avoidance: Arc<RawChannel>,
     faults: Option<Arc<RawChannel>>,
+    events: Channel<Log>,
+    event_markers: Channel<SceneUpdate>,
+    fault_events: Arc<RawChannel>,
     robots: Vec<RobotChannels>,
     metadata: RunMetadata,
     error: Option<String>,
@@ -189,10 +195,21 @@ impl McapRecorder {
             AVOIDANCE_SCHEMA,
         );
         let swarm = json_channel(&context, SWARM_TOPIC.into(), "vswarm.Swarm", SWARM_SCHEMA);
+        let fault_events = json_channel(
+            &context,
+            FAULT_EVENTS_TOPIC.into(),
+            "vswarm.FaultEvent",
+            FAULT_EVENT_SCHEMA,
+        );
         Self {
             avoidance,
             swarm,
             faults: None,
+            events: ChannelBuilder::new(EVENTS_TOPIC).context(&context).build(),
+            event_markers: ChannelBuilder::new(EVENT_MARKERS_TOPIC)
+                .context(&context)
+                .build(),
+            fault_events,
             tf: ChannelBuilder::new(TF_TOPIC).context(&context).build(),
             poses: ChannelBuilder::new(POSES_TOPIC).context(&context).build(),
             scene: ChannelBuilder::new(SCENE_TOPIC).context(&context).build(),
@@ -320,18 +337,6 @@ impl McapRecorder {
     }
 }
 
-fn mode_name(mode: Mode) -> &'static str {
-    match mode {
-        Mode::Vision => "vision",
-        Mode::Avoiding(Manoeuvre::BackStop) => "back-stop",
-        Mode::Avoiding(Manoeuvre::BlindTurnRight) => "blind-turn-right",
-        Mode::Avoiding(Manoeuvre::TurnRight) => "turn-right",
-        Mode::Avoiding(Manoeuvre::TurnLeft) => "turn-left",
-        Mode::Avoiding(Manoeuvre::Forward) => "forward",
-        Mode::Holding(_) => "hold",
-    }
-}
-
 fn cause_name(cause: AvoidanceCause) -> &'static str {
     match cause {
         AvoidanceCause::Robot => "robot",
@@ -414,20 +419,32 @@ impl Observer for McapRecorder {
         if self.unheard() {
             return;
         }
-        let msg = StatusMessage {
-            time: s.time,
-            prox: s.prox,
-            targets: [s.targets.left, s.targets.right],
-            wheel_speed_mm_s: s.wheels.regulated.map(|v| thousandths(v * 1000.0)),
-            ground_speed_mm_s: s.wheels.ground.map(|v| thousandths(v * 1000.0)),
-            mode: mode_name(s.mode).into(),
-            avoidance_cause: s.avoidance_cause.map(|c| cause_name(c).into()),
-            v: millionths(s.v),
-            dv: millionths(s.dv),
-            dpsi: millionths(s.dpsi),
-        };
+        let mut msg = StatusMessage::of(
+            &s.sample(),
+            s.wheels.regulated.map(precision::speed_mm_s),
+            precision::controller_value(s.pose.theta),
+        );
+        msg.avoidance_cause = s.avoidance_cause.map(|c| cause_name(c).into());
         let channel = self.robot(s.robot).status.clone();
         self.log_json(&channel, s.time, &msg);
+    }
+
+    fn behaviour_fault(&mut self, event: &FaultEvent) {
+        if self.unheard() {
+            return;
+        }
+        let time = match event {
+            FaultEvent::Found(f) => f.start_s + f.duration_s,
+            FaultEvent::Ended(f) => f.end_s.unwrap_or(f.start_s + f.duration_s),
+        };
+        let t = nanos(time);
+        let meta = PartialMetadata { log_time: Some(t) };
+        self.events.log_with_meta(&events::log_line(event, t), meta);
+        self.event_markers
+            .log_with_meta(&events::marker(event, t), meta);
+        let channel = self.fault_events.clone();
+        self.log_json(&channel, time, &FaultEventMessage::of(event));
+        self.messages += 2;
     }
 
     fn robots_changed(&mut self, sim: &Simulation) {

@@ -2,6 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 use vswarm_controller::ControllerConfig;
+use vswarm_faults::FaultConfig;
 
 /// Where the controller's boxes come from.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -63,6 +64,8 @@ pub struct SimConfig {
     /// Whether the IR sensors see other robots. `false` is an ablation: robots avoid walls only
     /// and meet each other by contact.
     pub ir_sees_robots: bool,
+    /// When a condition of a robot's status becomes a fault.
+    pub faults: FaultConfig,
 }
 
 impl Default for SimConfig {
@@ -81,6 +84,7 @@ impl Default for SimConfig {
             start: StartConfig::default(),
             controller: ControllerConfig::default(),
             ir_sees_robots: true,
+            faults: FaultConfig::default(),
         }
     }
 }

@@ -1,7 +1,8 @@
 //! What a run reports as it goes, for recordings and live views.
 
 use vswarm_controller::{Detection, Mode, Prox, motors::MotorTargets};
-use vswarm_physics::{Pose2, WheelState};
+use vswarm_faults::{FaultEvent, StatusSample, precision};
+use vswarm_physics::{Pose2, Touching, WheelState};
 
 use crate::simulation::{AvoidanceCause, Simulation};
 use crate::vision::RenderedFrame;
@@ -17,10 +18,11 @@ pub struct PoseSample<'a> {
 }
 
 /// One robot's sensors, actuators and controller state at one instant.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct RobotStatus {
     pub robot: usize,
     pub time: f64,
+    pub pose: Pose2,
     /// The latest IR reading handed to the controller.
     pub prox: Prox,
     pub targets: MotorTargets,
@@ -32,6 +34,31 @@ pub struct RobotStatus {
     pub v: f64,
     pub dv: f64,
     pub dpsi: f64,
+    /// What the body touches.
+    pub touching: Touching,
+}
+
+impl RobotStatus {
+    /// The status as recorded (at [`precision`]) and as the fault monitor sees it.
+    pub fn sample(&self) -> StatusSample {
+        StatusSample {
+            robot: self.robot,
+            time: self.time,
+            position_m: [
+                precision::position_m(self.pose.x),
+                precision::position_m(self.pose.y),
+            ],
+            prox: self.prox,
+            targets: [self.targets.left, self.targets.right],
+            ground_speed_mm_s: self.wheels.ground.map(precision::speed_mm_s),
+            activity: self.mode.into(),
+            v: precision::controller_value(self.v),
+            dv: precision::controller_value(self.dv),
+            dpsi: precision::controller_value(self.dpsi),
+            touching_wall: self.touching.wall,
+            touching_robots: self.touching.robots.clone(),
+        }
+    }
 }
 
 /// One robot's camera cycle: the boxes it got and the field it drew from them.
@@ -67,6 +94,8 @@ pub trait Observer {
     fn poses(&mut self, _sample: &PoseSample) {}
     /// Called at the status rate for each robot (at a subset of the pose samples' times).
     fn status(&mut self, _status: &RobotStatus) {}
+    /// A behavioural fault was found, or ended (called after the status sample that did it).
+    fn behaviour_fault(&mut self, _event: &FaultEvent) {}
     /// Called when a robot's controller processes a frame's boxes.
     fn vision(&mut self, _sample: &VisionSample) {}
     /// Called at each camera frame of a rendered vision source, for each robot.

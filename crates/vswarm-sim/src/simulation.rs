@@ -12,6 +12,7 @@ use serde::{Deserialize, Serialize};
 use vswarm_controller::{
     Controller, ControllerConfig, Detection, Mode, PROX_COUNT, Prox, StepOutput,
 };
+use vswarm_faults::{FaultMonitor, FaultReport};
 use vswarm_metrics::{
     ClusterConfig, MetricSeries, Space, StandOffRule, StandOffSample, SwarmSummary,
 };
@@ -131,6 +132,7 @@ pub struct Simulation {
     /// Scenario events still to come, in time order.
     events: VecDeque<ScenarioEvent>,
     controller_config: ControllerConfig,
+    faults: FaultMonitor,
 }
 
 impl Simulation {
@@ -196,6 +198,10 @@ impl Simulation {
                 config.status_hz, config.record_hz
             )));
         }
+        config
+            .faults
+            .validate()
+            .map_err(|e| SetupError(format!("faults.{e}")))?;
         match (config.vision, &rig) {
             (VisionSource::Oracle, _) => {}
             (VisionSource::RenderGt, Some(_)) => {}
@@ -272,6 +278,7 @@ impl Simulation {
             remote: None,
             events: VecDeque::new(),
             controller_config,
+            faults: FaultMonitor::new(config.faults.clone()),
         })
     }
 
@@ -440,6 +447,11 @@ impl Simulation {
     /// The metrics recorded so far.
     pub fn metrics(&self) -> &MetricSeries {
         &self.metrics
+    }
+
+    /// The behavioural faults found so far in the robots' status samples (over the whole run).
+    pub fn faults(&self) -> FaultReport {
+        self.faults.report()
     }
 
     /// Runs to the end (or until `stop` answers true, checked every controller tick).
@@ -697,9 +709,10 @@ impl Simulation {
             }
             let out = robot.last;
             let diag = out.map(|o| o.diagnostics.vision).unwrap_or_default();
-            observer.status(&RobotStatus {
+            let status = RobotStatus {
                 robot: id,
                 time,
+                pose,
                 prox: robot.prox,
                 targets: out.map(|o| o.targets).unwrap_or_default(),
                 wheels: self.world.wheels(id),
@@ -708,7 +721,12 @@ impl Simulation {
                 v: diag.v,
                 dv: diag.dv,
                 dpsi: diag.dpsi,
-            });
+                touching: self.world.touching(id),
+            };
+            observer.status(&status);
+            for event in self.faults.observe(&status.sample()) {
+                observer.behaviour_fault(&event);
+            }
         }
         let sample = StandOffSample {
             time,
