@@ -704,10 +704,10 @@ pub struct AnalyzeArgs {
     #[arg(long, value_enum, default_value = "precomputed")]
     pub cluster_input: ClusterInputArg,
 
-    /// Seconds a condition of a robot's status must last to be reported as a fault.
-    #[arg(long, value_name = "SECONDS", default_value = "5", value_parser = parse_seconds,
-          allow_negative_numbers = true)]
-    pub fault_after: f64,
+    /// Seconds a condition of a robot's status must last to be reported as a fault (default:
+    /// the run's own, from the recording's metadata).
+    #[arg(long, value_name = "SECONDS", value_parser = parse_seconds, allow_negative_numbers = true)]
+    pub fault_after: Option<f64>,
 }
 
 /// The arena's boundary in the idealised model.

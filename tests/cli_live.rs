@@ -175,6 +175,9 @@ fn layout_topics(layout: &serde_json::Value) -> Vec<String> {
         if let Some(map) = panel["topics"].as_object() {
             topics.extend(map.keys().cloned());
         }
+        if let Some(topic) = panel["topicToRender"].as_str() {
+            topics.push(topic.to_string());
+        }
     }
     topics.sort();
     topics.dedup();

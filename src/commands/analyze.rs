@@ -33,9 +33,15 @@ struct AnalyzeReport {
 
 /// The behavioural faults in a recording's status samples, found as the run found them.
 fn faults_of(rec: &Recording, args: &AnalyzeArgs) -> Result<FaultsJson, CliError> {
+    let recorded = rec
+        .metadata
+        .get("sim_config")
+        .and_then(|c| serde_json::from_str::<vswarm_sim::SimConfig>(c).ok())
+        .map(|c| c.faults)
+        .unwrap_or_default();
     let config = FaultConfig {
-        after_s: args.fault_after,
-        ..FaultConfig::default()
+        after_s: args.fault_after.unwrap_or(recorded.after_s),
+        ..recorded
     };
     let mut samples = Vec::new();
     for (&robot, messages) in &rec.status {

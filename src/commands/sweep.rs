@@ -238,10 +238,10 @@ fn run_one(
         .map_err(CliError::bad_input)?;
     let builder = twin_builder(render);
     let outcome =
-        vswarm_study::execute::execute(study, &setups[0], arena, &builder, &AtomicBool::new(false))
+        vswarm_study::execute::execute(study, &setups[0], &builder, &AtomicBool::new(false))
             .map_err(CliError::failed)?
             .ok_or_else(|| CliError::failed("the run was interrupted"))?;
-    let row = RunRow::new(study, run, outcome.summary, outcome.samples);
+    let row = RunRow::new(study, run, outcome.summary, outcome.samples).with_faults(outcome.faults);
     println!(
         "{}",
         serde_json::to_string(&row).map_err(|e| CliError::failed(e.to_string()))?

@@ -6,7 +6,7 @@ use foxglove::messages::{
     TextPrimitive, Vector3, log, scene_entity_deletion,
 };
 use serde::{Deserialize, Serialize};
-use vswarm_faults::{Fault, FaultEvent};
+use vswarm_faults::{Fault, FaultConfig, FaultEvent, FaultKind};
 
 use crate::scene::{WORLD_FRAME, timestamp};
 
@@ -56,6 +56,22 @@ pub(crate) const FAULT_EVENT_SCHEMA: &str = r#"{
     }
   }
 }"#;
+
+/// The first line on `/events`: what the run's fault monitor looks for.
+pub(crate) fn monitor_line(config: &FaultConfig) -> Log {
+    let rules: Vec<String> = FaultKind::ALL
+        .iter()
+        .map(|k| format!("{k}: {}", k.rule(config)))
+        .collect();
+    Log {
+        timestamp: Some(timestamp(0)),
+        level: log::Level::Info as i32,
+        message: format!("fault monitor on; {}", rules.join("; ")),
+        name: "faults".into(),
+        file: String::new(),
+        line: 0,
+    }
+}
 
 /// The log line of an event: a warning when found, information when it ends.
 pub(crate) fn log_line(event: &FaultEvent, nanos: u64) -> Log {

@@ -373,7 +373,11 @@ impl Observer for McapRecorder {
         }
         let update = scene::scene(sim.arena(), sim.model(), &ids, 0);
         self.scene.log_with_time(&update, 0u64);
-        self.messages += 1;
+        self.events
+            .log_with_time(&events::monitor_line(&sim.config().faults), 0u64);
+        self.event_markers
+            .log_with_time(&SceneUpdate::default(), 0u64);
+        self.messages += 3;
         self.scene_robots = ids;
         if self.live.is_some() {
             self.live_scene = Some(update);

@@ -75,6 +75,12 @@ pub struct RobotArgs {
     #[arg(long)]
     pub params: Option<PathBuf>,
 
+    /// A candidate fix of the back-stop deadlock: onboard (none, the default), pass-forward or
+    /// step-forward (see the controller's `AvoidanceFix`).
+    #[arg(long, value_name = "FIX", default_value = "onboard", conflicts_with = "controller_config",
+          value_parser = vswarm_controller::avoidance::AvoidanceFix::from_name)]
+    pub avoidance_fix: vswarm_controller::avoidance::AvoidanceFix,
+
     /// This robot's fitted cameras (robot_models/calibration/robotN.toml): the unwarp maps are
     /// generated from them unless --maps is given.
     #[arg(long)]
@@ -144,6 +150,7 @@ fn controller_config(args: &RobotArgs) -> Result<ControllerConfig, String> {
         .detection
         .apply_onboard_env(|key| std::env::var(key).ok())
         .map_err(|e| format!("environment: {e}"))?;
+    config.avoidance.fix = args.avoidance_fix;
     Ok(config)
 }
 

@@ -9,6 +9,7 @@ use vswarm_sim::{NoObserver, SimConfig, Simulation};
 use vswarm_spec::{Arena, RobotModel};
 
 use crate::params::{RunSetup, TwinSetup};
+use crate::store::RunFaults;
 use crate::study::{ModelKind, RunLength, RunSpec, Study};
 
 /// Builds a twin simulation for a run; the caller's choice, since rendered vision needs cameras
@@ -17,19 +18,25 @@ pub type TwinBuilder<'a> =
     dyn Fn(&Arena, &RobotModel, &SimConfig) -> Result<Simulation, String> + Sync + 'a;
 
 /// The metrics of one finished run.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct RunOutcome {
     /// `None` when no sample was left to summarise (e.g. every sample had wall avoidance).
     pub summary: Option<SwarmSummary>,
     /// Samples (twin) or steps (idealised model) the summary covers.
     pub samples: usize,
+    /// The twin run's behavioural faults, over the whole run.
+    pub faults: Option<RunFaults>,
 }
 
 /// The base configuration of a study's runs, with its fixed parameters set.
-pub fn base_setup(study: &Study, robot: Option<&RobotModel>) -> Result<RunSetup, String> {
-    let mut setup = match (study.model, robot) {
-        (ModelKind::Abm, _) => RunSetup::Abm(AbmConfig::default()),
-        (ModelKind::Twin(vision), Some(robot)) => {
+pub fn base_setup(
+    study: &Study,
+    arena: Option<&Arena>,
+    robot: Option<&RobotModel>,
+) -> Result<RunSetup, String> {
+    let mut setup = match (study.model, arena, robot) {
+        (ModelKind::Abm, _, _) => RunSetup::Abm(AbmConfig::default()),
+        (ModelKind::Twin(vision), Some(arena), Some(robot)) => {
             let RunLength::Twin { duration_s, .. } = study.length else {
                 unreachable!("a twin study has a twin run length")
             };
@@ -40,9 +47,12 @@ pub fn base_setup(study: &Study, robot: Option<&RobotModel>) -> Result<RunSetup,
                     ..SimConfig::default()
                 },
                 robot: robot.clone(),
+                arena: arena.clone(),
             }))
         }
-        (ModelKind::Twin(_), None) => return Err("the twin needs a robot model".into()),
+        (ModelKind::Twin(_), _, _) => {
+            return Err("the twin needs an arena and a robot model".into());
+        }
     };
     for (name, value) in &study.fixed {
         setup.set(name, value)?;
@@ -68,7 +78,6 @@ pub fn run_setup(base: &RunSetup, run: &RunSpec) -> Result<RunSetup, String> {
 pub fn execute(
     study: &Study,
     setup: &RunSetup,
-    arena: Option<&Arena>,
     build_twin: &TwinBuilder<'_>,
     stop: &AtomicBool,
 ) -> Result<Option<RunOutcome>, String> {
@@ -91,6 +100,7 @@ pub fn execute(
             Ok(Some(RunOutcome {
                 summary: Some(series.summary_of(first..end)),
                 samples: end.saturating_sub(first),
+                faults: None,
             }))
         }
         (
@@ -101,8 +111,7 @@ pub fn execute(
                 ..
             },
         ) => {
-            let arena = arena.ok_or("the twin needs an arena")?;
-            let mut simulation = build_twin(arena, &twin.robot, &twin.sim)?;
+            let mut simulation = build_twin(&twin.arena, &twin.robot, &twin.sim)?;
             simulation.run(&mut NoObserver, |_| stop.load(Ordering::SeqCst));
             if let Some(failure) = simulation.failure() {
                 return Err(failure.to_string());
@@ -111,15 +120,18 @@ pub fn execute(
                 return Ok(None);
             }
             let summary = simulation.summary_window(transient_s, window_s);
+            let faults = Some(RunFaults::of(&simulation.faults()));
             Ok(Some(if study.exclude_wall_avoidance {
                 RunOutcome {
                     summary: summary.without_wall_avoidance,
                     samples: summary.samples_without_wall_avoidance,
+                    faults,
                 }
             } else {
                 RunOutcome {
                     summary: Some(summary.all),
                     samples: summary.samples,
+                    faults,
                 }
             }))
         }

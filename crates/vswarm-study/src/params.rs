@@ -6,14 +6,15 @@
 //! Paths: `robot.<field>...` (the robot model, e.g. `robot.wheels.friction`,
 //! `robot.motors.time_constant_s`, `robot.body.mass_kg`), `controller.<field>...` (the onboard
 //! controller, e.g. `controller.sentinel.threshold`), `sim.<field>...` (run settings, e.g.
-//! `sim.latency_s`, `sim.control_hz`) for the twin, and `abm.<field>...` for the idealised model.
+//! `sim.latency_s`, `sim.control_hz`) and `arena.<field>...` (the arena, e.g.
+//! `arena.inner_wall.ir_reflectivity`) for the twin, and `abm.<field>...` for the idealised model.
 
 use serde::Serialize;
 use serde::de::DeserializeOwned;
 use toml::Value;
 use vswarm_abm::{AbmConfig, Boundary};
 use vswarm_sim::SimConfig;
-use vswarm_spec::RobotModel;
+use vswarm_spec::{Arena, RobotModel};
 
 use crate::study::value_text;
 
@@ -24,16 +25,17 @@ pub enum RunSetup {
     Twin(Box<TwinSetup>),
 }
 
-/// A twin run's settings and robot model.
+/// A twin run's settings, robot model and arena.
 #[derive(Clone, Debug, PartialEq)]
 pub struct TwinSetup {
     pub sim: SimConfig,
     pub robot: RobotModel,
+    pub arena: Arena,
 }
 
 const ABM_NAMES: &str = "alpha0, beta0, N, fov, boundary or abm.<field>";
-const TWIN_NAMES: &str =
-    "alpha0, beta0, N, virtual_fov, robot.<field>, controller.<field> or sim.<field>";
+const TWIN_NAMES: &str = "alpha0, beta0, N, virtual_fov, robot.<field>, controller.<field>, \
+                          sim.<field> or arena.<field>";
 
 impl RunSetup {
     /// Sets parameter `name` to `value`; the error names the parameter, the value and what is
@@ -64,7 +66,7 @@ impl RunSetup {
                 },
             },
             RunSetup::Twin(twin) => {
-                let TwinSetup { sim, robot } = &mut **twin;
+                let TwinSetup { sim, robot, arena } = &mut **twin;
                 match name {
                     "alpha0" => sim.controller.vision.set_alpha0(number(name, value)?),
                     "beta0" => sim.controller.vision.bet0 = number(name, value)?,
@@ -82,6 +84,9 @@ impl RunSetup {
                             set_path(&mut sim.controller, path, value)
                         } else if let Some(path) = name.strip_prefix("sim.") {
                             set_path(sim, path, value)
+                        } else if let Some(path) = name.strip_prefix("arena.") {
+                            set_path(arena, path, value)
+                                .and_then(|()| arena.validate().map_err(|e| e.to_string()))
                         } else {
                             return fail(&format!(
                                 "unknown parameter; the twin takes {TWIN_NAMES}"
@@ -190,6 +195,7 @@ mod tests {
         RunSetup::Twin(Box::new(TwinSetup {
             sim: SimConfig::default(),
             robot: vswarm_spec::load_robot_model(&root.join("robot_models/thymio2.toml")).unwrap(),
+            arena: vswarm_spec::load_arena(&root.join("arenas/vswarm_9x6.toml")).unwrap(),
         }))
     }
 
@@ -209,10 +215,26 @@ mod tests {
         setup.set("sim.camera_hz", &Value::Float(3.0)).unwrap();
         setup.set("beta0", &Value::Float(2.5)).unwrap();
         setup.set("N", &Value::Integer(4)).unwrap();
+        setup
+            .set("arena.inner_wall.ir_reflectivity", &Value::Float(0.45))
+            .unwrap();
+        setup
+            .set(
+                "controller.avoidance.fix",
+                &Value::String("step-forward".into()),
+            )
+            .unwrap();
+        setup.set("sim.faults.after_s", &Value::Integer(8)).unwrap();
         let RunSetup::Twin(twin) = setup else {
             unreachable!()
         };
-        let TwinSetup { sim, robot } = *twin;
+        let TwinSetup { sim, robot, arena } = *twin;
+        assert_eq!(arena.inner_wall.unwrap().ir_reflectivity, 0.45);
+        assert_eq!(
+            sim.controller.avoidance.fix,
+            vswarm_controller::avoidance::AvoidanceFix::StepForward
+        );
+        assert_eq!(sim.faults.after_s, 8.0);
         assert_eq!(robot.wheels.friction, 0.4);
         assert_eq!(robot.motors.time_constant_s, 1.0);
         assert_eq!(sim.controller.sentinel.threshold, 9000);
@@ -244,6 +266,16 @@ mod tests {
                 "a parameter of the idealised model",
             ),
             ("N", Value::Integer(0), "at least 1"),
+            (
+                "arena.inner_wall.ir_reflectivity",
+                Value::Float(1.5),
+                "inner_wall.ir_reflectivity",
+            ),
+            (
+                "controller.avoidance.fix",
+                Value::String("reverse".into()),
+                "unknown variant `reverse`",
+            ),
         ];
         for (name, value, expected) in cases {
             let err = twin().set(name, &value).unwrap_err();

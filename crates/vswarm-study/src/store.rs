@@ -6,6 +6,7 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
+use vswarm_faults::{FaultKind, FaultReport};
 use vswarm_metrics::SwarmSummary;
 
 use crate::study::{RunSpec, Study, value_text};
@@ -21,6 +22,42 @@ pub struct RunRow {
     pub seed: u64,
     pub summary: Option<SwarmSummary>,
     pub samples: usize,
+    /// The twin run's behavioural faults over the whole run; `None` for the idealised model
+    /// (and runs stored before faults were counted).
+    #[serde(default)]
+    pub faults: Option<RunFaults>,
+}
+
+/// How much of a twin run its behavioural faults took.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct RunFaults {
+    /// Faults found.
+    pub count: usize,
+    /// Robots with at least one fault.
+    pub robots: usize,
+    /// Share of robot-time in at least one fault, 0-1.
+    pub share: f64,
+    /// Share of robot-time in each kind, by kind name.
+    pub share_by_kind: BTreeMap<String, f64>,
+}
+
+impl RunFaults {
+    pub fn of(report: &FaultReport) -> Self {
+        Self {
+            count: report.faults.len(),
+            robots: report.robots_with_faults,
+            share: report.robot_time_share,
+            share_by_kind: FaultKind::ALL
+                .iter()
+                .map(|&k| (k.name().to_string(), report.share_of(k)))
+                .collect(),
+        }
+    }
+
+    /// The share of `kind` (0 if the row has none recorded).
+    pub fn share_of(&self, kind: FaultKind) -> f64 {
+        self.share_by_kind.get(kind.name()).copied().unwrap_or(0.0)
+    }
 }
 
 impl RunRow {
@@ -42,7 +79,14 @@ impl RunRow {
             seed: run.seed,
             summary,
             samples,
+            faults: None,
         }
+    }
+
+    /// The row with the run's faults.
+    pub fn with_faults(mut self, faults: Option<RunFaults>) -> Self {
+        self.faults = faults;
+        self
     }
 
     /// Whether this row is the outcome of `run` (same cell values, repetition and seed).

@@ -46,16 +46,16 @@ pub fn setups(
     runs: &[RunSpec],
 ) -> Result<Vec<RunSetup>, String> {
     let at = |e: String| format!("study file {}: {e}", study.path.display());
-    let base = base_setup(study, robot).map_err(at)?;
+    let base = base_setup(study, arena, robot).map_err(at)?;
     runs.iter()
         .map(|run| {
             let setup = run_setup(&base, run).map_err(at)?;
-            if let (RunSetup::Twin(twin), Some(arena)) = (&setup, arena) {
+            if let RunSetup::Twin(twin) = &setup {
                 let oracle = SimConfig {
                     vision: VisionSource::Oracle,
                     ..twin.sim.clone()
                 };
-                Simulation::new(arena, &twin.robot, &oracle).map_err(|e| {
+                Simulation::new(&twin.arena, &twin.robot, &oracle).map_err(|e| {
                     at(format!(
                         "run with {}: {e}",
                         run.values
@@ -105,11 +105,12 @@ pub fn sweep(
                 return;
             }
             let run = &runs[i];
-            let result = execute(study, &setups[i], arena, build_twin, stop).and_then(|outcome| {
+            let result = execute(study, &setups[i], build_twin, stop).and_then(|outcome| {
                 let Some(outcome) = outcome else {
                     return Ok(());
                 };
-                let row = RunRow::new(study, run, outcome.summary, outcome.samples);
+                let row = RunRow::new(study, run, outcome.summary, outcome.samples)
+                    .with_faults(outcome.faults);
                 store.put(run, &row)?;
                 finished.lock().expect("no panics").push((i, row));
                 progress.run_finished();

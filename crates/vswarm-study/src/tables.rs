@@ -9,9 +9,10 @@ use parquet::data_type::{ByteArray, ByteArrayType, DoubleType, Int64Type};
 use parquet::file::properties::WriterProperties;
 use parquet::file::writer::SerializedFileWriter;
 use parquet::schema::types::Type;
+use vswarm_faults::FaultKind;
 use vswarm_metrics::{Stat, SwarmSummary};
 
-use crate::store::RunRow;
+use crate::store::{RunFaults, RunRow};
 use crate::study::{Study, value_text};
 
 /// One column of a table.
@@ -74,6 +75,23 @@ fn stats(summary: &SwarmSummary) -> [Stat; 6] {
     ]
 }
 
+/// The fault columns of a run (NaN without faults recorded): how many, in how many robots, the
+/// share of robot-time in any fault, and the share in each kind (`<kind>_share`).
+fn fault_columns() -> Vec<(String, Box<dyn Fn(&RunFaults) -> f64>)> {
+    let mut columns: Vec<(String, Box<dyn Fn(&RunFaults) -> f64>)> = vec![
+        ("fault_count".into(), Box::new(|f| f.count as f64)),
+        ("fault_robots".into(), Box::new(|f| f.robots as f64)),
+        ("fault_share".into(), Box::new(|f| f.share)),
+    ];
+    for kind in FaultKind::ALL {
+        columns.push((
+            format!("{}_share", kind.name().replace('-', "_")),
+            Box::new(move |f| f.share_of(kind)),
+        ));
+    }
+    columns
+}
+
 impl Table {
     pub fn rows(&self) -> usize {
         self.columns.first().map_or(0, |(_, c)| c.len())
@@ -109,6 +127,13 @@ impl Table {
             "samples".into(),
             Column::Counts(rows.iter().map(|r| r.samples as u64).collect()),
         ));
+        for (name, value) in fault_columns() {
+            let values = rows
+                .iter()
+                .map(|r| r.faults.as_ref().map_or(f64::NAN, &value))
+                .collect();
+            columns.push((name, Column::Numbers(values)));
+        }
         Table { columns }
     }
 
@@ -141,6 +166,18 @@ impl Table {
                 .unzip();
             columns.push((format!("{metric}_mean"), Column::Numbers(means)));
             columns.push((format!("{metric}_std"), Column::Numbers(stds)));
+        }
+        for (name, value) in fault_columns() {
+            let (means, stds): (Vec<f64>, Vec<f64>) = cells
+                .iter()
+                .map(|(_, members)| {
+                    mean_and_sample_std(
+                        members.iter().filter_map(|r| r.faults.as_ref().map(&value)),
+                    )
+                })
+                .unzip();
+            columns.push((format!("{name}_mean"), Column::Numbers(means)));
+            columns.push((format!("{name}_std"), Column::Numbers(stds)));
         }
         Table { columns }
     }
