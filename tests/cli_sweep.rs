@@ -113,6 +113,26 @@ fn the_smoke_study_sweeps_in_seconds_and_gives_the_same_tables_twice() {
     assert_eq!(rows.len(), 4, "two gains, two repetitions");
     let gains: Vec<&str> = rows.iter().map(|r| r.split(',').next().unwrap()).collect();
     assert_eq!(gains, ["0.25", "0.25", "1.25", "1.25"]);
+    // Each run's behavioural faults: counts and shares of robot-time, in [0, 1].
+    let header: Vec<&str> = tables[0].lines().next().unwrap().split(',').collect();
+    for column in [
+        "fault_count",
+        "fault_robots",
+        "fault_share",
+        "held_in_avoidance_share",
+        "stalled_share",
+        "pressed_share",
+        "non_finite_share",
+    ] {
+        let k = header.iter().position(|h| *h == column).expect(column);
+        for row in &rows {
+            let v: f64 = row.split(',').nth(k).unwrap().parse().unwrap();
+            assert!(
+                v >= 0.0 && (column.ends_with("count") || v <= 10.0),
+                "{column}: {v}"
+            );
+        }
+    }
 }
 
 /// The report on two tiny sweeps of beta0: every optimum with its bootstrap interval, the shift
@@ -481,6 +501,14 @@ fn bad_studies_and_outputs_are_refused_before_any_run() {
         (
             "model = \"twin\"\n[sweep]\n\"sim.camera_hz\" = [5, 20]\n",
             "run with sim.camera_hz = 20: the camera rate = 20 Hz must divide the control rate",
+        ),
+        (
+            "model = \"twin\"\n[fixed]\n\"controller.avoidance.fix\" = \"reverse\"\n[sweep]\nbeta0 = [1]\n",
+            "unknown variant `reverse`, expected one of `onboard`, `pass-forward`, `step-forward`",
+        ),
+        (
+            "model = \"twin\"\n[fixed]\n\"sim.faults.after_s\" = 0\n[sweep]\nbeta0 = [1]\n",
+            "faults.after_s = 0: expected a positive number of seconds",
         ),
     ];
     for (k, (text, needle)) in cases.iter().enumerate() {

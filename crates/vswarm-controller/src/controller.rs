@@ -454,8 +454,12 @@ mod tests {
         // The deadlock: the back sensors stay over 2000, the sliding window triggers at every
         // sample, and every vision command finds a trigger and stops the robot for 0.5 s.
         let (fates, outputs) = hold_reading(ControllerConfig::default(), WALL_BEHIND, 20.0);
-        assert!(!fates.is_empty());
-        assert!(!fates.contains(&CommandFate::Wheels), "{fates:?}");
+        // The frame at 1.2 s comes before the third sample over the threshold (1.3 s); every
+        // command after it finds a trigger or queues behind the stop.
+        assert_eq!(fates[0], CommandFate::Wheels);
+        assert_eq!(fates[1], CommandFate::Avoid);
+        assert!(!fates[1..].contains(&CommandFate::Wheels), "{fates:?}");
+        assert!(fates.len() > 90);
         let last_second = &outputs[outputs.len() - 50..];
         assert!(last_second.iter().all(|o| o.mode != Mode::Vision));
         assert!(last_second.iter().all(|o| o.targets == MotorTargets::STOP));

@@ -26,7 +26,7 @@ mod tests {
 
     #[test]
     fn rounding_twice_changes_nothing() {
-        for x in [0.123_456_789, -1.0e-4, 3.141_592_653, 8.999_999_5, 0.0] {
+        for x in [0.123_456_789, -1.0e-4, 2.718_281_9, 8.999_999_5, 0.0] {
             assert_eq!(speed_mm_s(speed_mm_s(x) / 1000.0), speed_mm_s(x), "{x}");
             assert_eq!(controller_value(controller_value(x)), controller_value(x));
             assert_eq!(position_m(position_m(x)), position_m(x));

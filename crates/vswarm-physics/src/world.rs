@@ -232,24 +232,32 @@ impl World {
         }
     }
 
-    /// What a robot's body touches after the last substep: contacts of the physics, with the
-    /// shapes at most [`TOUCH_DISTANCE_M`] apart.
+    /// What a robot's body touches after the last substep: the shapes of the pairs the physics
+    /// tracks for it, at most [`TOUCH_DISTANCE_M`] apart at their current poses (the contact
+    /// manifolds' own distances are kept from their last full update, so they go stale while
+    /// bodies rest against each other).
     pub fn touching(&self, id: RobotId) -> Touching {
         let own = self.robot(id).collider;
+        let me = &self.physics.colliders[own];
         let mut touching = Touching::default();
         for pair in self.physics.contact_pairs_with(own) {
-            let Some((_, contact)) = pair.find_deepest_contact() else {
-                continue;
-            };
-            if contact.dist > TOUCH_DISTANCE_M {
-                continue;
-            }
             let other = if pair.collider1 == own {
                 pair.collider2
             } else {
                 pair.collider1
             };
-            match self.physics.colliders[other].user_data {
+            let them = &self.physics.colliders[other];
+            let apart = rapier2d_f64::parry::query::distance(
+                me.position(),
+                me.shape(),
+                them.position(),
+                them.shape(),
+            )
+            .map_or(f64::INFINITY, |d| d.distance);
+            if apart > TOUCH_DISTANCE_M {
+                continue;
+            }
+            match them.user_data {
                 WALL_USER_DATA => touching.wall = true,
                 data => touching.robots.push(data as usize - 1),
             }

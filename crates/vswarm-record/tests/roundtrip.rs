@@ -24,7 +24,7 @@ impl Observer for Tee {
         self.recorder.poses(s);
     }
     fn status(&mut self, s: &RobotStatus) {
-        self.status.push(*s);
+        self.status.push(s.clone());
         self.recorder.status(s);
     }
     fn vision(&mut self, v: &VisionSample) {

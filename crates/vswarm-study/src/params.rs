@@ -268,7 +268,7 @@ mod tests {
             ("N", Value::Integer(0), "at least 1"),
             (
                 "arena.inner_wall.ir_reflectivity",
-                Value::Float(1.5),
+                Value::Float(-0.5),
                 "inner_wall.ir_reflectivity",
             ),
             (

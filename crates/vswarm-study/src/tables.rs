@@ -77,8 +77,10 @@ fn stats(summary: &SwarmSummary) -> [Stat; 6] {
 
 /// The fault columns of a run (NaN without faults recorded): how many, in how many robots, the
 /// share of robot-time in any fault, and the share in each kind (`<kind>_share`).
-fn fault_columns() -> Vec<(String, Box<dyn Fn(&RunFaults) -> f64>)> {
-    let mut columns: Vec<(String, Box<dyn Fn(&RunFaults) -> f64>)> = vec![
+type FaultColumn = (String, Box<dyn Fn(&RunFaults) -> f64>);
+
+fn fault_columns() -> Vec<FaultColumn> {
+    let mut columns: Vec<FaultColumn> = vec![
         ("fault_count".into(), Box::new(|f| f.count as f64)),
         ("fault_robots".into(), Box::new(|f| f.robots as f64)),
         ("fault_share".into(), Box::new(|f| f.share)),
