@@ -30,6 +30,8 @@ pub fn place_robots(
     let along = (cols - 1) as f64 * start.spacing_m;
     let reach = model.bounding_radius() + CLEARANCE_M;
 
+    // The axis along the chosen wall (0: x, 1: y), if there are walls.
+    let mut along_axis = None;
     let (centre, heading) = if arena.inner_wall.is_none() {
         ([w / 2.0, d / 2.0], rng.random::<f64>() * 2.0 * PI)
     } else {
@@ -46,6 +48,7 @@ pub fn place_robots(
         let s = half + rng.random::<f64>() * (length - 2.0 * half);
         let k = start.wall_distance_m;
         let sign = if rng.random::<bool>() { 0.0 } else { PI };
+        along_axis = Some(if side < 2 { 0 } else { 1 });
         match side {
             0 => ([s, k], sign),
             1 => ([s, d - k], sign),
@@ -74,7 +77,7 @@ pub fn place_robots(
         g[0] -= mean[0];
         g[1] -= mean[1];
     }
-    let poses: Vec<Pose2> = grid
+    let mut poses: Vec<Pose2> = grid
         .iter()
         .map(|&[gx, gy]| {
             Pose2::new(
@@ -85,6 +88,9 @@ pub fn place_robots(
         })
         .collect();
 
+    if let Some(axis) = along_axis {
+        keep_along_the_wall(&mut poses, axis, if axis == 0 { w } else { d }, reach);
+    }
     for (i, p) in poses.iter().enumerate() {
         let inside = p.x >= reach && p.y >= reach && p.x <= w - reach && p.y <= d - reach;
         if !inside {
@@ -103,4 +109,27 @@ pub fn place_robots(
         ));
     }
     Ok(poses)
+}
+
+/// Slides the group along the wall (coordinate `axis`, of `length`) until every robot keeps
+/// `reach` from the ends: the centre is drawn for a symmetric block, but a partly filled last row
+/// shifts the occupied cells' mean off the block's middle. Groups that already fit do not move.
+fn keep_along_the_wall(poses: &mut [Pose2], axis: usize, length: f64, reach: f64) {
+    let coord = |p: &Pose2| if axis == 0 { p.x } else { p.y };
+    let low = poses.iter().map(coord).fold(f64::INFINITY, f64::min);
+    let high = poses.iter().map(coord).fold(f64::NEG_INFINITY, f64::max);
+    let shift = if low < reach {
+        reach - low
+    } else if high > length - reach {
+        length - reach - high
+    } else {
+        return;
+    };
+    for p in poses {
+        if axis == 0 {
+            p.x += shift;
+        } else {
+            p.y += shift;
+        }
+    }
 }

@@ -60,6 +60,35 @@ fn robots_start_polarised_near_a_wall_and_inside() {
 }
 
 #[test]
+fn ten_robots_fit_the_default_arena_for_every_seed() {
+    use rand::SeedableRng;
+    let (arena, model) = (arena(), model());
+    let reach = model.bounding_radius() + 0.02;
+    for seed in 0..2000 {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+        let poses = place_robots(&arena, &model, 10, &Default::default(), &mut rng)
+            .unwrap_or_else(|e| panic!("seed {seed}: {e}"));
+        for p in &poses {
+            assert!(
+                p.x >= reach && p.x <= 9.0 - reach && p.y >= reach && p.y <= 6.0 - reach,
+                "seed {seed}: {p:?}"
+            );
+        }
+        // The group keeps its grid and its distance from the chosen wall (a group at the end of
+        // a wall slides along it, not away from it).
+        let d = (poses[1].x - poses[0].x).hypot(poses[1].y - poses[0].y);
+        assert!((d - 0.4).abs() < 1e-9, "seed {seed}: spacing {d}");
+        let cx = poses.iter().map(|p| p.x).sum::<f64>() / 10.0;
+        let cy = poses.iter().map(|p| p.y).sum::<f64>() / 10.0;
+        let to_walls = [cx, 9.0 - cx, cy, 6.0 - cy];
+        assert!(
+            to_walls.iter().any(|w| (w - 1.0).abs() < 1e-9),
+            "seed {seed}: centre {cx}, {cy}"
+        );
+    }
+}
+
+#[test]
 fn oracle_sees_a_robot_ahead_centred_and_hides_one_behind_it() {
     let oracle = Oracle::new(&model());
     let robots = vec![
