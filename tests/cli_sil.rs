@@ -101,6 +101,53 @@ fn sil_gives_the_in_process_trajectories_exactly() {
 }
 
 #[test]
+fn sil_finds_the_faults_of_the_onboard_binary_and_its_fix_frees_the_robot() {
+    // A preferred speed of -90 drives the lone robot backwards into a wall, where the onboard
+    // back-stop holds it; the robot process's step-forward fix lets it go.
+    let dir = tempfile::tempdir().unwrap();
+    let bin = own_robot_bin(dir.path());
+    std::fs::write(dir.path().join("reverse.json"), r#"{"V0": -90}"#).unwrap();
+    let common = [
+        "--robots",
+        "1",
+        "--duration",
+        "120",
+        "--params",
+        "reverse.json",
+        "--json",
+    ];
+    let ([run, sil], _) = run_and_sil(dir.path(), &bin, &common);
+    assert_eq!(sil["faults"], run["faults"]);
+    let held: Vec<_> = sil["faults"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|f| f["kind"] == "held-in-avoidance")
+        .collect();
+    assert_eq!(held.len(), 1, "{sil}");
+    assert_eq!(held[0]["modes"][0][0], "back-stop");
+    let o = vswarm(
+        &[
+            &["sil", "--robot-bin", bin.to_str().unwrap(), "--no-record"][..],
+            &common,
+            &["--avoidance-fix", "step-forward"],
+        ]
+        .concat(),
+        dir.path(),
+    );
+    let fixed = json(&o);
+    assert!(
+        fixed["faults"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .all(|f| f["kind"] != "held-in-avoidance"),
+        "{fixed}"
+    );
+    assert!(processes_of(&bin).is_empty(), "robot processes left");
+}
+
+#[test]
 fn sil_with_the_real_detector_in_the_robots_matches_the_in_process_pipeline() {
     let Some(models) = models_for_test(root(), MODEL, "render+detector sil") else {
         return;

@@ -11,7 +11,7 @@ cd "$(dirname "$0")/../.."
 here=studies/beta0_report
 twin="${1:-target/release/vswarm-twin}"
 ablations=(no_motor_lag no_robot_avoidance no_avoidance fast_vision latency lens_fov)
-for study in abm twin "${ablations[@]}" fitted_perception fixed_controller; do
+for study in abm twin fixed_controller "${ablations[@]}" fitted_perception; do
     "$twin" sweep "$here/$study.toml"
 done
 args=()

@@ -94,21 +94,22 @@ METRICS = [("held_in_avoidance_share", "held (%)", 100, 1), ("polarization", "P"
            ("overlap_percent", "R_o (%)", 1, 2)]
 
 
-def fixes(root):
-    tables = {f: rows(root / f"deadlock-fix-{f}" / "results.csv") for f in FIXES}
-    print("| beta0 | fix | " + " | ".join(label for _, label, _, _ in METRICS) + " |")
+def fixes(root, swept, suffix):
+    tables = {f: rows(root / f"deadlock-fix-{f}{suffix}" / "results.csv") for f in FIXES}
+    print(f"| {swept} | fix | " + " | ".join(label for _, label, _, _ in METRICS) + " |")
     print("|---|---|" + "---|" * len(METRICS))
-    for beta in sorted({r["beta0"] for r in tables["onboard"]}):
+    for value in sorted({r[swept] for r in tables["onboard"]}):
         for f in FIXES:
-            runs = [r for r in tables[f] if r["beta0"] == beta]
+            runs = [r for r in tables[f] if r[swept] == value]
             cols = [fmt([r[k] for r in runs], s, d) for k, _, s, d in METRICS]
-            print(f"| {beta:g} | {f} | " + " | ".join(cols) + " |")
+            print(f"| {value:g} | {f} | " + " | ".join(cols) + " |")
     print()
-    print("Paired differences from the onboard code over all 70 runs (the same seeds), "
-          "mean [95 % CI]:\n")
+    n = len(tables["onboard"])
+    print(f"Paired differences from the onboard code over all {n} runs of the {swept} sweep "
+          "(the same seeds), mean [95 % CI]:\n")
     print("| fix | " + " | ".join(label for _, label, _, _ in METRICS) + " |")
     print("|---|" + "---|" * len(METRICS))
-    key = lambda r: (r["beta0"], r["repetition"])
+    key = lambda r: (r[swept], r["repetition"])
     base = {key(r): r for r in tables["onboard"]}
     for f in FIXES[1:]:
         cols = []
@@ -148,4 +149,5 @@ if __name__ == "__main__":
     sensitivity(root, "deadlock-ir-noise", "robot.ir.noise_sigma", "IR noise sigma")
     sensitivity(root, "deadlock-robot-reflectivity", "robot.body.ir_reflectivity",
                 "robot body IR reflectivity")
-    fixes(root)
+    fixes(root, "beta0", "")
+    fixes(root, "alpha0", "-alpha0")
