@@ -233,3 +233,27 @@ fn a_fix_frees_the_seed_0_robot_and_bad_fault_options_are_refused() {
         ".json",
     );
 }
+
+#[test]
+fn the_deadlock_summary_intervals_cover_the_truth() {
+    // studies/deadlock/summarise.py's 95 % t-intervals on synthetic data with a known mean.
+    let script = concat!(env!("CARGO_MANIFEST_DIR"), "/studies/deadlock/summarise.py");
+    let o = match std::process::Command::new("python3")
+        .args([script, "--self-test"])
+        .output()
+    {
+        Ok(o) => o,
+        Err(e) if std::env::var("CI").is_ok_and(|v| v == "true") => panic!("python3: {e}"),
+        Err(e) => {
+            eprintln!("skipped: python3 cannot run ({e})");
+            return;
+        }
+    };
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        o.status.success(),
+        "{text}{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert_eq!(text.lines().count(), 3, "{text}");
+}

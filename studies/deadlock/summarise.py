@@ -3,7 +3,8 @@
 Means over repetitions come with 95 % t-intervals (the t quantile by the Cornish-Fisher
 expansion, within 0.005 of the exact one from 5 degrees of freedom); the fix studies share their
 seeds per cell and repetition, so their differences are paired.
-Usage: python3 summarise.py DIR (the directory holding the studies' output directories).
+Usage: python3 summarise.py DIR (the directory holding the studies' output directories), or
+python3 summarise.py --self-test (the interval's coverage on synthetic data with a known mean).
 """
 
 import csv
@@ -140,7 +141,35 @@ def places(root):
     print()
 
 
+def self_test():
+    """Coverage of the 95 % interval: 2000 seeded trials of 10 (and of 50) normal and of 10
+    skewed (exponential) values with a known mean; the normal cases must cover it in 93-97 % of
+    trials, the skewed in at least 88 %."""
+    import random
+    rng = random.Random(23)
+    cases = [("normal, n = 10", 10, lambda: rng.gauss(3.0, 2.0), 3.0, 0.93),
+             ("normal, n = 50", 50, lambda: rng.gauss(3.0, 2.0), 3.0, 0.93),
+             ("exponential, n = 10", 10, lambda: rng.expovariate(0.5), 2.0, 0.88)]
+    ok = True
+    for name, n, draw, truth, floor in cases:
+        trials = 2000
+        covered = 0
+        for _ in range(trials):
+            _, lo, hi = interval([draw() for _ in range(n)])
+            covered += lo <= truth <= hi
+        rate = covered / trials
+        high = 0.97 if floor > 0.9 else 1.0
+        good = floor <= rate <= high
+        ok &= good
+        print(f"{name}: covered the true mean in {covered} of {trials} trials ({rate:.3f})"
+              f"{'' if good else ' OUT OF RANGE'}")
+    assert abs(t_quantile(9) - 2.262) < 0.005 and abs(t_quantile(69) - 1.995) < 0.002
+    return ok
+
+
 if __name__ == "__main__":
+    if sys.argv[1:] == ["--self-test"]:
+        sys.exit(0 if self_test() else 1)
     root = Path(sys.argv[1])
     places(root)
     grid(root)
