@@ -30,8 +30,11 @@ impl Default for FaultConfig {
 /// A threshold that cannot be used, with its key and what is allowed.
 #[derive(Clone, Debug, PartialEq)]
 pub struct FaultConfigError {
+    /// The threshold's key in [`FaultConfig`].
     pub key: &'static str,
+    /// The value given, as text.
     pub value: String,
+    /// What is allowed.
     pub allowed: &'static str,
 }
 

@@ -75,7 +75,9 @@ impl fmt::Display for FaultKind {
 /// One fault of one robot.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Fault {
+    /// The robot's id.
     pub robot: usize,
+    /// The condition that lasted.
     pub kind: FaultKind,
     /// Time of the first sample with the condition, s.
     pub start_s: f64,

@@ -19,6 +19,7 @@ pub enum FaultEvent {
 }
 
 impl FaultEvent {
+    /// The fault found or ended.
     pub fn fault(&self) -> &Fault {
         match self {
             FaultEvent::Found(f) | FaultEvent::Ended(f) => f,
@@ -130,6 +131,7 @@ impl FaultMonitor {
         }
     }
 
+    /// The thresholds it applies.
     pub fn config(&self) -> &FaultConfig {
         &self.config
     }

@@ -63,6 +63,7 @@ impl From<Mode> for Activity {
 /// One robot's recorded status at one instant (quantities at [`crate::precision`]).
 #[derive(Clone, Debug, PartialEq)]
 pub struct StatusSample {
+    /// The robot's id.
     pub robot: usize,
     /// Simulated time, s.
     pub time: f64,
@@ -74,6 +75,7 @@ pub struct StatusSample {
     pub targets: [i32; 2],
     /// Wheel contact speeds over the floor (left, right), mm/s.
     pub ground_speed_mm_s: [f64; 2],
+    /// What drives the wheels.
     pub activity: Activity,
     /// The vision model's speed (motor units) and latest dv, dpsi.
     pub v: f64,

@@ -15,10 +15,12 @@ use crate::scene::{WORLD_FRAME, timestamp};
 pub struct FaultEventMessage {
     /// `found` (the condition has lasted long enough; `end_s` is null) or `ended`.
     pub event: String,
+    /// The fault as it stood then.
     pub fault: Fault,
 }
 
 impl FaultEventMessage {
+    /// The message of a monitor's event.
     pub fn of(event: &FaultEvent) -> Self {
         let name = match event {
             FaultEvent::Found(_) => "found",
