@@ -142,21 +142,18 @@ fn a_scripted_deadlock_is_found() {
     // sensors trigger, and every command stops it again.
     let dir = tempfile::tempdir().unwrap();
     std::fs::write(dir.path().join("reverse.json"), r#"{"V0": -90}"#).unwrap();
-    let o = vswarm(
-        &[
-            "run",
-            "--robots",
-            "1",
-            "--duration",
-            "120",
-            "--params",
-            "reverse.json",
-            "--no-record",
-            "--json",
-        ],
-        dir.path(),
-    );
-    let report = json(&o);
+    let reverse = [
+        "run",
+        "--robots",
+        "1",
+        "--duration",
+        "120",
+        "--params",
+        "reverse.json",
+        "--no-record",
+        "--json",
+    ];
+    let report = json(&vswarm(&reverse, dir.path()));
     let held = of_robot(faults(&report), 0, "held-in-avoidance");
     assert_eq!(held.len(), 1, "{report}");
     assert_eq!(held[0]["modes"][0][0], "back-stop");
@@ -164,23 +161,10 @@ fn a_scripted_deadlock_is_found() {
     let v = held[0]["v_at_end"].as_f64().unwrap();
     assert!((v + 90.0).abs() < 0.01, "it wants to reverse on: v {v}");
     // A longer threshold finds it later, from the same start.
-    let o = vswarm(
-        &[
-            "run",
-            "--robots",
-            "1",
-            "--duration",
-            "120",
-            "--params",
-            "reverse.json",
-            "--no-record",
-            "--json",
-            "--fault-after",
-            "20",
-        ],
+    let later = json(&vswarm(
+        &[&reverse[..], &["--fault-after", "20"]].concat(),
         dir.path(),
-    );
-    let later = json(&o);
+    ));
     let held_later = of_robot(faults(&later), 0, "held-in-avoidance");
     assert_eq!(held_later[0]["start_s"], held[0]["start_s"]);
     assert_eq!(later["fault_after_s"], 20.0);
