@@ -10,7 +10,6 @@ use vswarm_metrics::{
 use vswarm_record::Recording;
 
 use super::fault_report::{FaultsJson, write_faults};
-
 use super::summary_table::write_table;
 use super::vision_params::write_json;
 use crate::cli::{AnalyzeArgs, ClusterInputArg};
