@@ -135,6 +135,45 @@ fn the_smoke_study_sweeps_in_seconds_and_gives_the_same_tables_twice() {
     }
 }
 
+#[test]
+fn paired_seeds_give_every_cell_the_same_seed_per_repetition() {
+    let dir = tempfile::tempdir().unwrap();
+    write_study(
+        dir.path(),
+        "paired.toml",
+        "model = \"abm\"\nseeds = \"paired\"\nrepetitions = 2\nsteps = 200\n[sweep]\nbeta0 = [0, 0.5, 1]\n",
+    );
+    assert_ok(&vswarm(
+        &["sweep", "paired.toml", "--no-progress"],
+        dir.path(),
+    ));
+    let results = String::from_utf8(read(&dir.path().join("paired/results.csv"))).unwrap();
+    let header: Vec<&str> = results.lines().next().unwrap().split(',').collect();
+    let (rep, seed) = (
+        header.iter().position(|h| *h == "repetition").unwrap(),
+        header.iter().position(|h| *h == "seed").unwrap(),
+    );
+    let mut by_repetition: std::collections::BTreeMap<String, Vec<String>> = Default::default();
+    for row in results.lines().skip(1) {
+        let cells: Vec<&str> = row.split(',').collect();
+        by_repetition
+            .entry(cells[rep].to_string())
+            .or_default()
+            .push(cells[seed].to_string());
+    }
+    assert_eq!(by_repetition.len(), 2);
+    for seeds in by_repetition.values() {
+        assert_eq!(seeds.len(), 3);
+        assert!(seeds.iter().all(|s| *s == seeds[0]), "{seeds:?}");
+    }
+    assert_eq!(common::json_files(&dir.path().join("paired/runs")), 6);
+    // A seed alone names three runs: the key is asked for.
+    let shared = &by_repetition["0"][0];
+    let o = vswarm(&["sweep", "paired.toml", "--run", shared], dir.path());
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("share this seed"));
+}
+
 /// The report on two tiny sweeps of beta0: every optimum with its bootstrap interval, the shift
 /// with its own and a plain verdict, the ablation's likewise, and the plot beside it.
 #[test]
@@ -509,6 +548,10 @@ fn bad_studies_and_outputs_are_refused_before_any_run() {
         (
             "model = \"twin\"\n[fixed]\n\"sim.faults.after_s\" = 0\n[sweep]\nbeta0 = [1]\n",
             "faults.after_s = 0: expected a positive number of seconds",
+        ),
+        (
+            "model = \"abm\"\nseeds = \"random\"\n[sweep]\nbeta0 = [1]\n",
+            "key `seeds` = \"random\": expected \"paired\" or \"hashed\"",
         ),
     ];
     for (k, (text, needle)) in cases.iter().enumerate() {

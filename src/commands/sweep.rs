@@ -225,15 +225,28 @@ fn run_one(
     robot: Option<&RobotModel>,
     render: &RenderArgs,
 ) -> Result<(), CliError> {
-    let run = runs
+    let matching: Vec<&vswarm_study::RunSpec> = runs
         .iter()
-        .find(|r| r.key() == wanted || r.seed.to_string() == wanted)
-        .ok_or_else(|| {
-            CliError::bad_input(format!(
+        .filter(|r| r.key() == wanted || r.seed.to_string() == wanted)
+        .collect();
+    let run = match matching.as_slice() {
+        [run] => *run,
+        [] => {
+            return Err(CliError::bad_input(format!(
                 "--run {wanted}: no run of {} has this key or seed",
                 study.path.display()
-            ))
-        })?;
+            )));
+        }
+        several => {
+            let keys: Vec<String> = several.iter().map(|r| r.key()).collect();
+            return Err(CliError::bad_input(format!(
+                "--run {wanted}: {} runs of {} share this seed (paired seeds); name one by its key: {}",
+                several.len(),
+                study.path.display(),
+                keys.join(", ")
+            )));
+        }
+    };
     let setups = vswarm_study::sweep::setups(study, arena, robot, std::slice::from_ref(run))
         .map_err(CliError::bad_input)?;
     let builder = twin_builder(render);

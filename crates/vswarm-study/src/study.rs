@@ -52,6 +52,31 @@ pub enum RunLength {
 /// One parameter setting, as written in the study file.
 pub type Assignment = (String, Value);
 
+/// How a study's runs get their seeds (`seeds = "hashed" | "paired"` in the study file).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum SeedScheme {
+    /// A hash of the study seed, the cell's swept values and the repetition (the default): every
+    /// run has its own seed, and adding values to the grid leaves the other runs' seeds alone.
+    #[default]
+    Hashed,
+    /// A hash of the study seed and the repetition only: repetition r of every cell, and of every
+    /// study with the same study seed, shares its start placement, calibration spread and noise
+    /// streams, so that differences between cells and between studies are paired.
+    Paired,
+}
+
+impl SeedScheme {
+    fn parse(text: &str) -> Result<Self, String> {
+        match text {
+            "hashed" => Ok(SeedScheme::Hashed),
+            "paired" => Ok(SeedScheme::Paired),
+            other => Err(format!(
+                "key `seeds` = \"{other}\": expected \"paired\" or \"hashed\""
+            )),
+        }
+    }
+}
+
 /// A validated study.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Study {
@@ -60,6 +85,8 @@ pub struct Study {
     pub name: String,
     pub model: ModelKind,
     pub seed: u64,
+    /// How the runs' seeds derive from `seed`.
+    pub seeds: SeedScheme,
     pub repetitions: u32,
     pub length: RunLength,
     /// Twin only: summarise only the samples at which no robot avoids a wall (the paper's robot
@@ -85,12 +112,15 @@ pub struct RunSpec {
     pub values: Vec<Assignment>,
     pub repetition: u32,
     pub seed: u64,
+    /// Unique within the study: the hashed seed of the run's cell and repetition (its seed, unless
+    /// the seeds are paired).
+    pub id: u64,
 }
 
 impl RunSpec {
-    /// The name of the run's file in a run store: its seed in hex (unique within a study).
+    /// The name of the run's file in a run store: its id in hex.
     pub fn key(&self) -> String {
-        format!("{:016x}", self.seed)
+        format!("{:016x}", self.id)
     }
 }
 
@@ -103,6 +133,7 @@ struct StudyFile {
     perception: Option<String>,
     #[serde(default)]
     seed: u64,
+    seeds: Option<String>,
     #[serde(default = "one")]
     repetitions: u32,
     duration_s: Option<f64>,
@@ -177,6 +208,11 @@ impl Study {
                 )));
             }
         };
+        let seeds = file
+            .seeds
+            .as_deref()
+            .map_or(Ok(SeedScheme::Hashed), SeedScheme::parse)
+            .map_err(at)?;
         if file.repetitions == 0 {
             return Err(at("key `repetitions` = 0: expected at least 1".into()));
         }
@@ -245,6 +281,7 @@ impl Study {
             }),
             model,
             seed: file.seed,
+            seeds,
             repetitions: file.repetitions,
             length,
             exclude_wall_avoidance: file.exclude_wall_avoidance.unwrap_or(false),
@@ -288,6 +325,7 @@ impl Study {
                 (0..self.repetitions).map(move |repetition| RunSpec {
                     cell,
                     seed: self.run_seed(&values, repetition),
+                    id: self.hashed_seed(&values, repetition),
                     values: values.clone(),
                     repetition,
                 })
@@ -295,10 +333,20 @@ impl Study {
             .collect()
     }
 
-    /// The seed of repetition `repetition` of the cell with these swept values: a hash of the
-    /// study seed, the values and the repetition, so that adding values to the grid leaves the
-    /// other runs' seeds alone.
+    /// The seed of repetition `repetition` of the cell with these swept values (see
+    /// [`SeedScheme`]).
     pub fn run_seed(&self, values: &[Assignment], repetition: u32) -> u64 {
+        match self.seeds {
+            SeedScheme::Hashed => self.hashed_seed(values, repetition),
+            SeedScheme::Paired => {
+                let (seed, rep) = (self.seed.to_string(), repetition.to_string());
+                stable_hash(&[&seed, &rep])
+            }
+        }
+    }
+
+    /// A hash of the study seed, the values and the repetition.
+    fn hashed_seed(&self, values: &[Assignment], repetition: u32) -> u64 {
         let seed = self.seed.to_string();
         let rep = repetition.to_string();
         let texts: Vec<String> = values
@@ -340,13 +388,17 @@ impl Study {
                 std::fs::read_to_string(&self.robot_model).unwrap_or_default()
             ),
         };
-        let parts = [
+        let mut parts = vec![
             format!("{:?}", self.model),
             format!("{:?}", self.length),
             self.exclude_wall_avoidance.to_string(),
             fixed.join(";"),
             files,
         ];
+        // Hashed seeds leave the fingerprints of studies written before the choice existed alone.
+        if self.seeds == SeedScheme::Paired {
+            parts.push("seeds=paired".into());
+        }
         let refs: Vec<&str> = parts.iter().map(String::as_str).collect();
         format!("{:016x}", stable_hash(&refs))
     }
@@ -544,6 +596,50 @@ mod tests {
         let int = parse("model = \"abm\"\nseed = 7\n[sweep]\nalpha0 = [1]\n").unwrap();
         let float = parse("model = \"abm\"\nseed = 7\n[sweep]\nalpha0 = [1.0]\n").unwrap();
         assert_eq!(int.runs()[0].seed, float.runs()[0].seed);
+    }
+
+    #[test]
+    fn paired_seeds_repeat_across_cells_and_studies_and_hashed_ones_stay() {
+        let grid = "model = \"abm\"\nrepetitions = 3\nseed = 7\n[sweep]\nbeta0 = [0, 0.5, 1]\n";
+        let hashed = parse(grid).unwrap();
+        let named = parse(&format!("seeds = \"hashed\"\n{grid}")).unwrap();
+        // `hashed` is the default: the same seeds, keys and fingerprint as without the key.
+        assert_eq!(hashed.seeds, SeedScheme::Hashed);
+        assert_eq!(hashed.runs(), named.runs());
+        assert_eq!(hashed.fingerprint(), named.fingerprint());
+        assert!(hashed.runs().iter().all(|r| r.id == r.seed));
+        let paired = parse(&format!("seeds = \"paired\"\n{grid}")).unwrap();
+        let runs = paired.runs();
+        for r in &runs {
+            let first = runs.iter().find(|o| o.repetition == r.repetition).unwrap();
+            assert_eq!(
+                r.seed, first.seed,
+                "repetition {} of cell {}",
+                r.repetition, r.cell
+            );
+        }
+        let distinct: std::collections::HashSet<u64> = runs.iter().map(|r| r.seed).collect();
+        assert_eq!(distinct.len(), 3, "one seed per repetition");
+        // Keys stay unique (the hashed seeds), so a run store holds every run.
+        let keys: std::collections::HashSet<String> = runs.iter().map(|r| r.key()).collect();
+        assert_eq!(keys.len(), 9);
+        assert_eq!(keys, hashed.runs().iter().map(|r| r.key()).collect());
+        assert_ne!(paired.fingerprint(), hashed.fingerprint());
+        // Another study with the same study seed shares them, whatever it sweeps.
+        let other = parse("seeds = \"paired\"\nmodel = \"abm\"\nrepetitions = 3\nseed = 7\n[sweep]\nalpha0 = [0.25]\n").unwrap();
+        let other_seeds: Vec<u64> = other.runs().iter().map(|r| r.seed).collect();
+        let own: Vec<u64> = runs
+            .iter()
+            .filter(|r| r.cell == 0)
+            .map(|r| r.seed)
+            .collect();
+        assert_eq!(other_seeds, own);
+        let err = parse(&format!("seeds = \"random\"\n{grid}")).unwrap_err();
+        assert!(
+            err.0
+                .contains("key `seeds` = \"random\": expected \"paired\" or \"hashed\""),
+            "{err}"
+        );
     }
 
     #[test]
