@@ -228,6 +228,10 @@ fn the_report_gives_each_optimum_and_shift_a_bootstrap_interval() {
         .find(|l| l.starts_with("| same again |") && l.contains("| +0 |"))
         .unwrap_or_else(|| panic!("{md}"));
     assert!(row.contains("Not established"), "{row}");
+    // It shares the twin's seeds: resampled together, every resample's shift is 0 exactly.
+    assert!(row.contains("| [0, 0] | yes |"), "{row}");
+    // The idealised study's seeds differ (another study seed): independent resamples.
+    assert!(md.contains("independent (the studies' seeds differ)"), "{md}");
     assert!(md.contains("## Perception models"), "{md}");
     assert!(
         md.lines()

@@ -21,6 +21,9 @@ struct Sweep1d {
     metrics: BTreeMap<&'static str, (Vec<f64>, Vec<f64>)>,
     /// Per repetition: polarization by value index.
     repetitions: Vec<Vec<f64>>,
+    /// Per repetition: the run's seed by value index (NaN where there is no run). Read as
+    /// numbers: equal seeds give equal numbers, which is all the pairing test needs.
+    seeds: Vec<Vec<f64>>,
 }
 
 /// How each metric's optimum is chosen.
@@ -64,14 +67,17 @@ fn read_sweep(label: &str, dir: &Path, parameter: &str) -> Result<Sweep1d, Strin
     let run_values = column(&results, parameter, "results.csv")?;
     let reps = column(&results, "repetition", "results.csv")?;
     let p = column(&results, "polarization", "results.csv")?;
+    let run_seeds = column(&results, "seed", "results.csv")?;
     let rep_count = reps.iter().fold(0.0f64, |a, &b| a.max(b)) as usize + 1;
     let mut repetitions = vec![vec![f64::NAN; values.len()]; rep_count];
+    let mut seeds = vec![vec![f64::NAN; values.len()]; rep_count];
     for i in 0..run_values.len() {
         let k = values
             .iter()
             .position(|&v| v == run_values[i])
             .ok_or_else(|| format!("{}: results and aggregate disagree", dir.display()))?;
         repetitions[reps[i] as usize][k] = p[i];
+        seeds[reps[i] as usize][k] = run_seeds[i];
     }
     Ok(Sweep1d {
         label: label.to_string(),
@@ -79,6 +85,7 @@ fn read_sweep(label: &str, dir: &Path, parameter: &str) -> Result<Sweep1d, Strin
         values,
         metrics,
         repetitions,
+        seeds,
     })
 }
 
@@ -102,9 +109,58 @@ impl Sweep1d {
     }
 }
 
-/// `a[j] - b[j]` for paired resamples of two independent sweeps.
+/// `a[j] - b[j]` of two sweeps' resampled optima.
 fn differences(a: &[f64], b: &[f64]) -> Vec<f64> {
     a.iter().zip(b).map(|(x, y)| x - y).collect()
+}
+
+/// Whether two sweeps share their seeds: the same grid and number of repetitions, and the same
+/// seed in every cell of every repetition, so that repetition r of one is repetition r of the
+/// other under another setting.
+fn paired(a: &Sweep1d, b: &Sweep1d) -> bool {
+    a.values == b.values
+        && a.seeds.len() == b.seeds.len()
+        && a.seeds.iter().flatten().all(|s| s.is_finite())
+        && a.seeds
+            .iter()
+            .flatten()
+            .zip(b.seeds.iter().flatten())
+            .all(|(x, y)| x == y)
+        && a.seeds.iter().flatten().count() == b.seeds.iter().flatten().count()
+}
+
+/// The resampled shifts of `a`'s P optimum from `b`'s. Sweeps that share their seeds have their
+/// repetitions resampled together (one stream, `b_stream`: the paired bootstrap); others each on
+/// its own stream. Returns the shifts, whether they are paired, and for paired sweeps also the
+/// shifts as if resampled independently (what pairing buys).
+fn shift_draws(
+    (a, a_stream): (&Sweep1d, u64),
+    (b, b_stream): (&Sweep1d, u64),
+) -> (Vec<f64>, bool, Option<Vec<f64>>) {
+    let b_draws = b.resampled_optima(b_stream);
+    let independent = differences(&a.resampled_optima(a_stream), &b_draws);
+    if paired(a, b) {
+        let together = differences(&a.resampled_optima(b_stream), &b_draws);
+        (together, true, Some(independent))
+    } else {
+        (independent, false, None)
+    }
+}
+
+/// The shift's interval with how it was resampled, for the report's text.
+fn shift_interval_text(draws: &(Vec<f64>, bool, Option<Vec<f64>>)) -> String {
+    let (shifts, is_paired, independent) = draws;
+    match (is_paired, independent) {
+        (true, Some(ind)) => format!(
+            "{}, paired (the studies share their seeds; independent resamples would give {})",
+            bracket(interval(shifts)),
+            bracket(interval(ind))
+        ),
+        _ => format!(
+            "{}, independent (the studies' seeds differ)",
+            bracket(interval(shifts))
+        ),
+    }
 }
 
 fn bracket(interval: Option<(f64, f64)>) -> String {
@@ -239,14 +295,14 @@ pub fn write_report(
                 "The twin's P-optimal `{parameter}` ({t}) is {direction} the idealised model's \
                  ({i}); ratio twin / idealised: {ratio}.\n"
             );
-            let shifts = differences(&draws[1], &draws[0]);
+            let shifts = shift_draws((&twin, 1), (&ideal, 0));
             let _ = writeln!(
                 md,
                 "Shift twin minus idealised: {:+} (95 % bootstrap interval {}). {}\n",
                 t - i,
-                bracket(interval(&shifts)),
+                shift_interval_text(&shifts),
                 verdict(
-                    interval(&shifts),
+                    interval(&shifts.0),
                     "the twin's optimum",
                     "the idealised model's"
                 )
@@ -256,14 +312,13 @@ pub fn write_report(
             let _ = writeln!(md, "One of the sweeps has no finite polarization.\n");
         }
     }
-    let twin_draws = &draws[1];
     write_variants(
         &mut md,
         "Ablations",
         "Each ablation is the twin's sweep with one physical parameter changed",
         &ablated,
-        &draws[2..2 + ablated.len()],
-        (twin_best, twin_draws),
+        2,
+        (twin_best, &twin),
     );
     write_variants(
         &mut md,
@@ -273,8 +328,8 @@ pub fn write_report(
          robots' own); a fitted model stands for the detector model it was fitted to, which need \
          not be the robots'",
         &perceived,
-        &draws[2 + ablated.len()..],
-        (twin_best, twin_draws),
+        2 + ablated.len() as u64,
+        (twin_best, &twin),
     );
     let stem = out
         .file_stem()
@@ -303,15 +358,16 @@ pub fn write_report(
 }
 
 /// A row group of sweeps compared with the twin's: each one's P optimum, its shift from the
-/// twin's (`twin`: the twin's optimum and resampled optima) with the shift's interval, and
+/// twin's (`twin_best`: the twin's optimum) with the shift's interval (paired where they share
+/// seeds, see [`shift_draws`]; `first_stream` is the group's first resampling stream), and
 /// whether the shift is established.
 fn write_variants(
     md: &mut String,
     title: &str,
     intro: &str,
     sweeps: &[Sweep1d],
-    draws: &[Vec<f64>],
-    (twin_best, twin_draws): (Option<f64>, &[f64]),
+    first_stream: u64,
+    (twin_best, twin): (Option<f64>, &Sweep1d),
 ) {
     if sweeps.is_empty() {
         return;
@@ -323,27 +379,33 @@ fn write_variants(
     );
     let _ = writeln!(
         md,
-        "{intro}; the shift is its P optimum minus the twin's.\n"
+        "{intro}; the shift is its P optimum minus the twin's. Studies that share the twin's seeds \
+         are resampled together with it (paired); the last column is the interval the same \
+         repetitions give when resampled independently.\n"
     );
     let _ = writeln!(
         md,
-        "| study | repetitions | P optimum | shift | shift's 95 % interval | P there | established |"
+        "| study | repetitions | P optimum | shift | shift's 95 % interval | paired | P there | established | independent resamples' interval |"
     );
-    let _ = writeln!(md, "|---|---|---|---|---|---|---|");
-    for (sweep, own) in sweeps.iter().zip(draws) {
+    let _ = writeln!(md, "|---|---|---|---|---|---|---|---|---|");
+    for (k, sweep) in sweeps.iter().enumerate() {
         let (at, mean, _) =
             sweep
                 .optimum("polarization", true)
                 .unwrap_or((f64::NAN, f64::NAN, f64::NAN));
         let shift = twin_best.map_or(f64::NAN, |t| at - t);
-        let shifts = interval(&differences(own, twin_draws));
+        let (draws, is_paired, independent) =
+            shift_draws((sweep, first_stream + k as u64), (twin, 1));
+        let shifts = interval(&draws);
         let _ = writeln!(
             md,
-            "| {} | {} | {at} | {shift:+} | {} | {mean:.3} | {} |",
+            "| {} | {} | {at} | {shift:+} | {} | {} | {mean:.3} | {} | {} |",
             sweep.label,
             sweep.repetitions.len(),
             bracket(shifts),
-            verdict(shifts, "its optimum", "the twin's")
+            if is_paired { "yes" } else { "no" },
+            verdict(shifts, "its optimum", "the twin's"),
+            independent.map_or("-".into(), |d| bracket(interval(&d)))
         );
     }
     let _ = writeln!(md);
@@ -415,4 +477,77 @@ where
         .draw()?;
     root.present()?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A sweep over `values` whose repetition r has polarization `curve(r, i)` at value index i
+    /// and seed `seed(r, i)`.
+    fn sweep(
+        values: &[f64],
+        reps: usize,
+        curve: impl Fn(usize, usize) -> f64,
+        seed: impl Fn(usize, usize) -> f64,
+    ) -> Sweep1d {
+        let grid = |f: &dyn Fn(usize, usize) -> f64| -> Vec<Vec<f64>> {
+            (0..reps)
+                .map(|r| (0..values.len()).map(|i| f(r, i)).collect())
+                .collect()
+        };
+        Sweep1d {
+            label: "test".into(),
+            dir: PathBuf::from("test"),
+            values: values.to_vec(),
+            metrics: BTreeMap::new(),
+            repetitions: grid(&curve),
+            seeds: grid(&seed),
+        }
+    }
+
+    fn width(draws: &[f64]) -> f64 {
+        let (lo, hi) = interval(draws).unwrap();
+        hi - lo
+    }
+
+    #[test]
+    fn sweeps_that_share_seeds_are_resampled_together_and_pairing_narrows_the_shift() {
+        // Each repetition's curve peaks at a value index set by its seed's luck (the shared
+        // start and noise); the variant is the same curve moved two grid steps up.
+        let values: Vec<f64> = (0..9).map(f64::from).collect();
+        let luck = |r: usize| ((r * 7919) % 5) as f64 - 2.0;
+        let peak = |r: usize, i: usize, at: f64| -(i as f64 - at - luck(r)).powi(2);
+        let base = sweep(&values, 10, |r, i| peak(r, i, 3.0), |r, _| r as f64);
+        let moved = sweep(&values, 10, |r, i| peak(r, i, 5.0), |r, _| r as f64);
+        assert!(paired(&base, &moved));
+        let (shifts, is_paired, independent) = shift_draws((&moved, 2), (&base, 1));
+        assert!(is_paired);
+        // Together, every resample moves both curves alike: the shift is exactly 2.
+        assert_eq!(interval(&shifts), Some((2.0, 2.0)));
+        let independent = independent.expect("the independent draws of a paired shift");
+        assert!(width(&independent) >= 2.0, "{:?}", interval(&independent));
+        // Other seeds: resampled independently, and said so.
+        let unpaired = sweep(&values, 10, |r, i| peak(r, i, 5.0), |r, _| 100.0 + r as f64);
+        assert!(!paired(&base, &unpaired));
+        let (_, is_paired, independent) = shift_draws((&unpaired, 2), (&base, 1));
+        assert!(!is_paired && independent.is_none());
+        let text = shift_interval_text(&shift_draws((&unpaired, 2), (&base, 1)));
+        assert!(
+            text.ends_with("independent (the studies' seeds differ)"),
+            "{text}"
+        );
+        // A missing run, or another grid, is not a pairing.
+        let gap = sweep(
+            &values,
+            10,
+            |r, i| peak(r, i, 5.0),
+            |r, i| {
+                if r == 3 && i == 4 { f64::NAN } else { r as f64 }
+            },
+        );
+        assert!(!paired(&gap, &base));
+        let coarse = sweep(&values[..5], 10, |r, i| peak(r, i, 2.0), |r, _| r as f64);
+        assert!(!paired(&coarse, &base));
+    }
 }
