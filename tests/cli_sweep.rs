@@ -230,8 +230,8 @@ fn the_report_gives_each_optimum_and_shift_a_bootstrap_interval() {
     assert!(row.contains("Not established"), "{row}");
     // It shares the twin's seeds: resampled together, every resample's shift is 0 exactly.
     assert!(row.contains("| [0, 0] | yes |"), "{row}");
-    // The idealised study's seeds differ (another study seed): independent resamples.
-    assert!(md.contains("independent (the studies' seeds differ)"), "{md}");
+    // The idealised model is another model: resampled independently.
+    assert!(md.contains("the two resampled independently"), "{md}");
     assert!(md.contains("## Perception models"), "{md}");
     assert!(
         md.lines()

@@ -147,20 +147,13 @@ fn shift_draws(
     }
 }
 
-/// The shift's interval with how it was resampled, for the report's text.
-fn shift_interval_text(draws: &(Vec<f64>, bool, Option<Vec<f64>>)) -> String {
-    let (shifts, is_paired, independent) = draws;
-    match (is_paired, independent) {
-        (true, Some(ind)) => format!(
-            "{}, paired (the studies share their seeds; independent resamples would give {})",
-            bracket(interval(shifts)),
-            bracket(interval(ind))
-        ),
-        _ => format!(
-            "{}, independent (the studies' seeds differ)",
-            bracket(interval(shifts))
-        ),
-    }
+/// The resampled shifts of `a`'s P optimum from `b`'s, a study of another model: equal seed
+/// numbers drive other random streams there, so they are resampled independently.
+fn cross_model_shift_draws(
+    (a, a_stream): (&Sweep1d, u64),
+    (b, b_stream): (&Sweep1d, u64),
+) -> Vec<f64> {
+    differences(&a.resampled_optima(a_stream), &b.resampled_optima(b_stream))
 }
 
 fn bracket(interval: Option<(f64, f64)>) -> String {
@@ -295,14 +288,15 @@ pub fn write_report(
                 "The twin's P-optimal `{parameter}` ({t}) is {direction} the idealised model's \
                  ({i}); ratio twin / idealised: {ratio}.\n"
             );
-            let shifts = shift_draws((&twin, 1), (&ideal, 0));
+            let shifts = cross_model_shift_draws((&twin, 1), (&ideal, 0));
             let _ = writeln!(
                 md,
-                "Shift twin minus idealised: {:+} (95 % bootstrap interval {}). {}\n",
+                "Shift twin minus idealised: {:+} (95 % bootstrap interval {}, the two resampled \
+                 independently: the same seed drives other random streams in another model). {}\n",
                 t - i,
-                shift_interval_text(&shifts),
+                bracket(interval(&shifts)),
                 verdict(
-                    interval(&shifts.0),
+                    interval(&shifts),
                     "the twin's optimum",
                     "the idealised model's"
                 )
@@ -532,11 +526,6 @@ mod tests {
         assert!(!paired(&base, &unpaired));
         let (_, is_paired, independent) = shift_draws((&unpaired, 2), (&base, 1));
         assert!(!is_paired && independent.is_none());
-        let text = shift_interval_text(&shift_draws((&unpaired, 2), (&base, 1)));
-        assert!(
-            text.ends_with("independent (the studies' seeds differ)"),
-            "{text}"
-        );
         // A missing run, or another grid, is not a pairing.
         let gap = sweep(
             &values,
