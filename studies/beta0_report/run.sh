@@ -3,7 +3,8 @@
 # (10 repetitions of 60 simulated minutes), six ablations of the twin (5 repetitions each), the twin
 # with the perception fitted to the shared detector model (10 repetitions), the twin with the
 # controller's step-forward fix of the back-stop deadlock (10 repetitions, the twin's seeds), then
-# the report (beta0_report.md with its plot, in this directory). About 40 min on 2 cores.
+# the report (beta0_report.md with its plot, in this directory). About 50 min on 2 cores (56 min
+# here with other work beside it).
 # grip.toml and light.toml are kept but not run: at 4 repetitions they gave the twin's runs exactly.
 # Usage: studies/beta0_report/run.sh [path/to/vswarm-twin]
 set -euo pipefail
