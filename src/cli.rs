@@ -809,6 +809,16 @@ pub struct AbmArgs {
     #[arg(long, value_enum, default_value = "simultaneous")]
     pub update_order: UpdateOrderArg,
 
+    /// The robots' timing (embodiment ladder): decide at the camera's 5 Hz instead of every step,
+    /// with the onboard speed update over seconds (a step is 0.3086 s).
+    #[arg(long)]
+    pub robot_timing: bool,
+
+    /// The robots' kinematics (embodiment ladder): the onboard motor mapping, where turning is
+    /// proportional to speed, and wheels saturated at 500 units.
+    #[arg(long)]
+    pub robot_kinematics: bool,
+
     /// Input of Ward's method in the largest-cluster metric.
     #[arg(long, value_enum, default_value = "rows")]
     pub cluster_input: ClusterInputArg,

@@ -117,6 +117,11 @@ fn config_from_args(args: &AbmArgs) -> Result<AbmConfig, CliError> {
         params,
         init_radius: args.init_radius,
         seed: args.seed,
+        embodiment: Embodiment {
+            timing: args.robot_timing.then(RobotTiming::default),
+            kinematics: args.robot_kinematics.then(RobotKinematics::default),
+            ..Embodiment::default()
+        },
         ..defaults
     };
     config.validate().map_err(|e| {

@@ -6,6 +6,7 @@ use serde::{Deserialize, Serialize};
 use vswarm_controller::VisionParams;
 
 use crate::boundary::Boundary;
+use crate::embodiment::Embodiment;
 
 /// The order in which agents are updated within a step.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
@@ -42,6 +43,9 @@ pub struct AbmConfig {
     pub init_radius: f64,
     /// Seed of the initial positions and headings.
     pub seed: u64,
+    /// How much of the robots' embodiment the agents have (none by default: the paper's model).
+    #[serde(skip_serializing_if = "Embodiment::is_idealised_default")]
+    pub embodiment: Embodiment,
 }
 
 impl Default for AbmConfig {
@@ -57,6 +61,7 @@ impl Default for AbmConfig {
             params: VisionParams::paper_with_speed(0.5, 0.01, 1.0),
             init_radius: 100.0,
             seed: 0,
+            embodiment: Embodiment::default(),
         }
     }
 }
@@ -108,6 +113,7 @@ impl AbmConfig {
                 "a number >= 0 and < arena_size / 2 - radius",
             );
         }
+        self.embodiment.validate()?;
         self.params.validate().map_err(|e| ConfigError {
             key: "params",
             value: e.to_string(),

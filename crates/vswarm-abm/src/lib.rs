@@ -4,16 +4,19 @@
 //! No bodies, no physics, no sensors but the retina: this is the "simulation" side of sim-to-real
 //! studies. The vision maths (integrals and edge sums) is the onboard controller's own, from
 //! [`vswarm_controller::vision`]; this crate adds the retina, the boundaries and the Euler update.
-//! Lengths are in pixels and time in steps, as in the paper.
+//! Lengths are in pixels and time in steps, as in the paper. The robots' timing and kinematics can
+//! be switched on one at a time ([`Embodiment`]) for the sim-to-real embodiment ladder.
 
 mod boundary;
 mod config;
+mod embodiment;
 mod model;
 mod retina;
 mod run;
 
 pub use boundary::Boundary;
 pub use config::{AbmConfig, ConfigError, UpdateOrder};
+pub use embodiment::{Embodiment, Motion, ROBOT_STEP_S, RobotKinematics, RobotTiming};
 pub use model::{Abm, Agent};
 pub use retina::Retina;
 pub use run::{metric_space, run_recorded, run_summary};

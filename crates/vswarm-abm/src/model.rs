@@ -1,5 +1,6 @@
 //! The agents and their Euler update.
 
+use std::collections::VecDeque;
 use std::f64::consts::TAU;
 
 use rand::{Rng, SeedableRng};
@@ -8,6 +9,7 @@ use serde::{Deserialize, Serialize};
 use vswarm_controller::vision::{EdgeRule, VisualTerms};
 
 use crate::config::{AbmConfig, ConfigError, UpdateOrder};
+use crate::embodiment::{Motion, RobotTiming};
 use crate::retina::Retina;
 
 /// One disc agent: position (px), heading (rad, counter-clockwise from +x, in [0, 2 pi)) and speed
@@ -31,6 +33,8 @@ impl Agent {
 ///
 /// Each step every agent perceives the others on its retina and takes one Euler step with dt = 1:
 /// `psi += dpsi`, then `v += dv`, then `x += v (cos psi, sin psi)`, then the boundary applies.
+/// With the robots' kinematics the heading and position change by the wheels' motion instead;
+/// with their timing the agents decide at camera frames instead of steps (see [`crate::embodiment`]).
 #[derive(Clone, Debug)]
 pub struct Abm {
     config: AbmConfig,
@@ -39,6 +43,23 @@ pub struct Abm {
     field: Vec<bool>,
     decisions: Vec<(f64, f64)>,
     steps_done: u64,
+    clock: Option<RobotClock>,
+}
+
+/// The onboard loop's state under the robots' timing.
+#[derive(Clone, Debug)]
+struct RobotClock {
+    timing: RobotTiming,
+    /// Frames captured so far (frame k at `k * camera_period_s`).
+    frames: u64,
+    /// Captured fields' terms waiting for their latency to pass: (due time, terms by agent).
+    pending: VecDeque<(f64, Vec<VisualTerms>)>,
+    /// Cycles run so far: the first frame only sizes the axis, the second sends a standstill.
+    cycles: u64,
+    /// Time of the last cycle, s.
+    last_cycle_s: f64,
+    /// Each agent's motion under its latest command.
+    motion: Vec<Motion>,
 }
 
 impl Abm {
@@ -66,6 +87,24 @@ impl Abm {
     /// A run starting from the given agents instead of the seeded placement.
     pub fn with_agents(config: AbmConfig, agents: Vec<Agent>) -> Self {
         let retina = Retina::new(config.fov, config.visible_px);
+        let clock = config
+            .embodiment
+            .timing
+            .clone()
+            .map(|timing| RobotClock {
+                timing,
+                frames: 0,
+                pending: VecDeque::new(),
+                cycles: 0,
+                last_cycle_s: 0.0,
+                motion: vec![
+                    Motion {
+                        speed: 0.0,
+                        turn: 0.0
+                    };
+                    agents.len()
+                ],
+            });
         Self {
             field: vec![false; retina.len()],
             decisions: vec![(0.0, 0.0); agents.len()],
@@ -73,6 +112,7 @@ impl Abm {
             agents,
             config,
             steps_done: 0,
+            clock,
         }
     }
 
@@ -98,6 +138,11 @@ impl Abm {
 
     /// Advances every agent by one step.
     pub fn step(&mut self) {
+        if self.clock.is_some() {
+            self.step_on_the_robots_clock();
+            self.steps_done += 1;
+            return;
+        }
         match self.config.update_order {
             UpdateOrder::Simultaneous => {
                 for i in 0..self.agents.len() {
@@ -147,22 +192,32 @@ impl Abm {
         }
     }
 
-    fn decide(&mut self, i: usize) -> (f64, f64) {
+    fn terms(&mut self, i: usize) -> VisualTerms {
         self.perceive(i);
-        let terms = VisualTerms::of(self.retina.axis(), &self.field, EdgeRule::Forward);
+        VisualTerms::of(self.retina.axis(), &self.field, EdgeRule::Forward)
+    }
+
+    fn decide(&mut self, i: usize) -> (f64, f64) {
+        let terms = self.terms(i);
         let p = &self.config.params;
         (p.dv(self.agents[i].speed, &terms), p.dpsi(&terms))
     }
 
+    /// One step of the paper's update; the agent's speed is its commanded speed, the motion the
+    /// embodiment's (the command itself without kinematics).
     fn move_agent(&mut self, i: usize, dv: f64, dpsi: f64) {
+        self.agents[i].speed += dv;
+        let motion = self.config.embodiment.motion(self.agents[i].speed, dpsi);
+        self.travel(i, motion, 1.0);
+    }
+
+    /// Moves agent `i` for `steps` (a fraction under the robots' timing) at `motion`.
+    fn travel(&mut self, i: usize, motion: Motion, steps: f64) {
         let cfg = &self.config;
         let a = &mut self.agents[i];
-        a.heading = (a.heading + dpsi).rem_euclid(TAU);
-        a.speed += dv;
-        let mut position = [
-            a.x + a.speed * a.heading.cos(),
-            a.y + a.speed * a.heading.sin(),
-        ];
+        a.heading = (a.heading + motion.turn * steps).rem_euclid(TAU);
+        let reach = motion.speed * steps;
+        let mut position = [a.x + reach * a.heading.cos(), a.y + reach * a.heading.sin()];
         cfg.boundary.confine(
             cfg.arena_size,
             cfg.radius,
@@ -171,6 +226,73 @@ impl Abm {
             a.speed,
         );
         [a.x, a.y] = position;
+    }
+
+    /// One step under the robots' timing: the agents move at their latest commands between the
+    /// step's events (frame captures, then the commands they give once their latency has passed).
+    fn step_on_the_robots_clock(&mut self) {
+        let step_s = self.config.embodiment.step_s;
+        let end = (self.steps_done + 1) as f64 * step_s;
+        let mut now = self.steps_done as f64 * step_s;
+        loop {
+            let clock = self.clock.as_ref().expect("timed");
+            let capture = clock.frames as f64 * clock.timing.camera_period_s;
+            let due = clock.pending.front().map_or(f64::INFINITY, |p| p.0);
+            let next = capture.min(due);
+            if next >= end {
+                break;
+            }
+            self.advance((next - now) / step_s);
+            now = next;
+            if capture <= next {
+                let terms: Vec<VisualTerms> = (0..self.agents.len()).map(|i| self.terms(i)).collect();
+                let clock = self.clock.as_mut().expect("timed");
+                clock.frames += 1;
+                clock.pending.push_back((now + clock.timing.latency_s, terms));
+            }
+            while self
+                .clock
+                .as_ref()
+                .and_then(|c| c.pending.front())
+                .is_some_and(|p| p.0 <= now)
+            {
+                self.run_cycle(now);
+            }
+        }
+        self.advance((end - now) / step_s);
+    }
+
+    fn advance(&mut self, steps: f64) {
+        if steps <= 0.0 {
+            return;
+        }
+        for i in 0..self.agents.len() {
+            let motion = self.clock.as_ref().expect("timed").motion[i];
+            self.travel(i, motion, steps);
+        }
+    }
+
+    /// The onboard control cycle at time `now` on the oldest pending frame: the first frame only
+    /// sizes the axis, the second sends a standstill, later ones integrate the speed over the
+    /// seconds since the last cycle.
+    fn run_cycle(&mut self, now: f64) {
+        let params = self.config.params.clone();
+        let embodiment = self.config.embodiment.clone();
+        let clock = self.clock.as_mut().expect("timed");
+        let (_, terms) = clock.pending.pop_front().expect("checked");
+        clock.cycles += 1;
+        let dt = now - clock.last_cycle_s;
+        clock.last_cycle_s = now;
+        if clock.cycles <= 2 {
+            return;
+        }
+        for (i, terms) in terms.iter().enumerate() {
+            let a = &mut self.agents[i];
+            let dv = params.dv(a.speed, terms);
+            let limit = clock.timing.max_speed;
+            a.speed = a.speed.clamp(-limit, limit) + dv * dt;
+            clock.motion[i] = embodiment.motion(a.speed, params.dpsi(terms));
+        }
     }
 }
 
@@ -301,5 +423,122 @@ mod tests {
         }
         assert_ne!(simultaneous.agents(), sequential.agents());
         assert_eq!(simultaneous.steps_done(), 50);
+    }
+
+    fn embodied(embodiment: crate::Embodiment) -> AbmConfig {
+        AbmConfig {
+            embodiment,
+            ..AbmConfig::default().with_gains(1.0, 0.5)
+        }
+    }
+
+    #[test]
+    fn one_frame_per_one_second_step_is_the_paper_model_two_frames_late() {
+        let timing = crate::RobotTiming {
+            camera_period_s: 1.0,
+            latency_s: 0.0,
+            max_speed: 1e9,
+        };
+        let config = embodied(crate::Embodiment {
+            step_s: 1.0,
+            timing: Some(timing),
+            kinematics: None,
+        });
+        let start = Abm::new(config.clone()).unwrap().agents().to_vec();
+        let mut timed = Abm::with_agents(config.clone(), start.clone());
+        let mut ideal = Abm::with_agents(
+            AbmConfig {
+                embodiment: crate::Embodiment::default(),
+                ..config
+            },
+            start.clone(),
+        );
+        // The first frame sizes the axis, the second sends a standstill: nothing moves.
+        timed.step();
+        timed.step();
+        assert_eq!(timed.agents(), &start[..]);
+        for _ in 0..200 {
+            timed.step();
+            ideal.step();
+        }
+        assert_eq!(timed.agents(), ideal.agents());
+    }
+
+    #[test]
+    fn the_robots_clock_decides_at_frames_and_waits_for_the_latency() {
+        let run = |latency_s: f64, steps: usize| {
+            let config = embodied(crate::Embodiment {
+                timing: Some(crate::RobotTiming {
+                    latency_s,
+                    ..crate::RobotTiming::default()
+                }),
+                ..crate::Embodiment::default()
+            });
+            let mut abm = Abm::new(config).unwrap();
+            let start = abm.agents().to_vec();
+            for _ in 0..steps {
+                abm.step();
+            }
+            (start, abm.agents().to_vec())
+        };
+        // Frames at 0, 0.2 and 0.4 s: the third is the first to move the agents (from 0.4 s),
+        // within the second step (0.309-0.617 s) without latency; with 0.3 s it is due at 0.7 s.
+        let (start, moved) = run(0.0, 2);
+        assert_ne!(start, moved);
+        let (start, still) = run(0.3, 2);
+        assert_eq!(start, still);
+        let (start, later) = run(0.3, 3);
+        assert_ne!(start, later);
+        // The speed integrates over seconds: after 1 s of commands at 5 Hz the speed is about
+        // 1 s of the relaxation gamma (V0 - v), not 1 / 0.3086 steps of it.
+        let config = embodied(crate::Embodiment {
+            timing: Some(crate::RobotTiming::default()),
+            ..crate::Embodiment::default()
+        });
+        let mut lone = Abm::with_agents(
+            AbmConfig {
+                agents: 1,
+                ..config
+            },
+            vec![Agent {
+                x: 450.0,
+                y: 450.0,
+                heading: 0.0,
+                speed: 0.0,
+            }],
+        );
+        // Cycles at 0.4, 0.6, ..., 1.4 s integrate 0.2 s each (dv = 0.1 (1 - v)).
+        let steps = (1.5 / crate::ROBOT_STEP_S).ceil() as usize;
+        for _ in 0..steps {
+            lone.step();
+        }
+        let mut v: f64 = 0.0;
+        for _ in 0..6 {
+            v += 0.1 * (1.0 - v) * 0.2;
+        }
+        assert!((lone.agents()[0].speed - v).abs() < 1e-9, "{} {v}", lone.agents()[0].speed);
+    }
+
+    #[test]
+    fn with_the_robots_kinematics_turning_needs_speed() {
+        let kinematic = |speed: f64| {
+            let mut abm = pair_offset(100.0, 100.0);
+            abm.config.embodiment.kinematics = Some(crate::RobotKinematics::default());
+            abm.agents[0].speed = speed;
+            let heading = abm.agents[0].heading;
+            let (dv, dpsi) = abm.decide(0);
+            abm.step();
+            (abm.agents[0].heading - heading, dv, dpsi)
+        };
+        let (turned, dv, dpsi) = kinematic(1.0);
+        let expected = crate::RobotKinematics::default()
+            .motion(1.0 + dv, dpsi, crate::ROBOT_STEP_S)
+            .turn;
+        assert!(dpsi > 0.0 && (turned - expected).abs() < 1e-12, "{turned} {expected}");
+        // About 0.06 of the idealised turn at cruising speed (0.193 rad/s per rad, 0.31 s steps).
+        assert!((turned / dpsi - 0.0596).abs() < 0.01, "{}", turned / dpsi);
+        // Starting at a tenth of the speed (0.1 + dv after the step), well under half of that.
+        let (slow, _, slow_dpsi) = kinematic(0.1);
+        assert!(slow > 0.0 && slow / slow_dpsi < 0.5 * turned / dpsi, "{}", slow / slow_dpsi);
     }
 }

@@ -4,6 +4,8 @@ use serde::{Deserialize, Serialize};
 use vswarm_controller::ControllerConfig;
 use vswarm_faults::FaultConfig;
 
+use crate::turning::IdealTurning;
+
 /// Where the controller's boxes come from.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -66,6 +68,9 @@ pub struct SimConfig {
     pub ir_sees_robots: bool,
     /// When a condition of a robot's status becomes a fault.
     pub faults: FaultConfig,
+    /// Ideal turning (an embodiment-ladder rung): `None`, the default, keeps the onboard mapping.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub ideal_turning: Option<IdealTurning>,
 }
 
 impl Default for SimConfig {
@@ -85,6 +90,7 @@ impl Default for SimConfig {
             controller: ControllerConfig::default(),
             ir_sees_robots: true,
             faults: FaultConfig::default(),
+            ideal_turning: None,
         }
     }
 }

@@ -18,6 +18,7 @@ mod oracle;
 mod rates;
 mod simulation;
 mod start;
+mod turning;
 mod vision;
 
 pub use brains::{BrainInput, BrainOutput, Delivery, RemoteBrains};
@@ -27,4 +28,5 @@ pub use oracle::{Oracle, OracleBox};
 pub use rates::{Rates, RatesError};
 pub use simulation::{AvoidanceCause, RunSummary, SetupError, Simulation};
 pub use start::place_robots;
+pub use turning::IdealTurning;
 pub use vision::{RenderRig, RenderedFrame};

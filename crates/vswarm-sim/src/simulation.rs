@@ -26,6 +26,7 @@ use crate::observer::{Observer, PoseSample, RobotStatus, VisionSample};
 use crate::oracle::Oracle;
 use crate::rates::Rates;
 use crate::start::place_robots;
+use crate::turning::IdealTurning;
 use crate::vision::RenderRig;
 
 /// Random stream of the start placement and calibration spread; robots use their id's stream.
@@ -202,6 +203,9 @@ impl Simulation {
             .faults
             .validate()
             .map_err(|e| SetupError(format!("faults.{e}")))?;
+        if let Some(ideal) = &config.ideal_turning {
+            ideal.validate().map_err(SetupError)?;
+        }
         match (config.vision, &rig) {
             (VisionSource::Oracle, _) => {}
             (VisionSource::RenderGt, Some(_)) => {}
@@ -226,7 +230,10 @@ impl Simulation {
                 .map_err(SetupError)?,
         };
 
-        let mut world = World::new(arena, model, config.substep_hz);
+        let mut world = match &config.ideal_turning {
+            Some(_) => World::new(arena, &IdealTurning::unsaturated(model), config.substep_hz),
+            None => World::new(arena, model, config.substep_hz),
+        };
         world.set_ir_sees_robots(config.ir_sees_robots);
         let mut oracle = Oracle::new(model);
         if let Some(path) = &model.detector.fitted {
@@ -616,8 +623,17 @@ impl Simulation {
                 Mode::Avoiding(_) => robot.cause,
             };
             robot.last = Some(out);
-            self.world
-                .set_motor_targets(id, out.targets.left, out.targets.right);
+            let vision = out.diagnostics.vision;
+            let targets = match &self.config.ideal_turning {
+                Some(ideal)
+                    if out.mode == Mode::Vision
+                        && out.command == Some([vision.left, vision.right]) =>
+                {
+                    ideal.targets([vision.left, vision.right], vision.dpsi, &self.model)
+                }
+                _ => out.targets,
+            };
+            self.world.set_motor_targets(id, targets.left, targets.right);
             if let (Some(p), true) = (&ready, out.diagnostics.vision_cycle) {
                 observer.vision(&VisionSample {
                     robot: id,

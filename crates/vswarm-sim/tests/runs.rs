@@ -207,6 +207,26 @@ fn a_robot_turns_towards_a_far_neighbour_ahead_on_its_left() {
 }
 
 #[test]
+fn ideal_turning_turns_at_the_idealised_rate_where_the_onboard_mapping_barely_turns() {
+    // The follower of the test above, 4 s in: it starts at rest, where the onboard mapping
+    // cannot turn it; ideal turning turns it at dpsi / 0.31 s whatever its speed.
+    let poses = [Pose2::new(3.0, 3.0, 0.0), Pose2::new(4.5, 3.8, 0.0)];
+    let heading_after = |ideal_turning: Option<vswarm_sim::IdealTurning>| {
+        let config = SimConfig {
+            duration_s: 4.0,
+            ideal_turning,
+            ..SimConfig::default()
+        };
+        let mut sim = Simulation::with_poses(&arena(), &model(), &config, &poses).unwrap();
+        sim.run(&mut NoObserver, |_| false);
+        sim.poses()[0].1.theta
+    };
+    let onboard = heading_after(None);
+    let ideal = heading_after(Some(vswarm_sim::IdealTurning::default()));
+    assert!(ideal > 0.05 && ideal > 5.0 * onboard.abs(), "ideal {ideal}, onboard {onboard}");
+}
+
+#[test]
 fn a_follower_closes_up_to_the_equilibrium_distance_behind_a_leader() {
     // Leader 1.5 m ahead on an open floor: the follower speeds up and settles where the leader's
     // box is about 2 ALP1 wide in the virtual field (~15 px: just under 1 m).

@@ -3,6 +3,8 @@
 //!
 //! Short names: `alpha0`, `beta0` (paper convention) and `N` for both models; `fov` and
 //! `boundary` (`"torus"` or `"walls"`) for the idealised model; `virtual_fov` (rad) for the twin.
+//! The embodiment ladder's options, each `true` or `false`: `robot_timing` and `robot_kinematics`
+//! for the idealised model, `ideal_turning` for the twin.
 //! Paths: `robot.<field>...` (the robot model, e.g. `robot.wheels.friction`,
 //! `robot.motors.time_constant_s`, `robot.body.mass_kg`), `controller.<field>...` (the onboard
 //! controller, e.g. `controller.sentinel.threshold`), `sim.<field>...` (run settings, e.g.
@@ -12,8 +14,8 @@
 use serde::Serialize;
 use serde::de::DeserializeOwned;
 use toml::Value;
-use vswarm_abm::{AbmConfig, Boundary};
-use vswarm_sim::SimConfig;
+use vswarm_abm::{AbmConfig, Boundary, RobotKinematics, RobotTiming};
+use vswarm_sim::{IdealTurning, SimConfig};
 use vswarm_spec::{Arena, RobotModel};
 
 use crate::study::value_text;
@@ -33,9 +35,10 @@ pub struct TwinSetup {
     pub arena: Arena,
 }
 
-const ABM_NAMES: &str = "alpha0, beta0, N, fov, boundary or abm.<field>";
-const TWIN_NAMES: &str = "alpha0, beta0, N, virtual_fov, robot.<field>, controller.<field>, \
-                          sim.<field> or arena.<field>";
+const ABM_NAMES: &str =
+    "alpha0, beta0, N, fov, boundary, robot_timing, robot_kinematics or abm.<field>";
+const TWIN_NAMES: &str = "alpha0, beta0, N, virtual_fov, ideal_turning, robot.<field>, \
+                          controller.<field>, sim.<field> or arena.<field>";
 
 impl RunSetup {
     /// Sets parameter `name` to `value`; the error names the parameter, the value and what is
@@ -56,6 +59,18 @@ impl RunSetup {
                         _ => return fail("expected \"torus\" or \"walls\""),
                     }
                 }
+                "robot_timing" => {
+                    config.embodiment.timing = flag(name, value)?.then(RobotTiming::default)
+                }
+                "robot_kinematics" => {
+                    config.embodiment.kinematics =
+                        flag(name, value)?.then(RobotKinematics::default)
+                }
+                "ideal_turning" => {
+                    return fail(&format!(
+                        "a ladder option of the twin; the idealised model takes {ABM_NAMES}"
+                    ));
+                }
                 _ => match name.strip_prefix("abm.") {
                     Some(path) => set_path(config, path, value).map_err(|e| at(name, &shown, e))?,
                     None => {
@@ -72,6 +87,15 @@ impl RunSetup {
                     "beta0" => sim.controller.vision.bet0 = number(name, value)?,
                     "N" => sim.robots = count(name, value)?,
                     "virtual_fov" => sim.controller.vpf.virtual_fov_rad = number(name, value)?,
+                    "ideal_turning" => {
+                        sim.ideal_turning = flag(name, value)?.then(IdealTurning::default)
+                    }
+                    "robot_timing" | "robot_kinematics" => {
+                        return fail(&format!(
+                            "a ladder option of the idealised model (the twin has the robots' \
+                             timing and kinematics); the twin takes {TWIN_NAMES}"
+                        ));
+                    }
                     "fov" | "boundary" => {
                         return fail(&format!(
                             "a parameter of the idealised model; the twin takes {TWIN_NAMES}"
@@ -124,6 +148,15 @@ fn number(name: &str, value: &Value) -> Result<f64, String> {
                 value_text(value)
             )
         })
+}
+
+fn flag(name: &str, value: &Value) -> Result<bool, String> {
+    value.as_bool().ok_or_else(|| {
+        format!(
+            "parameter `{name}` = {}: expected true or false",
+            value_text(value)
+        )
+    })
 }
 
 fn count(name: &str, value: &Value) -> Result<usize, String> {
@@ -295,5 +328,30 @@ mod tests {
             unreachable!()
         };
         assert_eq!((config.boundary, config.radius), (Boundary::Walls, 6.0));
+    }
+
+    #[test]
+    fn ladder_options_belong_to_their_model() {
+        let mut abm = RunSetup::Abm(AbmConfig::default());
+        abm.set("robot_timing", &Value::Boolean(true)).unwrap();
+        abm.set("robot_kinematics", &Value::Boolean(true)).unwrap();
+        let err = abm.set("ideal_turning", &Value::Boolean(true)).unwrap_err();
+        assert!(err.contains("a ladder option of the twin"), "{err}");
+        let err = abm.set("robot_timing", &Value::Integer(1)).unwrap_err();
+        assert!(err.contains("expected true or false"), "{err}");
+        let RunSetup::Abm(config) = abm else {
+            unreachable!()
+        };
+        assert!(config.embodiment.timing.is_some() && config.embodiment.kinematics.is_some());
+        let mut twin = twin();
+        twin.set("ideal_turning", &Value::Boolean(true)).unwrap();
+        for option in ["robot_timing", "robot_kinematics"] {
+            let err = twin.set(option, &Value::Boolean(true)).unwrap_err();
+            assert!(err.contains("a ladder option of the idealised model"), "{err}");
+        }
+        let RunSetup::Twin(twin) = twin else {
+            unreachable!()
+        };
+        assert_eq!(twin.sim.ideal_turning, Some(IdealTurning::default()));
     }
 }
