@@ -181,6 +181,17 @@ pub struct SweepArgs {
     #[arg(long)]
     pub force: bool,
 
+    /// Add repetitions in batches (the study's `repetitions` each) until the 95 % interval of
+    /// the fitted P optimum of the one swept parameter is narrower than WIDTH, or
+    /// --max-repetitions is reached.
+    #[arg(long, value_name = "WIDTH", value_parser = parse_positive, requires = "max_repetitions", conflicts_with_all = ["emit_slurm", "shard", "run"])]
+    pub target_ci: Option<f64>,
+
+    /// The most repetitions --target-ci may add up to; with --emit-slurm, the repetitions of
+    /// the emitted array.
+    #[arg(long, value_name = "N", value_parser = parse_count)]
+    pub max_repetitions: Option<u64>,
+
     /// Write a Slurm job array (sweep.sbatch, shards.tsv, manifest.json) into DIR instead of
     /// running.
     #[arg(long, value_name = "DIR", conflicts_with_all = ["shard", "out"])]
@@ -242,7 +253,7 @@ pub struct PlotArgs {
 
 #[derive(Debug, Args)]
 pub struct ReportArgs {
-    /// Output directory of the idealised model's study (holding aggregate.csv).
+    /// Output directory of the idealised model's study (holding results.csv).
     #[arg(long, value_name = "DIR")]
     pub idealised: PathBuf,
 
@@ -260,6 +271,19 @@ pub struct ReportArgs {
     #[arg(long, value_name = "LABEL=DIR", value_parser = parse_labelled_dir)]
     pub perception: Vec<(String, PathBuf)>,
 
+    /// The embodiment ladder: a TOML file of `[[rung]]` entries (name, study directory, change,
+    /// optional `against`), see studies/beta0_report/ladder.toml.
+    #[arg(long, value_name = "FILE")]
+    pub ladder: Option<PathBuf>,
+
+    /// Output directory of the idealised model's sweep of alpha0 (for the alpha0 checks).
+    #[arg(long, value_name = "DIR", requires = "alpha0_twin")]
+    pub alpha0_idealised: Option<PathBuf>,
+
+    /// Output directory of the twin's sweep of alpha0 (for the alpha0 checks).
+    #[arg(long, value_name = "DIR", requires = "alpha0_idealised")]
+    pub alpha0_twin: Option<PathBuf>,
+
     /// The swept gain whose optimum is compared.
     #[arg(long, default_value = "beta0")]
     pub parameter: String,
@@ -267,6 +291,10 @@ pub struct ReportArgs {
     /// The Markdown file to write (plots beside it).
     #[arg(long, value_name = "FILE", default_value = "beta0_report.md")]
     pub out: PathBuf,
+
+    /// Also write the report's figures as JSON to this file.
+    #[arg(long, value_name = "FILE")]
+    pub json: Option<PathBuf>,
 }
 
 #[derive(Debug, Args)]
@@ -828,6 +856,13 @@ pub struct AbmArgs {
     /// (the diagonal between walls).
     #[arg(long, value_enum, default_value = "half-diagonal")]
     pub cluster_distance: ClusterDistanceArg,
+}
+
+fn parse_positive(text: &str) -> Result<f64, String> {
+    match text.parse::<f64>() {
+        Ok(x) if x.is_finite() && x > 0.0 => Ok(x),
+        _ => Err(format!("expected a finite number > 0, got `{text}`")),
+    }
 }
 
 fn parse_fov(text: &str) -> Result<f64, String> {

@@ -174,25 +174,40 @@ fn paired_seeds_give_every_cell_the_same_seed_per_repetition() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("share this seed"));
 }
 
-/// The report on two tiny sweeps of beta0: every optimum with its bootstrap interval, the shift
-/// with its own and a plain verdict, the ablation's likewise, and the plot beside it.
+/// The report on two tiny sweeps of beta0: every optimum (grid and fitted) with its bootstrap
+/// interval, the shift with its own and a plain verdict, the ablation's likewise, the ladder and
+/// the checks, the JSON beside the Markdown, and the plot.
 #[test]
 fn the_report_gives_each_optimum_and_shift_a_bootstrap_interval() {
     let dir = tempfile::tempdir().unwrap();
     write_study(
         dir.path(),
         "ideal.toml",
-        "model = \"abm\"\nseed = 1\nrepetitions = 4\nsteps = 600\n[fixed]\nboundary = \
-         \"walls\"\n[sweep]\nbeta0 = [0.25, 1.25]\n",
+        "model = \"abm\"\nseed = 1\nseeds = \"paired\"\nrepetitions = 4\nsteps = 600\n\
+         [fixed]\nboundary = \"walls\"\n[sweep]\nbeta0 = [0, 0.1, 0.25, 0.75, 1.25]\n",
     );
-    let study = Path::new(env!("CARGO_MANIFEST_DIR")).join("studies/smoke.toml");
-    for (file, out) in [("ideal.toml", "ideal"), (study.to_str().unwrap(), "twin")] {
+    write_study(
+        dir.path(),
+        "twin.toml",
+        "model = \"twin\"\nvision = \"oracle\"\nseed = 7\nseeds = \"paired\"\nrepetitions = 2\n\
+         duration_s = 12\ntransient_s = 2\nexclude_wall_avoidance = true\n[fixed]\nalpha0 = 0.9\n\
+         [sweep]\nbeta0 = [0, 0.25, 1.25, 4]\n",
+    );
+    write_study(
+        dir.path(),
+        "ladder.toml",
+        "[[rung]]\nname = \"ideal\"\nstudy = \"ideal\"\nchange = \"start\"\n\
+         [[rung]]\nname = \"twin\"\nstudy = \"twin\"\nchange = \"everything\"\n\
+         [[rung]]\nname = \"twin again\"\nstudy = \"twin\"\nchange = \"nothing\"\n\
+         against = \"twin\"\n",
+    );
+    for (file, out) in [("ideal.toml", "ideal"), ("twin.toml", "twin")] {
         assert_ok(&vswarm(
             &["sweep", file, "--out", out, "--no-progress"],
             dir.path(),
         ));
     }
-    let report = |out: &str| {
+    let report = |out: &str, json: &str| {
         assert_ok(&vswarm(
             &[
                 "report",
@@ -204,40 +219,82 @@ fn the_report_gives_each_optimum_and_shift_a_bootstrap_interval() {
                 "same again=twin",
                 "--perception",
                 "same perception=twin",
+                "--ladder",
+                "ladder.toml",
                 "--out",
                 out,
+                "--json",
+                json,
             ],
             dir.path(),
         ));
         String::from_utf8(read(&dir.path().join(out))).unwrap()
     };
-    let md = report("r.md");
-    let again = report("again.md").replace("again_polarization", "r_polarization");
+    let md = report("r.md", "r.json");
+    let again = report("again.md", "again.json").replace("again_polarization", "r_polarization");
     assert_eq!(md, again, "the resamples are seeded");
-    assert!(md.contains("| idealised model | 4 |"), "{md}");
-    assert!(md.contains("| twin | 2 |"), "{md}");
-    assert!(md.contains("Shift twin minus idealised:"), "{md}");
-    assert!(md.contains("95 % bootstrap interval ["), "{md}");
+    assert_eq!(
+        read(&dir.path().join("r.json")),
+        read(&dir.path().join("again.json"))
+    );
     assert!(
-        md.contains("Established") || md.contains("Not established"),
+        md.contains("| idealised model | idealised | 4 | paired |"),
         "{md}"
     );
+    assert!(md.contains("| twin | twin | 2 | paired |"), "{md}");
+    assert!(md.contains("**Twin against idealised model.**"), "{md}");
+    assert!(md.contains("95 % interval ["), "{md}");
     // The ablation is the twin itself: every paired shift is 0.
     let row = md
         .lines()
-        .find(|l| l.starts_with("| same again |") && l.contains("| +0 |"))
+        .find(|l| l.starts_with("| same again |") && l.contains("| 0 | [0, 0] | yes (2) |"))
         .unwrap_or_else(|| panic!("{md}"));
     assert!(row.contains("Not established"), "{row}");
-    // It shares the twin's seeds: resampled together, every resample's shift is 0 exactly.
-    assert!(row.contains("| [0, 0] | yes |"), "{row}");
-    // The idealised model is another model: resampled independently.
     assert!(md.contains("the two resampled independently"), "{md}");
     assert!(md.contains("## Perception models"), "{md}");
+    assert!(md.contains("## Embodiment ladder"), "{md}");
     assert!(
         md.lines()
-            .any(|l| l.starts_with("| same perception | 2 |") && l.contains("| +0 |")),
+            .any(|l| l.starts_with("| twin again | nothing | twin |")
+                && l.contains("| 0 | [0, 0] | yes |")),
         "{md}"
     );
+    assert!(md.contains("## The robots' findings, checked"), "{md}");
+    let json: serde_json::Value =
+        serde_json::from_slice(&read(&dir.path().join("r.json"))).unwrap();
+    assert_eq!(json["parameter"], "beta0");
+    assert_eq!(json["studies"][0]["repetitions"], 4);
+    assert_eq!(json["studies"][0]["seeds"], "paired");
+    for key in ["grid", "fitted", "ci"] {
+        assert!(
+            !json["studies"][0]["optimum"][key].is_null(),
+            "{key}: {json}"
+        );
+    }
+    assert!(
+        json["studies"][0]["flat"]["largest_difference"]
+            .as_f64()
+            .unwrap()
+            >= 0.0
+    );
+    assert_eq!(json["shifts"][1]["label"], "same again");
+    assert_eq!(json["shifts"][1]["paired"], true);
+    assert_eq!(json["ladder"].as_array().unwrap().len(), 3);
+    assert_eq!(json["ladder"][2]["shift"], 0.0);
+    let checks = json["checks"].as_array().unwrap();
+    assert!(checks.iter().any(|c| {
+        c["name"]
+            .as_str()
+            .unwrap()
+            .contains("the twin's optimum is larger than the idealised model's")
+    }));
+    for c in checks {
+        let verdict = c["verdict"].as_str().unwrap();
+        assert!(
+            ["reproduced", "not reproduced", "not established"].contains(&verdict),
+            "{c}"
+        );
+    }
     assert!(
         dir.path()
             .join("r_polarization.png")
@@ -246,6 +303,31 @@ fn the_report_gives_each_optimum_and_shift_a_bootstrap_interval() {
             .len()
             > 1000
     );
+    // A ladder naming a rung that does not exist: named, exit 2, nothing written.
+    write_study(
+        dir.path(),
+        "bad_ladder.toml",
+        "[[rung]]\nname = \"a\"\nstudy = \"ideal\"\nchange = \"s\"\nagainst = \"z\"\n",
+    );
+    let o = vswarm(
+        &[
+            "report",
+            "--idealised",
+            "ideal",
+            "--twin",
+            "twin",
+            "--ladder",
+            "bad_ladder.toml",
+            "--out",
+            "bad.md",
+            "--json",
+            "bad.json",
+        ],
+        dir.path(),
+    );
+    assert_eq!(o.status.code(), Some(2), "{o:?}");
+    assert!(String::from_utf8_lossy(&o.stderr).contains("against = \"z\" names no rung"));
+    assert!(!dir.path().join("bad.md").exists() && !dir.path().join("bad.json").exists());
 }
 
 /// A `run --json` report of `seed` with polarization `p` and mean distance `d` (other metrics
@@ -576,4 +658,107 @@ fn bad_studies_and_outputs_are_refused_before_any_run() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(2), "{err}");
     assert!(err.contains("output directory a_file/out"), "{err}");
+}
+
+/// `--target-ci`: batches of the study's repetitions until the fitted optimum's interval is
+/// narrow enough or the cap is reached; bad values and unfit studies are refused.
+#[test]
+fn target_ci_adds_repetitions_in_batches_up_to_the_cap() {
+    let dir = tempfile::tempdir().unwrap();
+    write_study(
+        dir.path(),
+        "grow.toml",
+        "model = \"abm\"\nseed = 3\nseeds = \"paired\"\nrepetitions = 2\nsteps = 300\n\
+         [fixed]\nboundary = \"walls\"\n[sweep]\nbeta0 = [0, 0.1, 0.25, 0.75, 1.25]\n",
+    );
+    // A width no 6 repetitions reach: 2, 4, then 6, the cap.
+    let o = vswarm(
+        &[
+            "sweep",
+            "grow.toml",
+            "--target-ci",
+            "0.0001",
+            "--max-repetitions",
+            "6",
+            "--no-progress",
+        ],
+        dir.path(),
+    );
+    assert_ok(&o);
+    let log = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        log.contains("2 repetitions") && log.contains("growing to 4"),
+        "{log}"
+    );
+    assert!(log.contains("the cap of 6 repetitions is reached"), "{log}");
+    let results = String::from_utf8(read(&dir.path().join("grow/results.csv"))).unwrap();
+    assert_eq!(results.lines().count(), 1 + 6 * 5);
+    // A wide target is met at once.
+    let o = vswarm(
+        &[
+            "sweep",
+            "grow.toml",
+            "--target-ci",
+            "100",
+            "--max-repetitions",
+            "6",
+            "--no-progress",
+        ],
+        dir.path(),
+    );
+    assert_ok(&o);
+    assert!(String::from_utf8_lossy(&o.stderr).contains("under 100: done"));
+    for (args, expected) in [
+        (
+            vec!["--target-ci", "0", "--max-repetitions", "4"],
+            "expected a finite number > 0",
+        ),
+        (
+            vec!["--target-ci", "-1", "--max-repetitions", "4"],
+            "expected a finite number > 0",
+        ),
+        (vec!["--target-ci", "0.5"], "--max-repetitions"),
+    ] {
+        let mut all = vec!["sweep", "grow.toml"];
+        all.extend(args);
+        let o = vswarm(&all, dir.path());
+        assert_eq!(o.status.code(), Some(2), "{all:?}");
+        assert!(
+            String::from_utf8_lossy(&o.stderr).contains(expected),
+            "{o:?}"
+        );
+    }
+    write_study(
+        dir.path(),
+        "two_d.toml",
+        "model = \"abm\"\nrepetitions = 2\nsteps = 300\n[sweep]\nbeta0 = [0, 1]\nalpha0 = [0.5, 1]\n",
+    );
+    let o = vswarm(
+        &[
+            "sweep",
+            "two_d.toml",
+            "--target-ci",
+            "0.5",
+            "--max-repetitions",
+            "4",
+        ],
+        dir.path(),
+    );
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("[sweep] has 2"));
+    assert!(!dir.path().join("two_d").exists());
+    // A ladder option on the wrong model: named, nothing written.
+    write_study(
+        dir.path(),
+        "wrong.toml",
+        "model = \"twin\"\nrepetitions = 1\nduration_s = 5\n[fixed]\nrobot_timing = true\n\
+         [sweep]\nbeta0 = [0]\n",
+    );
+    let o = vswarm(&["sweep", "wrong.toml", "--no-progress"], dir.path());
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains("a ladder option of the idealised model"),
+        "{o:?}"
+    );
+    assert!(!dir.path().join("wrong").exists());
 }

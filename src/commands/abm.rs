@@ -4,7 +4,9 @@ use std::io::Write;
 
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::Serialize;
-use vswarm_abm::{Abm, AbmConfig, Boundary, UpdateOrder, run_recorded};
+use vswarm_abm::{
+    Abm, AbmConfig, Boundary, Embodiment, RobotKinematics, RobotTiming, UpdateOrder, run_recorded,
+};
 use vswarm_metrics::{ClusterConfig, Dissimilarity, DistanceScale, SwarmSummary, WardInput};
 use vswarm_record::PendingFile;
 

@@ -8,6 +8,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use indicatif::{ProgressBar, ProgressStyle};
 use vswarm_sim::{SimConfig, Simulation, VisionSource};
 use vswarm_spec::{Arena, RobotModel, load_arena, load_robot_model};
+use vswarm_study::adaptive;
 use vswarm_study::shards::{collect, emit_slurm, read_manifest, shard_runs, shard_store};
 use vswarm_study::tables::write_tables;
 use vswarm_study::{
@@ -110,7 +111,20 @@ pub fn run(args: &SweepArgs) -> Result<(), CliError> {
         return run_collect(collect_args);
     }
     let study_path = args.study.as_deref().expect("clap requires the study");
-    let study = load_study(study_path)?;
+    let mut study = load_study(study_path)?;
+    if args.target_ci.is_some() {
+        adaptive::check_adaptable(&study).map_err(CliError::bad_input)?;
+    }
+    let batch = study.repetitions;
+    if let (Some(max), None) = (args.max_repetitions, args.target_ci) {
+        if args.emit_slurm.is_none() {
+            return Err(CliError::bad_input(
+                "--max-repetitions goes with --target-ci (or --emit-slurm)",
+            ));
+        }
+        study.repetitions = u32::try_from(max)
+            .map_err(|_| CliError::bad_input(format!("--max-repetitions {max}: too large")))?;
+    }
     let runs = study.runs();
     let (arena, robot) = twin_files(&study)?;
     // Every run's configuration is checked before anything is written or run.
@@ -174,18 +188,50 @@ pub fn run(args: &SweepArgs) -> Result<(), CliError> {
     };
     let builder = twin_builder(&args.render);
     let started = std::time::Instant::now();
-    let end = sweep(
-        &study,
-        &runs,
-        &store,
-        arena.as_ref(),
-        robot.as_ref(),
-        &builder,
-        &options,
-        &bar,
-        &stop,
-    )
-    .map_err(CliError::failed)?;
+    let mut runs = runs;
+    let end = loop {
+        let end = sweep(
+            &study,
+            &runs,
+            &store,
+            arena.as_ref(),
+            robot.as_ref(),
+            &builder,
+            &options,
+            &bar,
+            &stop,
+        )
+        .map_err(CliError::failed)?;
+        let (Some(target), Some(max), SweepEnd::Finished(rows)) =
+            (args.target_ci, args.max_repetitions, &end)
+        else {
+            break end;
+        };
+        let so_far = adaptive::optimum_so_far(&study, rows, study.seed);
+        let next = adaptive::next_repetitions(&so_far, target, batch, max as u32);
+        eprintln!(
+            "{}: {} repetitions, fitted optimum {:.3}, 95 % interval {}, width {:.3} ({})",
+            study.name,
+            so_far.repetitions,
+            so_far.fitted,
+            so_far
+                .ci
+                .map_or("-".into(), |(lo, hi)| format!("[{lo:.3}, {hi:.3}]")),
+            so_far.width(),
+            match next {
+                Some(n) => format!("over {target}: growing to {n}"),
+                None if so_far.width() < target => format!("under {target}: done"),
+                None => format!("the cap of {max} repetitions is reached"),
+            }
+        );
+        match next {
+            Some(n) => {
+                study.repetitions = n;
+                runs = study.runs();
+            }
+            None => break end,
+        }
+    };
     if let Some(bar) = &bar.0 {
         bar.finish_and_clear();
     }
@@ -308,15 +354,21 @@ pub fn report(args: &ReportArgs) -> Result<(), CliError> {
         .iter()
         .map(|(label, dir)| (label.as_str(), dir.as_path()))
         .collect();
-    let text = report::write_report(
-        &args.parameter,
-        &args.idealised,
-        &args.twin,
-        &ablations,
-        &perceptions,
-        &args.out,
-    )
-    .map_err(CliError::failed)?;
+    let inputs = report::ReportInputs {
+        parameter: &args.parameter,
+        idealised: &args.idealised,
+        twin: &args.twin,
+        ablations: &ablations,
+        perceptions: &perceptions,
+        ladder: args.ladder.as_deref(),
+        alpha0: args
+            .alpha0_idealised
+            .as_deref()
+            .zip(args.alpha0_twin.as_deref()),
+        out: &args.out,
+        json: args.json.as_deref(),
+    };
+    let (text, _) = report::write_report(&inputs).map_err(CliError::bad_input)?;
     print!("{text}");
     Ok(())
 }

@@ -1,25 +1,26 @@
 #!/usr/bin/env bash
-# The beta0 study: the robot sweep of beta0 in the idealised model (10 repetitions) and in the twin
-# (10 repetitions of 60 simulated minutes), six ablations of the twin (5 repetitions each), the twin
-# with the perception fitted to the shared detector model (10 repetitions), the twin with the
-# controller's step-forward fix of the back-stop deadlock (10 repetitions, the twin's seeds), then
-# the report (beta0_report.md with its plot, in this directory). About 50 min on 2 cores (56 min
-# here with other work beside it).
-# grip.toml and light.toml are kept but not run: at 4 repetitions they gave the twin's runs exactly.
+# The beta0 report: the robots' beta0 sweep in the idealised model (100 repetitions, log-spaced
+# grid reaching below 0.1) and in the twin (30 repetitions of 30 simulated minutes), the embodiment
+# ladder's rungs (the idealised model with the robots' timing, then also their kinematics, 50
+# repetitions each; the twin with ideal turning, without robot-robot IR avoidance, with exact
+# perception, 10 each), the twin with the step-forward fix of the back-stop deadlock (10), five
+# ablations (5 each), the twin with the perception fitted to the shared detector (10), and the
+# alpha0 sweep at beta0 = 1.25 in both models (100 and 10); then the report (beta0_report.md,
+# beta0_report.json and the plot, in this directory) from the studies' results.csv files.
+# Every twin study shares the twin's paired seeds. Time on 2 cores: see studies/README.md.
+# More repetitions: `vswarm-twin sweep STUDY.toml --target-ci WIDTH --max-repetitions N`, or on a
+# cluster `--emit-slurm DIR` per study (studies/README.md).
 # Usage: studies/beta0_report/run.sh [path/to/vswarm-twin]
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 here=studies/beta0_report
 twin="${1:-target/release/vswarm-twin}"
-ablations=(no_motor_lag no_robot_avoidance no_avoidance fast_vision latency lens_fov)
-for study in abm twin fixed_controller "${ablations[@]}" fitted_perception; do
-    "$twin" sweep "$here/$study.toml"
-done
-args=()
-for a in "${ablations[@]}"; do
-    args+=(--ablation "${a//_/ }=$here/$a")
-done
-args+=(--ablation "fixed controller (step-forward)=$here/fixed_controller")
-"$twin" report --idealised "$here/abm" --twin "$here/twin" "${args[@]}" \
-    --perception "fitted to the shared detector=$here/fitted_perception" \
-    --out "$here/beta0_report.md"
+studies=(abm abm_timing abm_kinematics alpha0_abm twin ideal_turning no_robot_avoidance
+    exact_perception fixed_controller no_motor_lag no_avoidance fast_vision latency lens_fov
+    fitted_perception alpha0_twin)
+if [ "${SKIP_SWEEPS:-}" != 1 ]; then
+    for study in "${studies[@]}"; do
+        "$twin" sweep --no-progress "$here/$study.toml"
+    done
+fi
+"$here/report.sh" "$twin"

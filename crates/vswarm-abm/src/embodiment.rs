@@ -229,7 +229,10 @@ mod tests {
         assert!((half.turn / m.turn - 0.5).abs() < 0.05, "{half:?}");
         // Backwards the turn reverses, and the wheels are slower per unit.
         let back = k.motion(-1.0, 1.0, ROBOT_STEP_S);
-        assert!(back.turn < 0.0 && back.speed > -1.0 && back.speed < -0.85, "{back:?}");
+        assert!(
+            back.turn < 0.0 && back.speed > -1.0 && back.speed < -0.85,
+            "{back:?}"
+        );
         // 400 units with dpsi = pi asks for 800 and 0: the outer wheel stops at 500.
         let fast = k.motion(400.0 / 90.0, std::f64::consts::PI, ROBOT_STEP_S);
         let saturated = (250.0f64 * 0.386).to_radians() * ROBOT_STEP_S;

@@ -87,24 +87,20 @@ impl Abm {
     /// A run starting from the given agents instead of the seeded placement.
     pub fn with_agents(config: AbmConfig, agents: Vec<Agent>) -> Self {
         let retina = Retina::new(config.fov, config.visible_px);
-        let clock = config
-            .embodiment
-            .timing
-            .clone()
-            .map(|timing| RobotClock {
-                timing,
-                frames: 0,
-                pending: VecDeque::new(),
-                cycles: 0,
-                last_cycle_s: 0.0,
-                motion: vec![
-                    Motion {
-                        speed: 0.0,
-                        turn: 0.0
-                    };
-                    agents.len()
-                ],
-            });
+        let clock = config.embodiment.timing.clone().map(|timing| RobotClock {
+            timing,
+            frames: 0,
+            pending: VecDeque::new(),
+            cycles: 0,
+            last_cycle_s: 0.0,
+            motion: vec![
+                Motion {
+                    speed: 0.0,
+                    turn: 0.0
+                };
+                agents.len()
+            ],
+        });
         Self {
             field: vec![false; retina.len()],
             decisions: vec![(0.0, 0.0); agents.len()],
@@ -245,10 +241,13 @@ impl Abm {
             self.advance((next - now) / step_s);
             now = next;
             if capture <= next {
-                let terms: Vec<VisualTerms> = (0..self.agents.len()).map(|i| self.terms(i)).collect();
+                let terms: Vec<VisualTerms> =
+                    (0..self.agents.len()).map(|i| self.terms(i)).collect();
                 let clock = self.clock.as_mut().expect("timed");
                 clock.frames += 1;
-                clock.pending.push_back((now + clock.timing.latency_s, terms));
+                clock
+                    .pending
+                    .push_back((now + clock.timing.latency_s, terms));
             }
             while self
                 .clock
@@ -276,7 +275,7 @@ impl Abm {
     /// sizes the axis, the second sends a standstill, later ones integrate the speed over the
     /// seconds since the last cycle.
     fn run_cycle(&mut self, now: f64) {
-        let params = self.config.params.clone();
+        let params = self.config.params;
         let embodiment = self.config.embodiment.clone();
         let clock = self.clock.as_mut().expect("timed");
         let (_, terms) = clock.pending.pop_front().expect("checked");
@@ -516,7 +515,11 @@ mod tests {
         for _ in 0..6 {
             v += 0.1 * (1.0 - v) * 0.2;
         }
-        assert!((lone.agents()[0].speed - v).abs() < 1e-9, "{} {v}", lone.agents()[0].speed);
+        assert!(
+            (lone.agents()[0].speed - v).abs() < 1e-9,
+            "{} {v}",
+            lone.agents()[0].speed
+        );
     }
 
     #[test]
@@ -534,11 +537,18 @@ mod tests {
         let expected = crate::RobotKinematics::default()
             .motion(1.0 + dv, dpsi, crate::ROBOT_STEP_S)
             .turn;
-        assert!(dpsi > 0.0 && (turned - expected).abs() < 1e-12, "{turned} {expected}");
+        assert!(
+            dpsi > 0.0 && (turned - expected).abs() < 1e-12,
+            "{turned} {expected}"
+        );
         // About 0.06 of the idealised turn at cruising speed (0.193 rad/s per rad, 0.31 s steps).
         assert!((turned / dpsi - 0.0596).abs() < 0.01, "{}", turned / dpsi);
         // Starting at a tenth of the speed (0.1 + dv after the step), well under half of that.
         let (slow, _, slow_dpsi) = kinematic(0.1);
-        assert!(slow > 0.0 && slow / slow_dpsi < 0.5 * turned / dpsi, "{}", slow / slow_dpsi);
+        assert!(
+            slow > 0.0 && slow / slow_dpsi < 0.5 * turned / dpsi,
+            "{}",
+            slow / slow_dpsi
+        );
     }
 }

@@ -633,7 +633,8 @@ impl Simulation {
                 }
                 _ => out.targets,
             };
-            self.world.set_motor_targets(id, targets.left, targets.right);
+            self.world
+                .set_motor_targets(id, targets.left, targets.right);
             if let (Some(p), true) = (&ready, out.diagnostics.vision_cycle) {
                 observer.vision(&VisionSample {
                     robot: id,

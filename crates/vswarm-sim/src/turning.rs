@@ -79,14 +79,18 @@ mod tests {
         let spin = ideal.targets([0.0, 0.0], 0.5, &model);
         assert!(spin.left > 0 && spin.right == -spin.left, "{spin:?}");
         // The wheels' difference gives dpsi / step_s on the track.
-        let rate = (spin.left - spin.right) as f64 * model.motors.forward_mm_s_per_unit / 1000.0
+        let rate = (spin.left - spin.right) as f64 * model.motors.forward_mm_s_per_unit
+            / 1000.0
             / model.wheels.track_m;
         assert!((rate - 0.5 / ideal.step_s).abs() < 0.01, "{rate}");
         // At cruising speed the same difference rides on the command's mean.
         let cruise = ideal.targets([100.0, 80.0], 0.5, &model);
         assert_eq!(cruise.left - cruise.right, spin.left - spin.right);
         assert_eq!(cruise.left + cruise.right, 180);
-        assert_eq!(IdealTurning::unsaturated(&model).motors.saturation_units, 32767.0);
+        assert_eq!(
+            IdealTurning::unsaturated(&model).motors.saturation_units,
+            32767.0
+        );
         assert!(IdealTurning { step_s: 0.0 }.validate().is_err());
     }
 }

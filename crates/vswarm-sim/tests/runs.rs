@@ -223,7 +223,10 @@ fn ideal_turning_turns_at_the_idealised_rate_where_the_onboard_mapping_barely_tu
     };
     let onboard = heading_after(None);
     let ideal = heading_after(Some(vswarm_sim::IdealTurning::default()));
-    assert!(ideal > 0.05 && ideal > 5.0 * onboard.abs(), "ideal {ideal}, onboard {onboard}");
+    assert!(
+        ideal > 0.05 && ideal > 5.0 * onboard.abs(),
+        "ideal {ideal}, onboard {onboard}"
+    );
 }
 
 #[test]

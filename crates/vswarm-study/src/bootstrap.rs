@@ -5,6 +5,8 @@
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
+use crate::curve::LocalQuadratic;
+
 /// Resamples per interval.
 pub const RESAMPLES: usize = 2000;
 /// Two-sided level of the intervals.
@@ -27,6 +29,11 @@ impl<'a> Resampler<'a> {
     /// The mean over one resample of the repetitions, by value index (NaN where no resampled
     /// repetition has a value).
     pub fn resampled_means(&mut self) -> Vec<f64> {
+        self.resampled_means_and_counts().0
+    }
+
+    /// One resample's means by value index, with the number of values each rests on.
+    pub fn resampled_means_and_counts(&mut self) -> (Vec<f64>, Vec<f64>) {
         let n = self.repetitions.len();
         let values = self.repetitions.first().map_or(0, Vec::len);
         let (mut sum, mut count) = (vec![0.0; values], vec![0usize; values]);
@@ -39,11 +46,61 @@ impl<'a> Resampler<'a> {
                 }
             }
         }
-        sum.iter()
+        let means = sum
+            .iter()
             .zip(&count)
             .map(|(&s, &c)| if c > 0 { s / c as f64 } else { f64::NAN })
-            .collect()
+            .collect();
+        (means, count.into_iter().map(|c| c as f64).collect())
     }
+}
+
+/// Per value index, the mean over `repetitions` (NaN where none has a value) and the count.
+pub fn means_and_counts(repetitions: &[Vec<f64>]) -> (Vec<f64>, Vec<f64>) {
+    let values = repetitions.first().map_or(0, Vec::len);
+    let (mut sum, mut count) = (vec![0.0; values], vec![0.0; values]);
+    for r in repetitions {
+        for (i, &v) in r.iter().enumerate() {
+            if v.is_finite() {
+                sum[i] += v;
+                count[i] += 1.0;
+            }
+        }
+    }
+    let means = sum
+        .iter()
+        .zip(&count)
+        .map(|(&s, &c)| if c > 0.0 { s / c } else { f64::NAN })
+        .collect();
+    (means, count)
+}
+
+/// The fitted curve's optimum (see [`crate::curve`]) of the repetitions' means.
+pub fn fitted_optimum(grid: &[f64], repetitions: &[Vec<f64>]) -> Option<f64> {
+    let (means, counts) = means_and_counts(repetitions);
+    LocalQuadratic::fit(grid, &means, &counts)?.optimum(true)
+}
+
+/// The fitted curve's optimum for each of `resamples` resamples of the repetitions (NaN where a
+/// resample has too few values to fit, so that two studies' draws stay aligned).
+pub fn resampled_fitted_optima(
+    grid: &[f64],
+    repetitions: &[Vec<f64>],
+    seed: u64,
+    resamples: usize,
+) -> Vec<f64> {
+    if repetitions.is_empty() {
+        return Vec::new();
+    }
+    let mut resampler = Resampler::new(repetitions, seed);
+    (0..resamples)
+        .map(|_| {
+            let (means, counts) = resampler.resampled_means_and_counts();
+            LocalQuadratic::fit(grid, &means, &counts)
+                .and_then(|fit| fit.optimum(true))
+                .unwrap_or(f64::NAN)
+        })
+        .collect()
 }
 
 /// Index of the best finite value (largest if `max`): the rule of the report's optima, and of
@@ -85,17 +142,43 @@ pub fn mean_intervals(repetitions: &[Vec<f64>], seed: u64) -> Vec<Option<(f64, f
     draws.into_iter().map(|d| interval(&d)).collect()
 }
 
-/// The central `LEVEL` interval of `samples` (percentiles 2.5 and 97.5); `None` if empty.
+/// The central `LEVEL` interval of the finite `samples` (percentiles 2.5 and 97.5); `None` if
+/// there are none.
 pub fn interval(samples: &[f64]) -> Option<(f64, f64)> {
-    if samples.is_empty() {
+    let mut sorted: Vec<f64> = samples.iter().copied().filter(|x| x.is_finite()).collect();
+    if sorted.is_empty() {
         return None;
     }
-    let mut sorted = samples.to_vec();
     sorted.sort_by(f64::total_cmp);
     let at =
         |q: f64| sorted[((q * (sorted.len() - 1) as f64).round() as usize).min(sorted.len() - 1)];
     let tail = (1.0 - LEVEL) / 2.0;
     Some((at(tail), at(1.0 - tail)))
+}
+
+/// For each of `RESAMPLES` resamples of the repetitions, `statistic` of the resample's means by
+/// value index.
+pub fn resampled_statistic(
+    repetitions: &[Vec<f64>],
+    seed: u64,
+    statistic: impl Fn(&[f64]) -> f64,
+) -> Vec<f64> {
+    if repetitions.is_empty() {
+        return Vec::new();
+    }
+    let mut resampler = Resampler::new(repetitions, seed);
+    (0..RESAMPLES)
+        .map(|_| statistic(&resampler.resampled_means()))
+        .collect()
+}
+
+/// The largest difference of the means across the grid: max minus min of the finite ones.
+pub fn largest_difference(means: &[f64]) -> f64 {
+    let finite = means.iter().copied().filter(|m| m.is_finite());
+    let (lo, hi) = finite.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), m| {
+        (lo.min(m), hi.max(m))
+    });
+    if lo.is_finite() { hi - lo } else { f64::NAN }
 }
 
 #[cfg(test)]

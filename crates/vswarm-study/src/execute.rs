@@ -3,7 +3,7 @@
 
 use std::sync::atomic::{AtomicBool, Ordering};
 
-use vswarm_abm::{AbmConfig, run_recorded};
+use vswarm_abm::run_recorded;
 use vswarm_metrics::{ClusterConfig, SwarmSummary};
 use vswarm_sim::{NoObserver, SimConfig, Simulation};
 use vswarm_spec::{Arena, RobotModel};
@@ -35,7 +35,7 @@ pub fn base_setup(
     robot: Option<&RobotModel>,
 ) -> Result<RunSetup, String> {
     let mut setup = match (study.model, arena, robot) {
-        (ModelKind::Abm, _, _) => RunSetup::Abm(AbmConfig::default()),
+        (ModelKind::Abm, _, _) => RunSetup::Abm(Box::default()),
         (ModelKind::Twin(vision), Some(arena), Some(robot)) => {
             let RunLength::Twin { duration_s, .. } = study.length else {
                 unreachable!("a twin study has a twin run length")

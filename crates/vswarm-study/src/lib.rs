@@ -5,11 +5,13 @@
 //! seed and the run's cell, so that any one run can be repeated alone. [`sweep`] executes runs on
 //! all cores and keeps each finished one in a [`RunStore`], so an interrupted sweep resumes where
 //! it stopped; [`shards`] splits the runs for a Slurm job array and merges what the array tasks
-//! wrote. [`tables`] writes the tidy results (CSV and Parquet) and their aggregate over
+//! wrote. [`curve`] fits a sweep's curve for its optimum. [`tables`] writes the tidy results (CSV and Parquet) and their aggregate over
 //! repetitions, [`plot`] draws them, and [`report`] compares the optima of two studies with
 //! [`bootstrap`] intervals.
 
+pub mod adaptive;
 pub mod bootstrap;
+pub mod curve;
 pub mod execute;
 mod hash;
 pub mod params;

@@ -23,7 +23,7 @@ use crate::study::value_text;
 /// What one run is made from, before its seed is set.
 #[derive(Clone, Debug, PartialEq)]
 pub enum RunSetup {
-    Abm(AbmConfig),
+    Abm(Box<AbmConfig>),
     Twin(Box<TwinSetup>),
 }
 
@@ -63,8 +63,7 @@ impl RunSetup {
                     config.embodiment.timing = flag(name, value)?.then(RobotTiming::default)
                 }
                 "robot_kinematics" => {
-                    config.embodiment.kinematics =
-                        flag(name, value)?.then(RobotKinematics::default)
+                    config.embodiment.kinematics = flag(name, value)?.then(RobotKinematics::default)
                 }
                 "ideal_turning" => {
                     return fail(&format!(
@@ -317,7 +316,7 @@ mod tests {
                 "{name}: {err}"
             );
         }
-        let mut abm = RunSetup::Abm(AbmConfig::default());
+        let mut abm = RunSetup::Abm(Box::default());
         abm.set("boundary", &Value::String("walls".into())).unwrap();
         abm.set("abm.radius", &Value::Float(6.0)).unwrap();
         let err = abm
@@ -332,7 +331,7 @@ mod tests {
 
     #[test]
     fn ladder_options_belong_to_their_model() {
-        let mut abm = RunSetup::Abm(AbmConfig::default());
+        let mut abm = RunSetup::Abm(Box::default());
         abm.set("robot_timing", &Value::Boolean(true)).unwrap();
         abm.set("robot_kinematics", &Value::Boolean(true)).unwrap();
         let err = abm.set("ideal_turning", &Value::Boolean(true)).unwrap_err();
@@ -347,7 +346,10 @@ mod tests {
         twin.set("ideal_turning", &Value::Boolean(true)).unwrap();
         for option in ["robot_timing", "robot_kinematics"] {
             let err = twin.set(option, &Value::Boolean(true)).unwrap_err();
-            assert!(err.contains("a ladder option of the idealised model"), "{err}");
+            assert!(
+                err.contains("a ladder option of the idealised model"),
+                "{err}"
+            );
         }
         let RunSetup::Twin(twin) = twin else {
             unreachable!()

@@ -1,0 +1,288 @@
+//! What the report computes: each study's optima with their intervals and flatness, the shifts
+//! between studies, the embodiment ladder and the named checks. The Markdown and the JSON are
+//! both written from these.
+
+use serde::Serialize;
+
+use crate::bootstrap::{
+    RESAMPLES, Resampler, fitted_optimum, interval, largest_difference, means_and_counts,
+    resampled_statistic,
+};
+use crate::report::sweep::{BEST, ShiftDraws, Sweep1d, differences, shift_draws};
+
+/// A P difference whose interval lies under this is "flat within" it.
+pub const FLAT_WITHIN: f64 = 0.05;
+
+/// An interval as JSON writes it: `[lo, hi]`, or null without draws.
+pub type Interval = Option<(f64, f64)>;
+
+/// A study's optimum of P: the best grid mean and the fitted curve's argmax.
+#[derive(Clone, Debug, Serialize)]
+pub struct Optimum {
+    pub grid: f64,
+    pub fitted: f64,
+    /// The fitted optimum's 95 % bootstrap interval.
+    pub ci: Interval,
+    /// The grid optimum's 95 % bootstrap interval.
+    pub grid_ci: Interval,
+}
+
+/// How flat a study's P curve is.
+#[derive(Clone, Debug, Serialize)]
+pub struct Flatness {
+    /// The largest difference of P's means across the grid.
+    pub largest_difference: f64,
+    pub ci: Interval,
+    /// `FLAT_WITHIN` when the interval lies under it.
+    pub within: Option<f64>,
+}
+
+/// One study's row.
+#[derive(Clone, Debug, Serialize)]
+pub struct StudySummary {
+    pub label: String,
+    pub repetitions: usize,
+    /// "paired" or "hashed".
+    pub seeds: &'static str,
+    /// "twin" or "idealised".
+    pub model: &'static str,
+    pub optimum: Optimum,
+    pub flat: Flatness,
+    /// P's mean and sd over repetitions at the grid optimum.
+    pub p_at_optimum: (f64, f64),
+    /// The optima of the other metrics (grid means): name and value.
+    pub other_optima: Vec<(String, f64)>,
+    /// Percent of robot-time standing off at the grid P optimum.
+    pub stand_off_at_optimum: f64,
+    /// The standard deviation of the repetitions' own grid optima.
+    pub optima_by_repetition_sd: f64,
+    pub results: String,
+    #[serde(skip)]
+    pub fitted_draws: Vec<f64>,
+}
+
+/// A shift of one study's fitted optimum from another's.
+#[derive(Clone, Debug, Serialize)]
+pub struct Shift {
+    pub label: String,
+    pub against: String,
+    pub shift: f64,
+    pub ci: Interval,
+    pub paired: bool,
+    /// Repetitions resampled together when paired.
+    pub paired_repetitions: Option<usize>,
+    /// The interval the same repetitions give resampled independently (paired shifts only).
+    pub independent_ci: Interval,
+    pub verdict: String,
+}
+
+/// A rung of the embodiment ladder.
+#[derive(Clone, Debug, Serialize)]
+pub struct LadderRow {
+    pub rung: String,
+    pub change: String,
+    pub optimum: f64,
+    pub ci: Interval,
+    /// The rung it is compared with.
+    pub against: Option<String>,
+    pub shift: Option<f64>,
+    pub shift_ci: Interval,
+    pub paired: bool,
+    pub verdict: String,
+}
+
+/// A finding of the paper's robots, checked.
+#[derive(Clone, Debug, Serialize)]
+pub struct Check {
+    pub name: String,
+    /// "reproduced", "not reproduced" or "not established".
+    pub verdict: &'static str,
+    pub ci: Interval,
+    /// The point estimate the interval is of.
+    pub estimate: f64,
+}
+
+/// Summarises `sweep`, resampled on `stream`.
+pub fn summarise(sweep: &Sweep1d, stream: u64) -> StudySummary {
+    let p = sweep.polarization();
+    let (grid, p_mean, p_sd) =
+        sweep
+            .grid_optimum("polarization", true)
+            .unwrap_or((f64::NAN, f64::NAN, f64::NAN));
+    let fitted_draws = sweep.resampled_fitted_optima(stream);
+    let (means, _) = means_and_counts(p);
+    let difference_draws = resampled_statistic(p, stream, largest_difference);
+    let flat_ci = interval(&difference_draws);
+    let stand_off = sweep
+        .values
+        .iter()
+        .position(|&v| v == grid)
+        .map_or(f64::NAN, |i| sweep.mean_sd("stand_off_percent").0[i]);
+    let by_repetition = sweep.optima_by_repetition();
+    StudySummary {
+        label: sweep.label.clone(),
+        repetitions: sweep.repetitions(),
+        seeds: if sweep.seeds_paired() {
+            "paired"
+        } else {
+            "hashed"
+        },
+        model: if sweep.twin { "twin" } else { "idealised" },
+        optimum: Optimum {
+            grid,
+            fitted: sweep.fitted_optimum().unwrap_or(f64::NAN),
+            ci: interval(&fitted_draws),
+            grid_ci: interval(&sweep.resampled_grid_optima(stream)),
+        },
+        flat: Flatness {
+            largest_difference: largest_difference(&means),
+            ci: flat_ci,
+            within: flat_ci
+                .filter(|&(_, hi)| hi < FLAT_WITHIN)
+                .map(|_| FLAT_WITHIN),
+        },
+        p_at_optimum: (p_mean, p_sd),
+        other_optima: BEST[1..]
+            .iter()
+            .map(|&(stem, name, max)| {
+                (
+                    name.to_string(),
+                    sweep.grid_optimum(stem, max).map_or(f64::NAN, |o| o.0),
+                )
+            })
+            .collect(),
+        stand_off_at_optimum: stand_off,
+        optima_by_repetition_sd: sd(&by_repetition),
+        results: sweep.dir.display().to_string(),
+        fitted_draws,
+    }
+}
+
+fn sd(x: &[f64]) -> f64 {
+    if x.len() < 2 {
+        return f64::NAN;
+    }
+    let n = x.len() as f64;
+    let mean = x.iter().sum::<f64>() / n;
+    (x.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt()
+}
+
+/// The shift of `a`'s fitted optimum from `b`'s, paired where they share repetitions.
+pub fn shift(
+    (a, a_summary, a_stream): (&Sweep1d, &StudySummary, u64),
+    (b, b_summary, b_stream): (&Sweep1d, &StudySummary, u64),
+) -> Shift {
+    let ShiftDraws {
+        draws,
+        paired,
+        independent,
+    } = if a.twin == b.twin {
+        shift_draws((a, a_stream), (b, b_stream))
+    } else {
+        // Another model: equal seed numbers drive other random streams there.
+        ShiftDraws {
+            draws: differences(&a_summary.fitted_draws, &b_summary.fitted_draws),
+            paired: None,
+            independent: None,
+        }
+    };
+    let ci = interval(&draws);
+    Shift {
+        label: a.label.clone(),
+        against: b.label.clone(),
+        shift: a_summary.optimum.fitted - b_summary.optimum.fitted,
+        ci,
+        paired: paired.is_some(),
+        paired_repetitions: paired,
+        independent_ci: independent.as_deref().and_then(interval),
+        verdict: verdict(ci, "its optimum", "that of the study it is compared with"),
+    }
+}
+
+/// Whether a difference's interval says `a` lies above or below `b`, in plain words.
+pub fn verdict(interval: Interval, a: &str, b: &str) -> String {
+    match interval {
+        Some((lo, _)) if lo > 0.0 => format!("Established: {a} is larger than {b}."),
+        Some((_, hi)) if hi < 0.0 => format!("Established: {a} is smaller than {b}."),
+        Some(_) => format!("Not established: the interval includes 0, so {a} may equal {b}."),
+        None => "No repetitions to resample.".into(),
+    }
+}
+
+/// The verdict on a claim that a difference is positive.
+pub fn claim(interval: Interval) -> &'static str {
+    match interval {
+        Some((lo, _)) if lo > 0.0 => "reproduced",
+        Some((_, hi)) if hi < 0.0 => "not reproduced",
+        _ => "not established",
+    }
+}
+
+/// "P at `parameter` = `end` is below P at the optimum" on `sweep`, cross-fitted so that the
+/// optimum's selection does not favour it: the repetitions are split by parity, each half's
+/// optimum (the grid value nearest its fitted optimum) is found, and P's mean there minus P's
+/// mean at `end` is taken on the other half; the check's estimate is the mean of the two. Each
+/// half is resampled by repetition for the interval. Where both halves put the optimum at `end`,
+/// the claim is not reproduced.
+pub fn end_below_optimum(sweep: &Sweep1d, parameter: &str, end: f64, stream: u64) -> Check {
+    let name = format!(
+        "{}: P at {parameter} = {end} is below P at the optimum",
+        sweep.label
+    );
+    let Some(end_index) = sweep.values.iter().position(|&v| v == end) else {
+        return Check {
+            name: format!("{name} ({parameter} = {end} is not on the grid)"),
+            verdict: "not established",
+            ci: None,
+            estimate: f64::NAN,
+        };
+    };
+    let p = sweep.polarization();
+    let half =
+        |parity: usize| -> Vec<Vec<f64>> { p.iter().skip(parity).step_by(2).cloned().collect() };
+    let (even, odd) = (half(0), half(1));
+    let optimum_of =
+        |reps: &[Vec<f64>]| fitted_optimum(&sweep.values, reps).map(|x| sweep.nearest_value(x));
+    let (Some(at_even), Some(at_odd)) = (optimum_of(&even), optimum_of(&odd)) else {
+        return Check {
+            name: format!("{name} (too few repetitions to split)"),
+            verdict: "not established",
+            ci: None,
+            estimate: f64::NAN,
+        };
+    };
+    let difference = |even_means: &[f64], odd_means: &[f64]| {
+        ((odd_means[at_even] - odd_means[end_index]) + (even_means[at_odd] - even_means[end_index]))
+            / 2.0
+    };
+    let estimate = difference(&means_and_counts(&even).0, &means_and_counts(&odd).0);
+    let mut even_resampler = Resampler::new(&even, stream);
+    let mut odd_resampler = Resampler::new(&odd, stream ^ (1 << 40));
+    let draws: Vec<f64> = (0..RESAMPLES)
+        .map(|_| {
+            difference(
+                &even_resampler.resampled_means(),
+                &odd_resampler.resampled_means(),
+            )
+        })
+        .collect();
+    let ci = interval(&draws);
+    Check {
+        name: format!(
+            "{name} (optimum {parameter} = {} and {} in the two halves of the repetitions)",
+            num(sweep.values[at_even]),
+            num(sweep.values[at_odd])
+        ),
+        verdict: if at_even == end_index && at_odd == end_index {
+            "not reproduced"
+        } else {
+            claim(ci)
+        },
+        ci,
+        estimate,
+    }
+}
+
+fn num(x: f64) -> String {
+    format!("{x}")
+}

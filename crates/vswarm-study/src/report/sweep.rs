@@ -1,0 +1,242 @@
+//! One study's 1-D sweep as the report reads it from its `results.csv`: per repetition and grid
+//! value, each metric and the run's seed; the optima and their resamples.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use crate::bootstrap::{
+    RESAMPLES, best, fitted_optimum, resampled_fitted_optima, resampled_optima,
+};
+use crate::tables::{METRICS, Table, read_csv};
+
+/// A 1-D sweep's outcome.
+#[derive(Clone, Debug)]
+pub struct Sweep1d {
+    pub label: String,
+    pub dir: PathBuf,
+    /// The grid, ascending.
+    pub values: Vec<f64>,
+    /// Whether its runs are the twin's (they carry fault measures) rather than the idealised
+    /// model's.
+    pub twin: bool,
+    /// Per metric stem: per repetition, the metric by value index (NaN where there is no run).
+    pub metrics: BTreeMap<&'static str, Vec<Vec<f64>>>,
+    /// Per repetition: the run's seed by value index (NaN where there is no run). Read as
+    /// numbers: equal seeds give equal numbers, which is all the pairing test needs.
+    pub seeds: Vec<Vec<f64>>,
+}
+
+/// How each metric's optimum is chosen: stem, name, whether the largest is best.
+pub const BEST: [(&str, &str, bool); 4] = [
+    ("polarization", "P", true),
+    ("largest_cluster", "largest cluster", true),
+    ("mean_distance", "mean distance", false),
+    ("overlap_percent", "R_o", false),
+];
+
+/// Reads `dir/results.csv`, a sweep of `parameter` alone.
+pub fn read_sweep(label: &str, dir: &Path, parameter: &str) -> Result<Sweep1d, String> {
+    let file = dir.join("results.csv");
+    let results = read_csv(&file)?;
+    let column = |table: &Table, name: &str| -> Result<Vec<f64>, String> {
+        table
+            .column(name)
+            .and_then(|c| c.numbers())
+            .ok_or_else(|| format!("{}: no numeric column `{name}`", file.display()))
+    };
+    let run_values = column(&results, parameter)?;
+    let reps = column(&results, "repetition")?;
+    let run_seeds = column(&results, "seed")?;
+    let mut values = run_values.clone();
+    values.sort_by(f64::total_cmp);
+    values.dedup();
+    let rep_count = reps.iter().fold(0.0f64, |a, &b| a.max(b + 1.0)) as usize;
+    let empty = || vec![vec![f64::NAN; values.len()]; rep_count];
+    let mut seeds = empty();
+    let mut metrics: BTreeMap<&'static str, Vec<Vec<f64>>> = BTreeMap::new();
+    let per_metric: Vec<(&'static str, Vec<f64>)> = METRICS
+        .iter()
+        .map(|&stem| column(&results, stem).map(|c| (stem, c)))
+        .collect::<Result<_, _>>()?;
+    for (stem, _) in &per_metric {
+        metrics.insert(stem, empty());
+    }
+    for i in 0..run_values.len() {
+        let k = values
+            .iter()
+            .position(|&v| v == run_values[i])
+            .expect("from the same column");
+        let r = reps[i] as usize;
+        if seeds[r][k].is_finite() {
+            return Err(format!(
+                "{}: two runs of repetition {r} at `{parameter}` = {}, so another parameter is \
+                 swept too; the report compares 1-D sweeps of `{parameter}`",
+                file.display(),
+                values[k]
+            ));
+        }
+        seeds[r][k] = run_seeds[i];
+        for (stem, column) in &per_metric {
+            metrics.get_mut(stem).expect("inserted")[r][k] = column[i];
+        }
+    }
+    let twin = results
+        .column("fault_count")
+        .and_then(|c| c.numbers())
+        .is_some_and(|c| c.iter().any(|v| v.is_finite()));
+    Ok(Sweep1d {
+        label: label.to_string(),
+        dir: dir.to_path_buf(),
+        values,
+        twin,
+        metrics,
+        seeds,
+    })
+}
+
+impl Sweep1d {
+    /// Per repetition: polarization by value index.
+    pub fn polarization(&self) -> &[Vec<f64>] {
+        &self.metrics["polarization"]
+    }
+
+    pub fn repetitions(&self) -> usize {
+        self.seeds.len()
+    }
+
+    /// The first `n` repetitions alone.
+    pub fn first(&self, n: usize) -> Sweep1d {
+        let mut cut = self.clone();
+        cut.seeds.truncate(n);
+        for reps in cut.metrics.values_mut() {
+            reps.truncate(n);
+        }
+        cut
+    }
+
+    /// Whether every repetition has the same seed in every cell (a study with paired seeds).
+    pub fn seeds_paired(&self) -> bool {
+        self.seeds
+            .iter()
+            .all(|r| r.iter().all(|s| s.is_finite() && *s == r[0]))
+    }
+
+    /// Per value index: the metric's mean and sample standard deviation over repetitions.
+    pub fn mean_sd(&self, stem: &str) -> (Vec<f64>, Vec<f64>) {
+        let reps = &self.metrics[stem];
+        (0..self.values.len())
+            .map(|i| {
+                let x: Vec<f64> = reps
+                    .iter()
+                    .map(|r| r[i])
+                    .filter(|v| v.is_finite())
+                    .collect();
+                let n = x.len() as f64;
+                let mean = x.iter().sum::<f64>() / n;
+                let sd = if x.len() > 1 {
+                    (x.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt()
+                } else {
+                    f64::NAN
+                };
+                (if x.is_empty() { f64::NAN } else { mean }, sd)
+            })
+            .unzip()
+    }
+
+    /// The grid value with the best mean of `stem`, with that mean and sd.
+    pub fn grid_optimum(&self, stem: &str, max: bool) -> Option<(f64, f64, f64)> {
+        let (means, sds) = self.mean_sd(stem);
+        best(&means, max).map(|i| (self.values[i], means[i], sds[i]))
+    }
+
+    /// The fitted curve's P optimum.
+    pub fn fitted_optimum(&self) -> Option<f64> {
+        fitted_optimum(&self.values, self.polarization())
+    }
+
+    /// The grid P optimum of each bootstrap resample of the repetitions (stream `seed`).
+    pub fn resampled_grid_optima(&self, seed: u64) -> Vec<f64> {
+        resampled_optima(&self.values, self.polarization(), seed)
+    }
+
+    /// The fitted P optimum of each bootstrap resample of the repetitions (stream `seed`).
+    pub fn resampled_fitted_optima(&self, seed: u64) -> Vec<f64> {
+        resampled_fitted_optima(&self.values, self.polarization(), seed, RESAMPLES)
+    }
+
+    /// The P optimum of each repetition alone.
+    pub fn optima_by_repetition(&self) -> Vec<f64> {
+        self.polarization()
+            .iter()
+            .filter_map(|p| best(p, true).map(|i| self.values[i]))
+            .collect()
+    }
+
+    /// The grid value nearest `x`.
+    pub fn nearest_value(&self, x: f64) -> usize {
+        (0..self.values.len())
+            .min_by(|&a, &b| {
+                (self.values[a] - x)
+                    .abs()
+                    .total_cmp(&(self.values[b] - x).abs())
+            })
+            .expect("a sweep has values")
+    }
+}
+
+/// The number of leading repetitions two sweeps share: the same grid, the same model, and in
+/// each of those repetitions the same seed in every cell. `None` when they share none.
+pub fn shared_repetitions(a: &Sweep1d, b: &Sweep1d) -> Option<usize> {
+    if a.values != b.values || a.twin != b.twin {
+        return None;
+    }
+    let n = a.repetitions().min(b.repetitions());
+    let same = (0..n).all(|r| {
+        a.seeds[r]
+            .iter()
+            .zip(&b.seeds[r])
+            .all(|(x, y)| x.is_finite() && x == y)
+    });
+    (n > 0 && same).then_some(n)
+}
+
+/// The resampled shifts of `a`'s fitted P optimum from `b`'s. Sweeps that share repetitions
+/// (see [`shared_repetitions`]) have those repetitions resampled together (one stream,
+/// `b_stream`: the paired bootstrap); others each on its own stream. Returns the shifts, the
+/// repetitions paired (`None`: independent), and for paired sweeps also the shifts of the same
+/// repetitions resampled independently (what pairing buys).
+pub fn shift_draws((a, a_stream): (&Sweep1d, u64), (b, b_stream): (&Sweep1d, u64)) -> ShiftDraws {
+    match shared_repetitions(a, b) {
+        Some(n) => {
+            let (a, b) = (a.first(n), b.first(n));
+            let b_draws = b.resampled_fitted_optima(b_stream);
+            ShiftDraws {
+                draws: differences(&a.resampled_fitted_optima(b_stream), &b_draws),
+                paired: Some(n),
+                independent: Some(differences(&a.resampled_fitted_optima(a_stream), &b_draws)),
+            }
+        }
+        None => ShiftDraws {
+            draws: differences(
+                &a.resampled_fitted_optima(a_stream),
+                &b.resampled_fitted_optima(b_stream),
+            ),
+            paired: None,
+            independent: None,
+        },
+    }
+}
+
+/// The resampled shifts of one optimum from another; see [`shift_draws`].
+pub struct ShiftDraws {
+    pub draws: Vec<f64>,
+    /// The repetitions resampled together, when paired.
+    pub paired: Option<usize>,
+    /// For paired shifts, the same repetitions resampled independently.
+    pub independent: Option<Vec<f64>>,
+}
+
+/// `a[j] - b[j]` of two sweeps' resampled optima.
+pub fn differences(a: &[f64], b: &[f64]) -> Vec<f64> {
+    a.iter().zip(b).map(|(x, y)| x - y).collect()
+}

@@ -1,0 +1,187 @@
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+
+use super::summary::{end_below_optimum, summarise};
+use super::sweep::{Sweep1d, shared_repetitions, shift_draws};
+use crate::bootstrap::interval;
+use crate::tables::METRICS;
+
+/// A sweep over `values` whose repetition r has polarization `curve(r, i)` at value index i and
+/// seed `seed(r, i)`.
+fn sweep(
+    values: &[f64],
+    reps: usize,
+    curve: impl Fn(usize, usize) -> f64,
+    seed: impl Fn(usize, usize) -> f64,
+) -> Sweep1d {
+    let grid = |f: &dyn Fn(usize, usize) -> f64| -> Vec<Vec<f64>> {
+        (0..reps)
+            .map(|r| (0..values.len()).map(|i| f(r, i)).collect())
+            .collect()
+    };
+    let mut metrics = BTreeMap::new();
+    for stem in METRICS {
+        metrics.insert(stem, grid(&|_, _| 1.0));
+    }
+    metrics.insert("polarization", grid(&curve));
+    Sweep1d {
+        label: "test".into(),
+        dir: PathBuf::from("test"),
+        values: values.to_vec(),
+        twin: true,
+        metrics,
+        seeds: grid(&seed),
+    }
+}
+
+fn width(draws: &[f64]) -> f64 {
+    let (lo, hi) = interval(draws).unwrap();
+    hi - lo
+}
+
+/// Uniform noise in [-0.5, 0.5) from a counter, reproducible without a generator.
+fn noise(k: usize) -> f64 {
+    use rand::Rng;
+    ChaCha8Rng::seed_from_u64(k as u64).random::<f64>() - 0.5
+}
+
+const GRID: [f64; 10] = [0.0, 0.1, 0.25, 0.5, 0.75, 1.0, 1.25, 1.75, 2.5, 4.0];
+
+#[test]
+fn sweeps_that_share_seeds_are_resampled_together_and_pairing_narrows_the_shift() {
+    // Each repetition's peak sits where its seed's luck puts it (the shared start); the variant
+    // is the same curves with the peak moved along the grid.
+    let luck = |r: usize| 0.8 * noise(r);
+    let peak = |r: usize, i: usize, at: f64| 0.6 - 0.1 * (i as f64 - at - 4.0 * luck(r)).powi(2);
+    let base = sweep(&GRID, 20, |r, i| peak(r, i, 3.0), |r, _| r as f64);
+    let moved = sweep(&GRID, 20, |r, i| peak(r, i, 5.0), |r, _| r as f64);
+    assert_eq!(shared_repetitions(&base, &moved), Some(20));
+    let shifted = shift_draws((&moved, 2), (&base, 1));
+    assert_eq!(shifted.paired, Some(20));
+    let independent = shifted
+        .independent
+        .expect("a paired shift's independent draws");
+    let (lo, hi) = interval(&shifted.draws).unwrap();
+    assert!(lo > 0.0, "[{lo}, {hi}]");
+    assert!(
+        width(&shifted.draws) < 0.75 * width(&independent),
+        "paired {:?}, independent {:?}",
+        interval(&shifted.draws),
+        interval(&independent)
+    );
+    // Other seeds: resampled independently, and said so.
+    let unpaired = sweep(&GRID, 20, |r, i| peak(r, i, 5.0), |r, _| 100.0 + r as f64);
+    assert_eq!(shared_repetitions(&base, &unpaired), None);
+    let alone = shift_draws((&unpaired, 2), (&base, 1));
+    assert!(alone.paired.is_none() && alone.independent.is_none());
+}
+
+#[test]
+fn pairing_covers_the_repetitions_two_studies_share_and_one_model_only() {
+    let long = sweep(&GRID, 30, |_, i| i as f64, |r, _| r as f64);
+    let short = sweep(&GRID, 10, |_, i| i as f64, |r, _| r as f64);
+    assert_eq!(shared_repetitions(&long, &short), Some(10));
+    let mut other_model = short.clone();
+    other_model.twin = false;
+    assert_eq!(shared_repetitions(&long, &other_model), None);
+    let gap = sweep(
+        &GRID,
+        10,
+        |_, i| i as f64,
+        |r, i| if r == 3 && i == 4 { f64::NAN } else { r as f64 },
+    );
+    assert_eq!(shared_repetitions(&gap, &long), None);
+    assert_eq!(
+        shared_repetitions(&sweep(&GRID[..5], 10, |_, _| 0.0, |r, _| r as f64), &long),
+        None
+    );
+}
+
+#[test]
+fn the_checks_and_the_flatness_answer_synthetic_curves_rightly() {
+    let seeds = |r: usize, _| r as f64;
+    // A peak in the middle: both ends below it, established; not flat.
+    let peaked = sweep(
+        &GRID,
+        20,
+        |r, i| 0.6 - 0.02 * (i as f64 - 5.0).powi(2) + 0.05 * noise(100 * r + i),
+        seeds,
+    );
+    let summary = summarise(&peaked, 1);
+    for end in [0.0, 4.0] {
+        let check = end_below_optimum(&peaked, "beta0", end, 1);
+        assert_eq!(check.verdict, "reproduced", "{check:?}");
+    }
+    assert!(summary.flat.within.is_none(), "{:?}", summary.flat);
+    assert!(summary.flat.largest_difference > 0.4);
+    // Rising to the last value: the claim about that end is not reproduced.
+    let rising = sweep(
+        &GRID,
+        20,
+        |r, i| 0.3 + 0.04 * i as f64 + 0.02 * noise(7 * r + i),
+        seeds,
+    );
+    assert_eq!(
+        end_below_optimum(&rising, "beta0", 4.0, 2).verdict,
+        "not reproduced"
+    );
+    assert_eq!(
+        end_below_optimum(&rising, "beta0", 0.0, 2).verdict,
+        "reproduced"
+    );
+    // Flat with small noise: flat within 0.05, and no end established below another.
+    let flat = sweep(&GRID, 20, |r, i| 0.5 + 0.04 * noise(31 * r + i), seeds);
+    let summary = summarise(&flat, 3);
+    assert_eq!(summary.flat.within, Some(0.05), "{:?}", summary.flat);
+    for end in [0.0, 4.0] {
+        let check = end_below_optimum(&flat, "beta0", end, 3);
+        assert_ne!(check.verdict, "reproduced", "{check:?}");
+    }
+    assert_eq!(summary.seeds, "paired");
+}
+
+#[test]
+fn the_end_checks_are_wrong_in_at_most_a_tenth_of_100_synthetic_studies() {
+    use rand::Rng;
+    use rand_distr::StandardNormal;
+    // Flat truth: "reproduced" would be a false finding. Peaked truth, 0.12 above the ends with
+    // the twin's spread of about 0.1 per run: it should be found (at 0.08 it is found in 74 of
+    // 100: the cross-fitting's price, half the repetitions for each estimate).
+    let (mut false_findings, mut found) = (0, 0);
+    for trial in 0..100u64 {
+        let mut rng = ChaCha8Rng::seed_from_u64(trial);
+        let mut draw = |height: f64| {
+            let table: Vec<Vec<f64>> = (0..30)
+                .map(|_| {
+                    let offset: f64 = 0.04 * rng.sample::<f64, _>(StandardNormal);
+                    (0..GRID.len())
+                        .map(|i| {
+                            let bump = (-(i as f64 - 5.0).powi(2) / 4.0).exp();
+                            0.45 + height * bump
+                                + offset
+                                + 0.1 * rng.sample::<f64, _>(StandardNormal)
+                        })
+                        .collect()
+                })
+                .collect();
+            sweep(&GRID, 30, |r, i| table[r][i], |r, _| r as f64)
+        };
+        let flat = draw(0.0);
+        if end_below_optimum(&flat, "beta0", 0.0, trial).verdict == "reproduced" {
+            false_findings += 1;
+        }
+        let peaked = draw(0.12);
+        if end_below_optimum(&peaked, "beta0", 0.0, trial).verdict == "reproduced" {
+            found += 1;
+        }
+    }
+    eprintln!("false findings {false_findings}, found {found}");
+    assert!(
+        false_findings <= 10,
+        "{false_findings} false findings in 100 flat studies"
+    );
+    assert!(found >= 90, "found in {found} of 100 peaked studies");
+}
