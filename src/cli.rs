@@ -184,7 +184,7 @@ pub struct SweepArgs {
     /// Add repetitions in batches (the study's `repetitions` each) until the 95 % interval of
     /// the fitted P optimum of the one swept parameter is narrower than WIDTH, or
     /// --max-repetitions is reached.
-    #[arg(long, value_name = "WIDTH", value_parser = parse_positive, requires = "max_repetitions", conflicts_with_all = ["emit_slurm", "shard", "run"])]
+    #[arg(long, value_name = "WIDTH", value_parser = parse_positive, conflicts_with_all = ["emit_slurm", "shard", "run"])]
     pub target_ci: Option<f64>,
 
     /// The most repetitions --target-ci may add up to; with --emit-slurm, the repetitions of

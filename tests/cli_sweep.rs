@@ -238,10 +238,10 @@ fn the_report_gives_each_optimum_and_shift_a_bootstrap_interval() {
         read(&dir.path().join("again.json"))
     );
     assert!(
-        md.contains("| idealised model | idealised | 4 | paired |"),
+        md.contains("| idealised model | idealised | 4 | 0 | paired |"),
         "{md}"
     );
-    assert!(md.contains("| twin | twin | 2 | paired |"), "{md}");
+    assert!(md.contains("| twin | twin | 2 | 0 | paired |"), "{md}");
     assert!(md.contains("**Twin against idealised model.**"), "{md}");
     assert!(md.contains("95 % interval ["), "{md}");
     // The ablation is the twin itself: every paired shift is 0.
@@ -714,7 +714,7 @@ fn target_ci_adds_repetitions_in_batches_up_to_the_cap() {
             "expected a finite number > 0",
         ),
         (
-            vec!["--target-ci", "-1", "--max-repetitions", "4"],
+            vec!["--target-ci=-1", "--max-repetitions", "4"],
             "expected a finite number > 0",
         ),
         (vec!["--target-ci", "0.5"], "--max-repetitions"),

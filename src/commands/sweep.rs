@@ -112,7 +112,12 @@ pub fn run(args: &SweepArgs) -> Result<(), CliError> {
     }
     let study_path = args.study.as_deref().expect("clap requires the study");
     let mut study = load_study(study_path)?;
-    if args.target_ci.is_some() {
+    if let Some(target) = args.target_ci {
+        if args.max_repetitions.is_none() {
+            return Err(CliError::bad_input(format!(
+                "--target-ci {target} needs --max-repetitions N, the most repetitions to grow to"
+            )));
+        }
         adaptive::check_adaptable(&study).map_err(CliError::bad_input)?;
     }
     let batch = study.repetitions;

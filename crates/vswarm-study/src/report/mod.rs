@@ -335,12 +335,14 @@ fn markdown(report: &Report, ablated: &[Variant], perceived: &[Variant]) -> Stri
          means across the grid, with its interval: a curve is \"flat within {FLAT_WITHIN}\" when \
          that interval lies under {FLAT_WITHIN}. Seeds are \"paired\" when every cell of a \
          repetition has the same seed (start placement, calibration spread and noise streams \
-         shared). Stand-off is the percent of robot-time standing off at the grid optimum.\n",
+         shared). \"Runs without P\" had no time point left after the filter (at every one a robot \
+         avoided a wall, as a robot held by the back-stop deadlock does); they are left out of the \
+         means. Stand-off is the percent of robot-time standing off at the grid optimum.\n",
         SPAN * 100.0
     );
     let _ = writeln!(
         md,
-        "| study | model | repetitions | seeds | grid optimum | its interval | fitted optimum | its interval | P there (mean ± sd) | largest difference | its interval | flat | sd of the repetitions' optima | largest-cluster optimum | mean-distance optimum | R_o optimum | stand-off (%) |"
+        "| study | model | repetitions | runs without P | seeds | grid optimum | its interval | fitted optimum | its interval | P there (mean ± sd) | largest difference | its interval | flat | sd of the repetitions' optima | largest-cluster optimum | mean-distance optimum | R_o optimum | stand-off (%) |"
     );
     let _ = writeln!(
         md,
@@ -482,7 +484,7 @@ fn markdown(report: &Report, ablated: &[Variant], perceived: &[Variant]) -> Stri
         );
         let _ = writeln!(
             md,
-            "| study | model | repetitions | seeds | grid optimum | its interval | fitted optimum | its interval | P there (mean ± sd) | largest difference | its interval | flat | sd of the repetitions' optima | largest-cluster optimum | mean-distance optimum | R_o optimum | stand-off (%) |"
+            "| study | model | repetitions | runs without P | seeds | grid optimum | its interval | fitted optimum | its interval | P there (mean ± sd) | largest difference | its interval | flat | sd of the repetitions' optima | largest-cluster optimum | mean-distance optimum | R_o optimum | stand-off (%) |"
         );
         let _ = writeln!(
             md,
@@ -511,10 +513,11 @@ fn study_row(md: &mut String, s: &StudySummary) {
     let other = |k: usize| s.other_optima.get(k).map_or("-".into(), |o| num(o.1));
     let _ = writeln!(
         md,
-        "| {} | {} | {} | {} | {} | {} | {} | {} | {:.3} ± {:.3} | {:.3} | {} | {} | {} | {} | {} | {} | {:.1} |",
+        "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {:.3} ± {:.3} | {:.3} | {} | {} | {} | {} | {} | {} | {:.1} |",
         s.label,
         s.model,
         s.repetitions,
+        s.runs_without_p,
         s.seeds,
         num(s.optimum.grid),
         bracket(s.optimum.grid_ci),

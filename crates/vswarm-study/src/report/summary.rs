@@ -42,6 +42,9 @@ pub struct Flatness {
 pub struct StudySummary {
     pub label: String,
     pub repetitions: usize,
+    /// Runs without a P: every time point of their window was filtered out (a robot avoiding a
+    /// wall at each one, as a robot held by the back-stop deadlock is).
+    pub runs_without_p: usize,
     /// "paired" or "hashed".
     pub seeds: &'static str,
     /// "twin" or "idealised".
@@ -122,6 +125,13 @@ pub fn summarise(sweep: &Sweep1d, stream: u64) -> StudySummary {
     StudySummary {
         label: sweep.label.clone(),
         repetitions: sweep.repetitions(),
+        runs_without_p: sweep
+            .seeds
+            .iter()
+            .zip(p)
+            .flat_map(|(seeds, p)| seeds.iter().zip(p))
+            .filter(|(seed, p)| seed.is_finite() && !p.is_finite())
+            .count(),
         seeds: if sweep.seeds_paired() {
             "paired"
         } else {
