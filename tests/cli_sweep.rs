@@ -762,3 +762,45 @@ fn target_ci_adds_repetitions_in_batches_up_to_the_cap() {
     );
     assert!(!dir.path().join("wrong").exists());
 }
+
+/// `--emit-slurm --max-repetitions N`: the array, its tasks and `collect` all use N repetitions.
+#[test]
+fn an_emitted_array_can_carry_more_repetitions_than_the_study_file() {
+    let dir = tempfile::tempdir().unwrap();
+    write_study(
+        dir.path(),
+        "more.toml",
+        "model = \"abm\"\nseed = 3\nseeds = \"paired\"\nrepetitions = 1\nsteps = 200\n\
+         [sweep]\nbeta0 = [0, 0.5]\n",
+    );
+    assert_ok(&vswarm(
+        &[
+            "sweep",
+            "more.toml",
+            "--emit-slurm",
+            "array",
+            "--shards",
+            "2",
+            "--max-repetitions",
+            "3",
+        ],
+        dir.path(),
+    ));
+    for shard in ["0", "1"] {
+        assert_ok(&vswarm(
+            &[
+                "sweep",
+                "more.toml",
+                "--shard",
+                shard,
+                "--shard-dir",
+                "array",
+                "--no-progress",
+            ],
+            dir.path(),
+        ));
+    }
+    assert_ok(&vswarm(&["sweep", "collect", "array"], dir.path()));
+    let results = String::from_utf8(read(&dir.path().join("array/results.csv"))).unwrap();
+    assert_eq!(results.lines().count(), 1 + 3 * 2, "{results}");
+}

@@ -174,7 +174,8 @@ pub fn run(args: &SweepArgs) -> Result<(), CliError> {
                 )));
             }
             let store = shard_store(dir, shard).map_err(CliError::bad_input)?;
-            (shard_runs(&runs, shard, manifest.shards), store)
+            manifest.apply(&mut study);
+            (shard_runs(&study.runs(), shard, manifest.shards), store)
         }
         _ => {
             let out = args.out.clone().unwrap_or_else(|| default_out(&study));
@@ -321,7 +322,8 @@ fn write_outputs(study: &Study, rows: &[RunRow], dir: &Path) -> Result<(), CliEr
 
 fn run_collect(args: &CollectArgs) -> Result<(), CliError> {
     let manifest = read_manifest(&args.dir).map_err(CliError::bad_input)?;
-    let study = load_study(&manifest.study)?;
+    let mut study = load_study(&manifest.study)?;
+    manifest.apply(&mut study);
     let runs = study.runs();
     let rows = collect(&study, &runs, &args.dir).map_err(CliError::failed)?;
     let out = args.out.clone().unwrap_or_else(|| args.dir.clone());

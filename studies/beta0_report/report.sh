@@ -7,9 +7,6 @@ cd "$(dirname "$0")/../.."
 here=studies/beta0_report
 twin="${1:-target/release/vswarm-twin}"
 args=()
-for a in no_motor_lag no_avoidance fast_vision latency lens_fov; do
-    args+=(--ablation "${a//_/ }=$here/$a")
-done
 args+=(--ablation "no robot-robot IR avoidance=$here/no_robot_avoidance")
 args+=(--ablation "fixed controller (step-forward)=$here/fixed_controller")
 "$twin" report --idealised "$here/abm" --twin "$here/twin" "${args[@]}" \

@@ -1,13 +1,14 @@
 #!/usr/bin/env bash
 # The beta0 report: the robots' beta0 sweep in the idealised model (100 repetitions, log-spaced
 # grid reaching below 0.1) and in the twin (30 repetitions of 30 simulated minutes), the embodiment
-# ladder's rungs (the idealised model with the robots' timing, then also their kinematics, 50
-# repetitions each; the twin with ideal turning, without robot-robot IR avoidance, with exact
-# perception, 10 each), the twin with the step-forward fix of the back-stop deadlock (10), five
-# ablations (5 each), the twin with the perception fitted to the shared detector (10), and the
-# alpha0 sweep at beta0 = 1.25 in both models (100 and 10); then the report (beta0_report.md,
-# beta0_report.json and the plot, in this directory) from the studies' results.csv files.
-# Every twin study shares the twin's paired seeds. Time on 2 cores: see studies/README.md.
+# ladder's rungs (the idealised model with the robots' timing, then also their kinematics, 30
+# repetitions each; the twin with ideal turning, 30; without robot-robot IR avoidance and with
+# exact perception, 10 each), the twin with the step-forward fix of the back-stop deadlock (10),
+# the twin with the perception fitted to the shared detector (6), and the alpha0 sweep at
+# beta0 = 1.25 in both models (50 and 10); then report.sh (beta0_report.md, beta0_report.json and
+# the plot, in this directory) from the studies' results.csv files. Every twin study shares the
+# twin's paired seeds. The five older ablations (no_motor_lag.toml ...) are not run.
+# Time on 2 cores: about 55 min (studies/README.md has each study's).
 # More repetitions: `vswarm-twin sweep STUDY.toml --target-ci WIDTH --max-repetitions N`, or on a
 # cluster `--emit-slurm DIR` per study (studies/README.md).
 # Usage: studies/beta0_report/run.sh [path/to/vswarm-twin]
@@ -16,8 +17,7 @@ cd "$(dirname "$0")/../.."
 here=studies/beta0_report
 twin="${1:-target/release/vswarm-twin}"
 studies=(abm abm_timing abm_kinematics alpha0_abm twin ideal_turning no_robot_avoidance
-    exact_perception fixed_controller no_motor_lag no_avoidance fast_vision latency lens_fov
-    fitted_perception alpha0_twin)
+    exact_perception fixed_controller fitted_perception alpha0_twin)
 if [ "${SKIP_SWEEPS:-}" != 1 ]; then
     for study in "${studies[@]}"; do
         "$twin" sweep --no-progress "$here/$study.toml"

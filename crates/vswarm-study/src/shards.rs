@@ -22,6 +22,19 @@ pub struct Manifest {
     pub fingerprint: String,
     pub shards: usize,
     pub runs: usize,
+    /// The repetitions emitted (`--max-repetitions` may set more than the study file's); absent
+    /// in manifests written before it was kept: the study file's.
+    #[serde(default)]
+    pub repetitions: Option<u32>,
+}
+
+impl Manifest {
+    /// Sets `study`'s repetitions to the emitted ones.
+    pub fn apply(&self, study: &mut Study) {
+        if let Some(n) = self.repetitions {
+            study.repetitions = n;
+        }
+    }
 }
 
 /// The shard of run number `index` (round robin, so that every shard gets a mix of cells).
@@ -80,6 +93,7 @@ pub fn emit_slurm(
         fingerprint: study.fingerprint().to_string(),
         shards,
         runs: runs.len(),
+        repetitions: Some(study.repetitions),
     };
     let write = |name: &str, text: &str| {
         std::fs::write(dir.join(name), text).map_err(|e| fail(format!("{name}: {e}")))

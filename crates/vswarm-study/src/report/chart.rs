@@ -54,23 +54,21 @@ where
         .into_iter()
         .filter(|&x| x == 0.0 || x >= scale.step * 0.99)
         .collect();
+    // Candidate label positions every `half_step * 2` in u; each tick labels the nearest one.
+    const CANDIDATES: usize = 400;
+    let half_step = u_hi * 1.03 / CANDIDATES as f64 / 2.0;
     let label = |u: &f64| {
-        let x = scale.from_u(*u);
         ticks
             .iter()
-            .find(|&&t| (scale.to_u(t) - u).abs() < 0.12)
-            .map_or(String::new(), |_| {
-                format!("{:.3}", x)
-                    .trim_end_matches('0')
-                    .trim_end_matches('.')
-                    .to_string()
-            })
+            .find(|&&t| (scale.to_u(t) - u).abs() <= half_step)
+            .map_or(String::new(), |t| format!("{t}"))
     };
     chart
         .configure_mesh()
-        .x_desc(parameter)
+        .disable_x_mesh()
+        .x_desc(format!("{parameter} (asinh scale)"))
         .y_desc("polarization P")
-        .x_labels(200)
+        .x_labels(CANDIDATES)
         .x_label_formatter(&label)
         .label_style(("sans-serif", 14))
         .draw()?;

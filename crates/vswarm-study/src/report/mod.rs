@@ -154,6 +154,7 @@ pub fn write_report(inputs: &ReportInputs) -> Result<(String, Report), String> {
                 shift: step.as_ref().map(|s| s.shift),
                 shift_ci: step.as_ref().and_then(|s| s.ci),
                 paired: step.as_ref().is_some_and(|s| s.paired),
+                shift_independent_ci: step.as_ref().and_then(|s| s.independent_ci),
                 verdict: step.map_or("the ladder's first rung".into(), |s| {
                     summary::verdict(s.ci, "this rung's optimum", "the rung it is compared with")
                 }),
@@ -168,7 +169,14 @@ pub fn write_report(inputs: &ReportInputs) -> Result<(String, Report), String> {
             sweep.values.last().copied().unwrap_or(f64::NAN),
         )
     };
-    for &k in &[twin, ideal] {
+    // The curve's ends on the twin, the idealised model and every other rung of the ladder.
+    let mut ended = vec![twin, ideal];
+    for &k in &rung_ids {
+        if !ended.contains(&k) {
+            ended.push(k);
+        }
+    }
+    for &k in &ended {
         let (lo, hi) = ends(&studies.sweeps[k]);
         for end in [lo, hi] {
             checks.push(end_below_optimum(
@@ -384,13 +392,13 @@ fn markdown(report: &Report, ablated: &[Variant], perceived: &[Variant]) -> Stri
         );
         let _ = writeln!(
             md,
-            "| rung | what changed | compared with | fitted optimum | its interval | shift | shift's interval | paired | verdict |"
+            "| rung | what changed | compared with | fitted optimum | its interval | shift | shift's interval | paired | verdict | independent resamples' interval |"
         );
-        let _ = writeln!(md, "|---|---|---|---|---|---|---|---|---|");
+        let _ = writeln!(md, "|---|---|---|---|---|---|---|---|---|---|");
         for r in &report.ladder {
             let _ = writeln!(
                 md,
-                "| {} | {} | {} | {} | {} | {} | {} | {} | {} |",
+                "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
                 r.rung,
                 r.change,
                 r.against.as_deref().unwrap_or("-"),
@@ -399,7 +407,8 @@ fn markdown(report: &Report, ablated: &[Variant], perceived: &[Variant]) -> Stri
                 r.shift.map_or("-".into(), signed),
                 bracket(r.shift_ci),
                 if r.paired { "yes" } else { "no" },
-                r.verdict
+                r.verdict,
+                bracket(r.shift_independent_ci)
             );
         }
         let _ = writeln!(md);

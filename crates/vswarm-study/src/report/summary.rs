@@ -91,6 +91,8 @@ pub struct LadderRow {
     pub shift: Option<f64>,
     pub shift_ci: Interval,
     pub paired: bool,
+    /// For paired shifts, the interval of the same repetitions resampled independently.
+    pub shift_independent_ci: Interval,
     pub verdict: String,
 }
 
