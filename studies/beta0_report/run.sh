@@ -8,7 +8,7 @@
 # beta0 = 1.25 in both models (50 and 10); then report.sh (beta0_report.md, beta0_report.json and
 # the plot, in this directory) from the studies' results.csv files. Every twin study shares the
 # twin's paired seeds. The five older ablations (no_motor_lag.toml ...) are not run.
-# Time on 2 cores: about 55 min (studies/README.md has each study's).
+# Time on 2 cores: about 55 min (the sum of the studies' times, each in studies/README.md).
 # More repetitions: `vswarm-twin sweep STUDY.toml --target-ci WIDTH --max-repetitions N`, or on a
 # cluster `--emit-slurm DIR` per study (studies/README.md).
 # Usage: studies/beta0_report/run.sh [path/to/vswarm-twin]
