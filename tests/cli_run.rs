@@ -304,29 +304,34 @@ fn every_compression_records_the_same_run() {
     );
 }
 
+/// Ctrl-C, SIGTERM (Slurm at the end of a job's time, `kill`, `docker stop`) and SIGHUP (a closed
+/// terminal) all end a run with its recording finished and valid.
 #[test]
-fn ctrl_c_finishes_a_valid_shorter_recording() {
-    let dir = tempfile::tempdir().unwrap();
-    let child = Command::new(env!("CARGO_BIN_EXE_vswarm-twin"))
-        .args(["run", "--duration", "36000", "--json", "--out", "long.mcap"])
-        .current_dir(dir.path())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    std::thread::sleep(Duration::from_millis(1500));
-    let status = Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
-        .status()
-        .unwrap();
-    assert!(status.success());
-    let out = child.wait_with_output().unwrap();
-    let v = json(&out);
-    assert_eq!(v["interrupted"], true);
-    let simulated = v["simulated_s"].as_f64().unwrap();
-    assert!(simulated > 0.0 && simulated < 36000.0);
-    let a = json(&vswarm(&["analyze", "long.mcap", "--json"], dir.path()));
-    assert!(a["steps"].as_u64().unwrap() > 0);
+fn ctrl_c_sigterm_and_sighup_finish_a_valid_shorter_recording() {
+    for signal in ["INT", "TERM", "HUP"] {
+        let dir = tempfile::tempdir().unwrap();
+        let child = Command::new(env!("CARGO_BIN_EXE_vswarm-twin"))
+            .args(["run", "--duration", "36000", "--json", "--out", "long.mcap"])
+            .current_dir(dir.path())
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        std::thread::sleep(Duration::from_millis(1500));
+        let status = Command::new("kill")
+            .args([&format!("-{signal}"), &child.id().to_string()])
+            .status()
+            .unwrap();
+        assert!(status.success());
+        let out = child.wait_with_output().unwrap();
+        assert!(out.status.success(), "SIG{signal}: {out:?}");
+        let v = json(&out);
+        assert_eq!(v["interrupted"], true, "SIG{signal}");
+        let simulated = v["simulated_s"].as_f64().unwrap();
+        assert!(simulated > 0.0 && simulated < 36000.0, "SIG{signal}");
+        let a = json(&vswarm(&["analyze", "long.mcap", "--json"], dir.path()));
+        assert!(a["steps"].as_u64().unwrap() > 0, "SIG{signal}");
+    }
 }
 
 /// Runs a bad command line and checks it is refused without leaving a file.
