@@ -256,6 +256,22 @@ fn crashed_hung_and_garbled_robots_are_named_and_the_rest_go_on() {
     );
     let report = json(&o);
     assert_eq!(report["simulated_s"], 12.0);
+    // Said in the report and on stderr, not only in the recording.
+    let failures = report["robot_failures"].as_array().unwrap();
+    let failed: Vec<u64> = failures
+        .iter()
+        .map(|f| f["robot"].as_u64().unwrap())
+        .collect();
+    assert_eq!(failed, [1, 2, 3], "{report}");
+    assert!((failures[0]["time_s"].as_f64().unwrap() - 4.0).abs() < 0.05);
+    assert!(failures[0]["reason"].as_str().unwrap().contains("exited"));
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    for id in 1..4 {
+        assert!(
+            stderr.contains(&format!("robot {id} stopped answering at")),
+            "{stderr}"
+        );
+    }
     let found = faults(&dir.path().join("f.mcap"));
     let robots: Vec<usize> = found.iter().map(|f| f.robot).collect();
     assert_eq!(robots, vec![1, 2, 3], "{found:?}");

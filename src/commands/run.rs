@@ -52,7 +52,19 @@ struct RunReport {
     avoidance_fix: String,
     #[serde(flatten)]
     faults: FaultsJson,
+    /// Robots whose controller stopped answering (software in the loop): their motors were held
+    /// at 0 from then on.
+    robot_failures: Vec<RobotFailure>,
     recording: Option<String>,
+}
+
+/// A robot whose brain stopped answering.
+#[derive(Serialize)]
+struct RobotFailure {
+    robot: usize,
+    /// Simulated s.
+    time_s: f64,
+    reason: String,
 }
 
 fn compression(arg: CompressionArg) -> Compression {
@@ -246,8 +258,23 @@ pub fn run_with(
         steps_without_wall_avoidance: summary.samples_without_wall_avoidance,
         avoidance_fix: config.controller.avoidance.fix.to_string(),
         faults: FaultsJson::of(&sim.faults(), config.faults.after_s),
+        robot_failures: sim
+            .dead_robots()
+            .into_iter()
+            .map(|(robot, time_s, reason)| RobotFailure {
+                robot,
+                time_s,
+                reason: reason.to_string(),
+            })
+            .collect(),
         recording,
     };
+    for f in &report.robot_failures {
+        eprintln!(
+            "robot {} stopped answering at {:.2} s simulated (its motors were held at 0 from then on): {}",
+            f.robot, f.time_s, f.reason
+        );
+    }
     print_report(&report, args.json)?;
     match sim.first_dead() {
         Some((id, reason)) if fail_fast => Err(CliError::failed(format!(
@@ -347,6 +374,13 @@ fn print_report(report: &RunReport, json: bool) -> Result<(), CliError> {
                 writeln!(out, "avoidance fix: {}", report.avoidance_fix)?;
             }
             write_faults(&mut out, &report.faults)?;
+            for f in &report.robot_failures {
+                writeln!(
+                    out,
+                    "robot {} stopped answering at {:.2} s: {}",
+                    f.robot, f.time_s, f.reason
+                )?;
+            }
             if let Some(path) = &report.recording {
                 writeln!(out, "recording: {path}")?;
             }

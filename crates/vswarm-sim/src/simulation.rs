@@ -83,6 +83,8 @@ struct SimRobot {
     last: Option<StepOutput>,
     /// Why the robot's brain stopped answering, if it did: its motors are then held at 0.
     dead: Option<String>,
+    /// When it stopped answering, simulated s.
+    dead_at: f64,
 }
 
 impl SimRobot {
@@ -99,6 +101,7 @@ impl SimRobot {
             cause: None,
             last: None,
             dead: None,
+            dead_at: f64::NAN,
         }
     }
 }
@@ -360,6 +363,7 @@ impl Simulation {
                     self.world.set_motor_targets(id, 0, 0);
                     if let Some(r) = self.robots[id].as_mut() {
                         r.dead = Some(reason);
+                        r.dead_at = time;
                     }
                 }
             }
@@ -395,6 +399,18 @@ impl Simulation {
             .iter()
             .enumerate()
             .find_map(|(id, r)| Some((id, r.as_ref()?.dead.as_deref()?)))
+    }
+
+    /// Every robot in the arena whose brain stopped answering: id, when (simulated s) and why.
+    pub fn dead_robots(&self) -> Vec<(usize, f64, &str)> {
+        self.robots
+            .iter()
+            .enumerate()
+            .filter_map(|(id, r)| {
+                let r = r.as_ref()?;
+                Some((id, r.dead_at, r.dead.as_deref()?))
+            })
+            .collect()
     }
 
     /// Why robot `id`'s brain stopped answering, if it did.
@@ -603,6 +619,7 @@ impl Simulation {
                 Err(reason) => {
                     observer.fault(id, time, &reason);
                     robot.dead = Some(reason);
+                    robot.dead_at = time;
                     robot.last = None;
                     robot.cause = None;
                     self.world.set_motor_targets(id, 0, 0);
