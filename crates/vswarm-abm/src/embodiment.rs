@@ -141,11 +141,6 @@ impl Embodiment {
         *self == Self::default()
     }
 
-    /// Whether the model is the paper's.
-    pub fn is_idealised(&self) -> bool {
-        self.timing.is_none() && self.kinematics.is_none()
-    }
-
     /// The motion commanded by speed `v` and turn `dpsi`.
     pub fn motion(&self, v: f64, dpsi: f64) -> Motion {
         match &self.kinematics {
@@ -259,6 +254,6 @@ mod tests {
             "embodiment.kinematics.saturation_units"
         );
         assert!(Embodiment::default().validate().is_ok());
-        assert!(Embodiment::default().is_idealised());
+        assert!(Embodiment::default().is_idealised_default());
     }
 }

@@ -275,8 +275,7 @@ impl Abm {
     /// sizes the axis, the second sends a standstill, later ones integrate the speed over the
     /// seconds since the last cycle.
     fn run_cycle(&mut self, now: f64) {
-        let params = self.config.params;
-        let embodiment = self.config.embodiment.clone();
+        let (params, embodiment) = (&self.config.params, &self.config.embodiment);
         let clock = self.clock.as_mut().expect("timed");
         let (_, terms) = clock.pending.pop_front().expect("checked");
         clock.cycles += 1;

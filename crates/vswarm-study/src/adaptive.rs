@@ -25,10 +25,7 @@ impl OptimumSoFar {
 pub fn check_adaptable(study: &Study) -> Result<(), String> {
     match study.swept.as_slice() {
         [(name, values)] => {
-            if values
-                .iter()
-                .all(|v| v.as_float().or(v.as_integer().map(|i| i as f64)).is_some())
-            {
+            if values.iter().all(|v| number(v).is_some()) {
                 Ok(())
             } else {
                 Err(format!(
@@ -51,11 +48,7 @@ pub fn optimum_so_far(study: &Study, rows: &[RunRow], seed: u64) -> OptimumSoFar
     let (name, values) = &study.swept[0];
     let grid: Vec<f64> = values
         .iter()
-        .map(|v| {
-            v.as_float()
-                .or(v.as_integer().map(|i| i as f64))
-                .unwrap_or(f64::NAN)
-        })
+        .map(|v| number(v).unwrap_or(f64::NAN))
         .collect();
     let texts: Vec<String> = values.iter().map(value_text).collect();
     let reps = rows.iter().map(|r| r.repetition + 1).max().unwrap_or(0);
@@ -74,6 +67,12 @@ pub fn optimum_so_far(study: &Study, rows: &[RunRow], seed: u64) -> OptimumSoFar
         fitted: fitted_optimum(&grid, &table).unwrap_or(f64::NAN),
         ci: interval(&resampled_fitted_optima(&grid, &table, seed, RESAMPLES)),
     }
+}
+
+fn number(value: &toml::Value) -> Option<f64> {
+    value
+        .as_float()
+        .or_else(|| value.as_integer().map(|i| i as f64))
 }
 
 /// The repetitions of the next batch: `batch` more, at most `max`; `None` when `so_far` is

@@ -35,31 +35,23 @@ impl<'a> Resampler<'a> {
     /// One resample's means by value index, with the number of values each rests on.
     pub fn resampled_means_and_counts(&mut self) -> (Vec<f64>, Vec<f64>) {
         let n = self.repetitions.len();
-        let values = self.repetitions.first().map_or(0, Vec::len);
-        let (mut sum, mut count) = (vec![0.0; values], vec![0usize; values]);
-        for _ in 0..n {
-            let r = &self.repetitions[self.rng.random_range(0..n)];
-            for (i, &v) in r.iter().enumerate() {
-                if v.is_finite() {
-                    sum[i] += v;
-                    count[i] += 1;
-                }
-            }
-        }
-        let means = sum
-            .iter()
-            .zip(&count)
-            .map(|(&s, &c)| if c > 0 { s / c as f64 } else { f64::NAN })
-            .collect();
-        (means, count.into_iter().map(|c| c as f64).collect())
+        let picks: Vec<usize> = (0..n).map(|_| self.rng.random_range(0..n)).collect();
+        means_of(picks.iter().map(|&k| &self.repetitions[k]))
     }
 }
 
 /// Per value index, the mean over `repetitions` (NaN where none has a value) and the count.
 pub fn means_and_counts(repetitions: &[Vec<f64>]) -> (Vec<f64>, Vec<f64>) {
-    let values = repetitions.first().map_or(0, Vec::len);
-    let (mut sum, mut count) = (vec![0.0; values], vec![0.0; values]);
-    for r in repetitions {
+    means_of(repetitions.iter())
+}
+
+/// Per value index, the mean of the finite values of `rows` and how many there are.
+fn means_of<'a>(rows: impl Iterator<Item = &'a Vec<f64>>) -> (Vec<f64>, Vec<f64>) {
+    let (mut sum, mut count): (Vec<f64>, Vec<f64>) = (Vec::new(), Vec::new());
+    for r in rows {
+        if sum.is_empty() {
+            (sum, count) = (vec![0.0; r.len()], vec![0.0; r.len()]);
+        }
         for (i, &v) in r.iter().enumerate() {
             if v.is_finite() {
                 sum[i] += v;

@@ -348,18 +348,7 @@ fn markdown(report: &Report, ablated: &[Variant], perceived: &[Variant]) -> Stri
          means. Stand-off is the percent of robot-time standing off at the grid optimum.\n",
         SPAN * 100.0
     );
-    let _ = writeln!(
-        md,
-        "| study | model | repetitions | runs without P | seeds | grid optimum | its interval | fitted optimum | its interval | P there (mean ± sd) | largest difference | its interval | flat | sd of the repetitions' optima | largest-cluster optimum | mean-distance optimum | R_o optimum | stand-off (%) |"
-    );
-    let _ = writeln!(
-        md,
-        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
-    );
-    for s in &report.studies {
-        study_row(&mut md, s);
-    }
-    let _ = writeln!(md);
+    study_table(&mut md, &report.studies);
     let twin_vs_ideal = &report.shifts[0];
     let (ideal, twin) = (&report.studies[0], &report.studies[1]);
     let ratio = if ideal.optimum.fitted > 0.0 {
@@ -491,18 +480,7 @@ fn markdown(report: &Report, ablated: &[Variant], perceived: &[Variant]) -> Stri
             "The paper's second robot sweep, with the same columns as above (its checks are in \
              the table of findings).\n"
         );
-        let _ = writeln!(
-            md,
-            "| study | model | repetitions | runs without P | seeds | grid optimum | its interval | fitted optimum | its interval | P there (mean ± sd) | largest difference | its interval | flat | sd of the repetitions' optima | largest-cluster optimum | mean-distance optimum | R_o optimum | stand-off (%) |"
-        );
-        let _ = writeln!(
-            md,
-            "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
-        );
-        for s in &report.alpha0_studies {
-            study_row(&mut md, s);
-        }
-        let _ = writeln!(md);
+        study_table(&mut md, &report.alpha0_studies);
     }
     let _ = writeln!(
         md,
@@ -516,6 +494,22 @@ fn markdown(report: &Report, ablated: &[Variant], perceived: &[Variant]) -> Stri
             .join(", ")
     );
     md
+}
+
+/// The studies' table: header, one row each, a blank line.
+fn study_table(md: &mut String, studies: &[StudySummary]) {
+    let _ = writeln!(
+        md,
+        "| study | model | repetitions | runs without P | seeds | grid optimum | its interval | fitted optimum | its interval | P there (mean ± sd) | largest difference | its interval | flat | sd of the repetitions' optima | largest-cluster optimum | mean-distance optimum | R_o optimum | stand-off (%) |"
+    );
+    let _ = writeln!(
+        md,
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
+    );
+    for s in studies {
+        study_row(md, s);
+    }
+    let _ = writeln!(md);
 }
 
 fn study_row(md: &mut String, s: &StudySummary) {

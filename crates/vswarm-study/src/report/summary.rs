@@ -8,6 +8,7 @@ use crate::bootstrap::{
     RESAMPLES, Resampler, fitted_optimum, interval, largest_difference, means_and_counts,
     resampled_statistic,
 };
+use crate::report::num;
 use crate::report::sweep::{BEST, ShiftDraws, Sweep1d, differences, shift_draws};
 
 /// A P difference whose interval lies under this is "flat within" it.
@@ -60,8 +61,6 @@ pub struct StudySummary {
     /// The standard deviation of the repetitions' own grid optima.
     pub optima_by_repetition_sd: f64,
     pub results: String,
-    #[serde(skip)]
-    pub fitted_draws: Vec<f64>,
 }
 
 /// A shift of one study's fitted optimum from another's.
@@ -166,7 +165,6 @@ pub fn summarise(sweep: &Sweep1d, stream: u64) -> StudySummary {
         stand_off_at_optimum: stand_off,
         optima_by_repetition_sd: sd(&by_repetition),
         results: sweep.dir.display().to_string(),
-        fitted_draws,
     }
 }
 
@@ -193,7 +191,10 @@ pub fn shift(
     } else {
         // Another model: equal seed numbers drive other random streams there.
         ShiftDraws {
-            draws: differences(&a_summary.fitted_draws, &b_summary.fitted_draws),
+            draws: differences(
+                &a.resampled_fitted_optima(a_stream),
+                &b.resampled_fitted_optima(b_stream),
+            ),
             paired: None,
             independent: None,
         }
@@ -293,8 +294,4 @@ pub fn end_below_optimum(sweep: &Sweep1d, parameter: &str, end: f64, stream: u64
         ci,
         estimate,
     }
-}
-
-fn num(x: f64) -> String {
-    format!("{x}")
 }

@@ -1,6 +1,7 @@
 //! One study's 1-D sweep as the report reads it from its `results.csv`: per repetition and grid
 //! value, each metric and the run's seed; the optima and their resamples.
 
+use std::cell::RefCell;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
@@ -24,6 +25,9 @@ pub struct Sweep1d {
     /// Per repetition: the run's seed by value index (NaN where there is no run). Read as
     /// numbers: equal seeds give equal numbers, which is all the pairing test needs.
     pub seeds: Vec<Vec<f64>>,
+    /// The fitted optima of resamples already drawn, by (leading repetitions, stream): a study
+    /// is compared with several others, and the same draws serve each comparison.
+    pub fitted_draws: RefCell<BTreeMap<(usize, u64), Vec<f64>>>,
 }
 
 /// How each metric's optimum is chosen: stem, name, whether the largest is best.
@@ -91,6 +95,7 @@ pub fn read_sweep(label: &str, dir: &Path, parameter: &str) -> Result<Sweep1d, S
         twin,
         metrics,
         seeds,
+        fitted_draws: RefCell::default(),
     })
 }
 
@@ -102,16 +107,6 @@ impl Sweep1d {
 
     pub fn repetitions(&self) -> usize {
         self.seeds.len()
-    }
-
-    /// The first `n` repetitions alone.
-    pub fn first(&self, n: usize) -> Sweep1d {
-        let mut cut = self.clone();
-        cut.seeds.truncate(n);
-        for reps in cut.metrics.values_mut() {
-            reps.truncate(n);
-        }
-        cut
     }
 
     /// Whether every repetition has the same seed in every cell (a study with paired seeds).
@@ -161,7 +156,18 @@ impl Sweep1d {
 
     /// The fitted P optimum of each bootstrap resample of the repetitions (stream `seed`).
     pub fn resampled_fitted_optima(&self, seed: u64) -> Vec<f64> {
-        resampled_fitted_optima(&self.values, self.polarization(), seed, RESAMPLES)
+        self.resampled_fitted_optima_of_first(self.repetitions(), seed)
+    }
+
+    /// The same for the first `n` repetitions alone, each draw computed once.
+    pub fn resampled_fitted_optima_of_first(&self, n: usize, seed: u64) -> Vec<f64> {
+        self.fitted_draws
+            .borrow_mut()
+            .entry((n, seed))
+            .or_insert_with(|| {
+                resampled_fitted_optima(&self.values, &self.polarization()[..n], seed, RESAMPLES)
+            })
+            .clone()
     }
 
     /// The P optimum of each repetition alone.
@@ -208,12 +214,12 @@ pub fn shared_repetitions(a: &Sweep1d, b: &Sweep1d) -> Option<usize> {
 pub fn shift_draws((a, a_stream): (&Sweep1d, u64), (b, b_stream): (&Sweep1d, u64)) -> ShiftDraws {
     match shared_repetitions(a, b) {
         Some(n) => {
-            let (a, b) = (a.first(n), b.first(n));
-            let b_draws = b.resampled_fitted_optima(b_stream);
+            let b_draws = b.resampled_fitted_optima_of_first(n, b_stream);
+            let a_draws = |stream| a.resampled_fitted_optima_of_first(n, stream);
             ShiftDraws {
-                draws: differences(&a.resampled_fitted_optima(b_stream), &b_draws),
+                draws: differences(&a_draws(b_stream), &b_draws),
                 paired: Some(n),
-                independent: Some(differences(&a.resampled_fitted_optima(a_stream), &b_draws)),
+                independent: Some(differences(&a_draws(a_stream), &b_draws)),
             }
         }
         None => ShiftDraws {

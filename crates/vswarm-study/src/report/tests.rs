@@ -34,6 +34,7 @@ fn sweep(
         twin: true,
         metrics,
         seeds: grid(&seed),
+        fitted_draws: Default::default(),
     }
 }
 
