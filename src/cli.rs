@@ -22,8 +22,11 @@ pub enum Command {
     /// Run the physics twin: ten Thymios in the 9 x 6 m arena driven by the onboard controller,
     /// recorded as MCAP (the main job).
     Run(RunArgs),
-    /// Compute the paper's robot metrics from a recording.
+    /// Compute the paper's robot metrics from a recording (a killed run's PATH.partial too).
     Analyze(AnalyzeArgs),
+    /// Rewrite what a killed run's recording (PATH.partial) holds, up to its last complete
+    /// chunk, as a whole MCAP file with its summary and statistics.
+    Recover(RecoverArgs),
     /// Fit each robot's camera models (Kannala-Brandt lens, cylindrical unwarped frame) to its
     /// onboard unwarp maps and write them to robot_models/calibration/.
     Calibrate(CalibrateArgs),
@@ -619,9 +622,14 @@ pub struct RunArgs {
     #[arg(long)]
     pub overlap_removal: bool,
 
-    /// Recording path (MCAP).
+    /// Recording path (MCAP). It is written as PATH.partial and renamed when the run ends; an
+    /// existing PATH is not replaced without --force.
     #[arg(long, value_name = "PATH", default_value = "run.mcap")]
     pub out: PathBuf,
+
+    /// Replace an existing recording at --out, or the PATH.partial a killed run left.
+    #[arg(long)]
+    pub force: bool,
 
     /// Scenario file (TOML): robots put down or taken out at given times.
     #[arg(long, value_name = "FILE")]
@@ -709,6 +717,20 @@ pub struct RunArgs {
 
 fn parse_avoidance_fix(text: &str) -> Result<vswarm_controller::avoidance::AvoidanceFix, String> {
     vswarm_controller::avoidance::AvoidanceFix::from_name(text)
+}
+
+#[derive(Debug, Args)]
+pub struct RecoverArgs {
+    /// The partial recording (for example run.mcap.partial).
+    pub recording: PathBuf,
+
+    /// Where the whole recording is written.
+    #[arg(long, value_name = "PATH")]
+    pub out: PathBuf,
+
+    /// Replace an existing file at --out.
+    #[arg(long)]
+    pub force: bool,
 }
 
 #[derive(Debug, Args)]

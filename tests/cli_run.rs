@@ -6,7 +6,6 @@ mod common;
 use common::{assert_refused, json, vswarm};
 use std::path::Path;
 use std::process::{Command, Stdio};
-use std::time::Duration;
 
 #[test]
 fn run_without_options_records_ten_minutes_of_ten_robots() {
@@ -317,7 +316,8 @@ fn ctrl_c_sigterm_and_sighup_finish_a_valid_shorter_recording() {
             .stderr(Stdio::piped())
             .spawn()
             .unwrap();
-        std::thread::sleep(Duration::from_millis(1500));
+        let partial = dir.path().join("long.mcap.partial");
+        assert!(common::wait_until(|| common::file_size(&partial) > 0));
         let status = Command::new("kill")
             .args([&format!("-{signal}"), &child.id().to_string()])
             .status()

@@ -8,7 +8,7 @@ use vswarm_abm::{
     Abm, AbmConfig, Boundary, Embodiment, RobotKinematics, RobotTiming, UpdateOrder, run_recorded,
 };
 use vswarm_metrics::{ClusterConfig, Dissimilarity, DistanceScale, SwarmSummary, WardInput};
-use vswarm_record::PendingFile;
+use vswarm_output::AtomicFile;
 
 use super::summary_table::write_table;
 use super::vision_params::{vision_params, write_json};
@@ -41,7 +41,7 @@ pub fn run(args: &AbmArgs) -> Result<(), CliError> {
     }
     let mut csv = match &args.out {
         Some(path) => Some(csv::Writer::from_writer(
-            PendingFile::create(path).map_err(CliError::bad_input)?,
+            AtomicFile::create(path).map_err(CliError::bad_input)?,
         )),
         None => None,
     };
@@ -143,12 +143,12 @@ fn progress_bar(steps: u64) -> ProgressBar {
     bar
 }
 
-fn write_csv_header(w: &mut csv::Writer<PendingFile>) -> Result<(), CliError> {
+fn write_csv_header(w: &mut csv::Writer<AtomicFile>) -> Result<(), CliError> {
     w.write_record(["step", "agent", "x", "y", "heading", "speed"])
         .map_err(csv_error)
 }
 
-fn write_csv_step(w: &mut csv::Writer<PendingFile>, step: u64, abm: &Abm) -> Result<(), CliError> {
+fn write_csv_step(w: &mut csv::Writer<AtomicFile>, step: u64, abm: &Abm) -> Result<(), CliError> {
     for (i, a) in abm.agents().iter().enumerate() {
         w.write_record(&[
             step.to_string(),

@@ -25,6 +25,9 @@ struct AnalyzeReport {
     /// Time points in the recording after the transient.
     available_steps: usize,
     exclude_wall_avoidance: bool,
+    /// For a partial recording (a run that did not finish): the last time read, s.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    partial_until_s: Option<f64>,
     /// Faults found in the robots' status samples over the whole recording.
     #[serde(flatten)]
     faults: FaultsJson,
@@ -66,6 +69,19 @@ fn faults_of(rec: &Recording, args: &AnalyzeArgs) -> Result<FaultsJson, CliError
 
 pub fn run(args: &AnalyzeArgs) -> Result<(), CliError> {
     let rec = Recording::read(&args.recording).map_err(|e| CliError::bad_input(e.to_string()))?;
+    if let Some(end) = &rec.partial {
+        eprintln!(
+            "warning: {} is a partial recording (its run did not finish): read up to t = {:.3} s \
+             ({} messages{}); `vswarm-twin recover` rewrites it as a whole file",
+            args.recording.display(),
+            end.last_time_s.unwrap_or(0.0),
+            end.messages,
+            end.stopped_by
+                .as_ref()
+                .map(|r| format!(", then {r}"))
+                .unwrap_or_default()
+        );
+    }
     let dimension = |key: &str| -> Result<f64, CliError> {
         rec.metadata
             .get(key)
@@ -147,6 +163,7 @@ pub fn run(args: &AnalyzeArgs) -> Result<(), CliError> {
         seed: rec.metadata.get("seed").and_then(|s| s.parse().ok()),
         available_steps: rec.poses.len() - first,
         exclude_wall_avoidance: args.exclude_wall_avoidance,
+        partial_until_s: rec.partial.as_ref().and_then(|p| p.last_time_s),
     };
     let mut out = std::io::stdout().lock();
     let result = if args.json {

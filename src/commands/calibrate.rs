@@ -5,7 +5,7 @@ use std::io::Write;
 use std::path::Path;
 
 use vswarm_camera::{UnwarpMaps, fit_calibration};
-use vswarm_record::PendingFile;
+use vswarm_output::AtomicFile;
 use vswarm_spec::RobotCalibration;
 use vswarm_spec::models::models_dir;
 
@@ -68,7 +68,7 @@ pub fn run(args: &CalibrateArgs) -> Result<(), CliError> {
             toml::to_string(calibration).map_err(|e| CliError::failed(e.to_string()))?
         );
         let path = out.join(format!("robot{}.toml", calibration.robot));
-        let mut file = PendingFile::create(&path).map_err(CliError::failed)?;
+        let mut file = AtomicFile::create(&path).map_err(CliError::failed)?;
         file.write_all(text.as_bytes())
             .map_err(|e| CliError::failed(format!("{}: {e}", path.display())))?;
         file.finish().map_err(CliError::failed)?;

@@ -11,6 +11,7 @@ use vswarm_dataset::eval::eval_dataset;
 use vswarm_dataset::{DatasetCamera, DatasetSpec, End, Progress, Split, Target, generate};
 use vswarm_spec::{load_arena, load_robot_model};
 
+use super::outputs::lock_output;
 use super::project_files::resolve;
 use super::render_rig::{load_detector_pool, robot_camera_files, robot_cameras};
 use super::vision_params::write_json;
@@ -49,8 +50,15 @@ fn bar(hidden: bool, what: &str) -> Bar {
 }
 
 /// Whether `dir` exists and holds anything.
-fn non_empty(dir: &Path) -> bool {
-    std::fs::read_dir(dir).is_ok_and(|mut entries| entries.next().is_some())
+/// What `dir` holds besides its lock file.
+fn entries_besides(dir: &Path, lock: &Path) -> Vec<std::path::PathBuf> {
+    std::fs::read_dir(dir).map_or(Vec::new(), |entries| {
+        entries
+            .flatten()
+            .map(|e| e.path())
+            .filter(|p| p != lock)
+            .collect()
+    })
 }
 
 pub fn run(args: &DatasetArgs) -> Result<(), CliError> {
@@ -66,13 +74,6 @@ pub fn run(args: &DatasetArgs) -> Result<(), CliError> {
     if out.is_file() {
         return Err(CliError::bad_input(format!(
             "--out {}: a file, expected a directory",
-            out.display()
-        )));
-    }
-    if non_empty(out) && !args.resume && !args.force {
-        return Err(CliError::bad_input(format!(
-            "--out {}: the directory is not empty; give --resume to go on with the dataset there \
-             or --force to replace it",
             out.display()
         )));
     }
@@ -92,13 +93,34 @@ pub fn run(args: &DatasetArgs) -> Result<(), CliError> {
             camera,
         })
         .collect();
-    if args.force && out.exists() {
-        std::fs::remove_dir_all(out).map_err(|e| {
-            CliError::failed(format!("--force: cannot clear {}: {e}", out.display()))
-        })?;
-    }
+    let existed = out.exists();
     std::fs::create_dir_all(out)
         .map_err(|e| CliError::bad_input(format!("--out {}: cannot create: {e}", out.display())))?;
+    let lock = lock_output(out)?;
+    let others = entries_besides(out, lock.path());
+    if !others.is_empty() && !args.resume && !args.force {
+        drop(lock);
+        if !existed {
+            let _ = std::fs::remove_dir(out);
+        }
+        return Err(CliError::bad_input(format!(
+            "--out {}: the directory is not empty; give --resume to go on with the dataset there \
+             or --force to replace it",
+            out.display()
+        )));
+    }
+    if args.force {
+        for entry in others {
+            let cleared = if entry.is_dir() {
+                std::fs::remove_dir_all(&entry)
+            } else {
+                std::fs::remove_file(&entry)
+            };
+            cleared.map_err(|e| {
+                CliError::failed(format!("--force: cannot clear {}: {e}", entry.display()))
+            })?;
+        }
+    }
 
     let stop = Arc::new(AtomicBool::new(false));
     {

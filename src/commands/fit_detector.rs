@@ -6,7 +6,7 @@ use std::path::Path;
 
 use sha2::{Digest, Sha256};
 use vswarm_eval::{DetectorSetup, FitCheck, SceneStream, check_fit, fit_detector};
-use vswarm_record::PendingFile;
+use vswarm_output::AtomicFile;
 use vswarm_render::Look;
 use vswarm_spec::{Provenance, load_fitted_perception};
 
@@ -67,7 +67,7 @@ pub fn fit(args: &FitDetectorArgs) -> Result<(), CliError> {
         args.out.display(),
         toml::to_string(&fitted).map_err(|e| CliError::failed(e.to_string()))?
     );
-    let mut file = PendingFile::create(&args.out).map_err(CliError::bad_input)?;
+    let mut file = AtomicFile::create(&args.out).map_err(CliError::bad_input)?;
     file.write_all(text.as_bytes())
         .map_err(|e| CliError::failed(format!("{}: {e}", args.out.display())))?;
     file.finish().map_err(CliError::failed)?;

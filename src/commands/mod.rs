@@ -8,7 +8,9 @@ mod dataset;
 mod detector_agreement;
 mod fault_report;
 mod fit_detector;
+mod outputs;
 mod project_files;
+mod recover;
 mod render_rig;
 mod run;
 mod sil;
@@ -27,6 +29,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Command::Abm(args) => abm::run(&args),
         Command::Run(args) => run::run(&args),
         Command::Analyze(args) => analyze::run(&args),
+        Command::Recover(args) => recover::run(&args),
         Command::Calibrate(args) => calibrate::run(&args),
         Command::VisionEval(args) => vision_eval::run(&args),
         Command::DetectorAgreement(args) => detector_agreement::run(&args),

@@ -8,7 +8,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 use serde::Serialize;
 use vswarm_controller::VisionParams;
 use vswarm_metrics::SwarmSummary;
-use vswarm_record::{Compression, McapRecorder, RunMetadata};
+use vswarm_record::{Compression, McapRecorder, RecordingOptions, RunMetadata};
 use vswarm_sim::{
     NoObserver, Observer, RemoteBrains, SimConfig, Simulation, StartConfig, VisionSource,
 };
@@ -163,10 +163,14 @@ pub fn run_with(
             .map(|_| McapRecorder::unrecorded(metadata).with_frame_rate(args.frame_record_hz))
     } else {
         Some(
-            McapRecorder::create_with_compression(
+            McapRecorder::create_with_options(
                 &args.out,
                 metadata,
-                compression(args.compression),
+                RecordingOptions {
+                    compression: compression(args.compression),
+                    replace_existing: args.force,
+                    ..RecordingOptions::default()
+                },
             )
             .map_err(|e| CliError::bad_input(e.to_string()))?
             .with_frame_rate(args.frame_record_hz),
@@ -224,12 +228,6 @@ pub fn run_with(
     });
     let wall_s = started.elapsed().as_secs_f64();
     progress.finish_and_clear();
-    if let Some(failure) = sim.failure() {
-        // The recording is dropped unfinished: nothing is left behind.
-        return Err(CliError::failed(format!("run stopped: {failure}")));
-    }
-    let interrupted = !sim.finished();
-
     let recording = match recorder {
         Some(r) => r
             .finish()
@@ -237,6 +235,17 @@ pub fn run_with(
             .map(|path| path.display().to_string()),
         None => None,
     };
+    if let Some(failure) = sim.failure() {
+        let kept = recording
+            .map(|path| format!("; the recording up to then is {path}"))
+            .unwrap_or_default();
+        return Err(CliError::failed(format!(
+            "run stopped at t = {:.1} s: {failure}{kept}",
+            sim.time()
+        )));
+    }
+    let interrupted = !sim.finished();
+
     let transient = args.transient.unwrap_or(sim.time() / 2.0);
     let summary = sim.summary(transient);
     let report = RunReport {

@@ -15,6 +15,7 @@ use vswarm_study::{
     ModelKind, RunRow, RunStore, Study, SweepEnd, SweepOptions, SweepProgress, plot, report, sweep,
 };
 
+use super::outputs::lock_output;
 use super::project_files::resolve;
 use super::render_rig::render_rig;
 use crate::cli::{
@@ -162,7 +163,7 @@ pub fn run(args: &SweepArgs) -> Result<(), CliError> {
         return Ok(());
     }
 
-    let (runs, store) = match (args.shard, &args.shard_dir) {
+    let (runs, store, _lock) = match (args.shard, &args.shard_dir) {
         (Some(shard), Some(dir)) => {
             let manifest = read_manifest(dir).map_err(CliError::bad_input)?;
             let shard = shard as usize;
@@ -174,16 +175,22 @@ pub fn run(args: &SweepArgs) -> Result<(), CliError> {
                 )));
             }
             let store = shard_store(dir, shard).map_err(CliError::bad_input)?;
+            let lock = lock_output(store.dir())?;
             manifest.apply(&mut study);
-            (shard_runs(&study.runs(), shard, manifest.shards), store)
+            (
+                shard_runs(&study.runs(), shard, manifest.shards),
+                store,
+                lock,
+            )
         }
         _ => {
             let out = args.out.clone().unwrap_or_else(|| default_out(&study));
             let store = RunStore::open(&out).map_err(CliError::bad_input)?;
+            let lock = lock_output(&out)?;
             if args.force {
                 store.clear().map_err(CliError::failed)?;
             }
-            (runs, store)
+            (runs, store, lock)
         }
     };
 
@@ -329,6 +336,7 @@ fn run_collect(args: &CollectArgs) -> Result<(), CliError> {
     let out = args.out.clone().unwrap_or_else(|| args.dir.clone());
     std::fs::create_dir_all(&out)
         .map_err(|e| CliError::bad_input(format!("output directory {}: {e}", out.display())))?;
+    let _lock = lock_output(&out)?;
     write_outputs(&study, &rows, &out)?;
     println!(
         "{}: {} runs from {} shards; {}/results.csv, results.parquet, aggregate.csv, plots/",

@@ -52,7 +52,9 @@ pub fn assert_refused_output(o: &Output, what: &str, needle: &str, dir: &Path, e
     let left: Vec<String> = std::fs::read_dir(dir)
         .unwrap()
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .filter(|n| n.ends_with(extension) || n.starts_with(".vswarm-partial"))
+        .filter(|n| {
+            n.ends_with(extension) || n.ends_with(".partial") || n.starts_with(".vswarm-partial")
+        })
         .collect();
     assert!(left.is_empty(), "{what} left {left:?}");
 }
@@ -75,6 +77,24 @@ pub fn json_files(dir: &Path) -> usize {
             .filter(|e| e.file_name().to_string_lossy().ends_with(".json"))
             .count()
     })
+}
+
+/// Waits (polling every few milliseconds, for up to two minutes) until `condition` holds;
+/// returns whether it did.
+pub fn wait_until(mut condition: impl FnMut() -> bool) -> bool {
+    let start = Instant::now();
+    while !condition() {
+        if start.elapsed() > Duration::from_secs(120) {
+            return false;
+        }
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    true
+}
+
+/// The size of the file at `path`, 0 if there is none.
+pub fn file_size(path: &Path) -> u64 {
+    std::fs::metadata(path).map_or(0, |m| m.len())
 }
 
 /// Starts the binary with `args` in `dir`, kills it (SIGKILL) as soon as `watched` holds

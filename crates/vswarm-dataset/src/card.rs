@@ -7,8 +7,8 @@ use std::path::Path;
 use plotters::prelude::*;
 
 use crate::frames::{CLASSES, FrameRecord, Split};
-use crate::generate::write_atomically;
 use crate::spec::{DatasetSpec, Variant};
+use vswarm_output::write_atomically;
 
 /// Writes `README.md` and `card/*.png` into `dir`.
 pub fn write_card(spec: &DatasetSpec, dir: &Path, records: &[FrameRecord]) -> Result<(), String> {

@@ -10,8 +10,8 @@ use vswarm_detector::DetectorPool;
 use crate::coco::CocoFile;
 use crate::cocoeval::{AREAS, Detection, GroundTruth, evaluate};
 use crate::frames::Split;
-use crate::generate::write_atomically;
 use crate::spec::Variant;
+use vswarm_output::write_atomically;
 
 /// Distance bands of the report, m.
 pub const BANDS_M: [(f64, f64); 4] = [(0.0, 1.0), (1.0, 2.0), (2.0, 4.0), (4.0, f64::INFINITY)];

@@ -2,10 +2,10 @@
 //! (`frames/NNNNNN.json`, written last), so that an interrupted generation resumes; then the
 //! exports and the card from the records.
 
-use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicBool, Ordering};
+use vswarm_output::write_atomically;
 
 use image::codecs::png::{CompressionType, FilterType, PngEncoder};
 use image::{ImageEncoder, RgbImage};
@@ -57,19 +57,6 @@ pub fn png_bytes(image: &RgbImage) -> Result<Vec<u8>, String> {
         )
         .map_err(|e| e.to_string())?;
     Ok(out)
-}
-
-/// Writes `bytes` to `path` through a temporary sibling, so that the file is whole or absent.
-pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), String> {
-    let fail = |e: std::io::Error| format!("{}: {e}", path.display());
-    let parent = path.parent().unwrap_or(Path::new("."));
-    let mut file = tempfile::Builder::new()
-        .prefix(".vswarm-partial-")
-        .tempfile_in(parent)
-        .map_err(fail)?;
-    file.write_all(bytes).map_err(fail)?;
-    file.persist(path).map_err(|e| fail(e.error))?;
-    Ok(())
 }
 
 fn record_path(dir: &Path, scene: u64) -> PathBuf {

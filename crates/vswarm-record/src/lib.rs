@@ -4,15 +4,18 @@
 //! `PosesInFrame`, the twin's motion capture), a `SceneUpdate` with the arena and robot shapes for
 //! Foxglove's 3D panel, and per robot its sensors, actuators and controller state (`/robotN/status`)
 //! and each camera cycle's boxes and visual field (`/robotN/vision`) as JSON with a JSON schema.
-//! The run's configuration, seed and program version are MCAP metadata. Files appear only when
-//! complete: they are written beside their final path and renamed at the end.
+//! The run's configuration, seed and program version are MCAP metadata, written first.
+//!
+//! A recording is written as `OUT.partial` and renamed to `OUT` when the run ends. Its chunks
+//! close every simulated second, so a run that is killed leaves a partial file whose complete
+//! chunks [`recover`] turns into a whole recording and [`Recording::read`] reads as it is.
 
 mod events;
 mod frames;
 mod live;
 mod messages;
-mod pending_file;
 mod reader;
+mod salvage;
 mod scene;
 mod writer;
 
@@ -22,9 +25,9 @@ pub use live::LiveServer;
 pub use messages::{
     AvoidanceMessage, FaultMessage, LogMessage, StatusMessage, SwarmMessage, VisionMessage,
 };
-pub use pending_file::PendingFile;
 pub use reader::{PoseFrame, ReadError, Recording};
-pub use writer::{Compression, McapRecorder, RecordError, RunMetadata};
+pub use salvage::{Recovery, ScanEnd, recover};
+pub use writer::{Compression, McapRecorder, RecordError, RecordingOptions, RunMetadata};
 
 /// Topic of the robots' ground-truth transforms.
 pub const TF_TOPIC: &str = "/tf";

@@ -1,6 +1,6 @@
 //! Reading a recording back.
 
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, HashMap};
 use std::fmt;
 use std::path::Path;
 
@@ -8,8 +8,11 @@ use foxglove::Decode;
 use foxglove::messages::FrameTransforms;
 use vswarm_physics::Pose2;
 
+use mcap::records::Record;
+
 use crate::events::FaultEventMessage;
 use crate::messages::{AvoidanceMessage, FaultMessage, LogMessage, StatusMessage, VisionMessage};
+use crate::salvage::{ScanEnd, scan};
 use crate::scene::heading_of;
 use crate::{AVOIDANCE_TOPIC, FAULT_EVENTS_TOPIC, FAULTS_TOPIC, RUN_METADATA, TF_TOPIC};
 
@@ -53,6 +56,8 @@ pub struct Recording {
     pub logs: BTreeMap<usize, Vec<LogMessage>>,
     /// Behavioural faults found and ended during the run, in time order.
     pub fault_events: Vec<FaultEventMessage>,
+    /// For a file whose run did not finish: where the readable part ended.
+    pub partial: Option<ScanEnd>,
 }
 
 fn robot_of(topic: &str, suffix: &str) -> Option<usize> {
@@ -71,59 +76,39 @@ impl Recording {
         Self::from_bytes(&bytes).map_err(|e| ReadError(format!("{}: {}", path.display(), e.0)))
     }
 
-    /// Decodes a recording held in memory.
+    /// Decodes a recording held in memory. A file whose run never finished is read up to its
+    /// last complete chunk, and [`partial`](Self::partial) says where that was.
     pub fn from_bytes(bytes: &[u8]) -> Result<Self, ReadError> {
-        let bad = |e: &dyn fmt::Display| ReadError(format!("not a valid MCAP recording: {e}"));
         let mut rec = Recording::default();
-        if let Some(summary) = mcap::Summary::read(bytes).map_err(|e| bad(&e))? {
-            for index in &summary.metadata_indexes {
-                if index.name == RUN_METADATA {
-                    let m = mcap::read::metadata(bytes, index).map_err(|e| bad(&e))?;
-                    rec.metadata = m.metadata;
+        let mut topics: HashMap<u16, String> = HashMap::new();
+        let end = scan(bytes, |record| {
+            match record {
+                Record::Channel(c) => {
+                    topics.insert(c.id, c.topic.clone());
                 }
+                Record::Metadata(m) if m.name == RUN_METADATA => {
+                    rec.metadata = m.metadata.clone();
+                }
+                Record::Message { header, data } => {
+                    let topic = topics.get(&header.channel_id).ok_or_else(|| {
+                        format!(
+                            "message on channel {} before the channel",
+                            header.channel_id
+                        )
+                    })?;
+                    rec.take(topic, header.log_time, data)?;
+                }
+                _ => {}
             }
-        }
-        for message in mcap::MessageStream::new(bytes).map_err(|e| bad(&e))? {
-            let message = message.map_err(|e| bad(&e))?;
-            let topic = message.channel.topic.as_str();
-            *rec.topic_counts.entry(topic.to_string()).or_default() += 1;
-            let time = message.log_time as f64 / 1e9;
-            if topic == TF_TOPIC {
-                let tf = FrameTransforms::decode(message.data.as_ref()).map_err(|e| bad(&e))?;
-                let robots = tf
-                    .transforms
-                    .iter()
-                    .filter_map(|t| {
-                        let id = t.child_frame_id.strip_prefix("robot")?.parse().ok()?;
-                        let p = t.translation?;
-                        let q = t.rotation?;
-                        Some((id, Pose2::new(p.x, p.y, heading_of(&q))))
-                    })
-                    .collect();
-                rec.poses.push(PoseFrame { time, robots });
-            } else if topic == AVOIDANCE_TOPIC {
-                let a: AvoidanceMessage =
-                    serde_json::from_slice(&message.data).map_err(|e| bad(&e))?;
-                rec.avoidance.push(a);
-            } else if let Some(id) = robot_of(topic, "/status") {
-                let s: StatusMessage =
-                    serde_json::from_slice(&message.data).map_err(|e| bad(&e))?;
-                rec.status.entry(id).or_default().push(s);
-            } else if topic == FAULT_EVENTS_TOPIC {
-                let f: FaultEventMessage =
-                    serde_json::from_slice(&message.data).map_err(|e| bad(&e))?;
-                rec.fault_events.push(f);
-            } else if topic == FAULTS_TOPIC {
-                let f: FaultMessage = serde_json::from_slice(&message.data).map_err(|e| bad(&e))?;
-                rec.faults.push(f);
-            } else if let Some(id) = robot_of(topic, "/log") {
-                let l: LogMessage = serde_json::from_slice(&message.data).map_err(|e| bad(&e))?;
-                rec.logs.entry(id).or_default().push(l);
-            } else if let Some(id) = robot_of(topic, "/vision") {
-                let v: VisionMessage =
-                    serde_json::from_slice(&message.data).map_err(|e| bad(&e))?;
-                rec.vision.entry(id).or_default().push(v);
-            }
+            Ok(())
+        })
+        .map_err(|e| ReadError(format!("not a valid MCAP recording: {e}")))?;
+        if !end.complete {
+            // A chunk closed by size may split a sample: keep the samples that are whole.
+            let whole = rec.poses.len().min(rec.avoidance.len());
+            rec.poses.truncate(whole);
+            rec.avoidance.truncate(whole);
+            rec.partial = Some(end);
         }
         if rec.poses.is_empty() {
             return Err(ReadError(format!(
@@ -131,5 +116,45 @@ impl Recording {
             )));
         }
         Ok(rec)
+    }
+
+    /// Decodes one message of `topic` logged at `log_time` ns.
+    fn take(&mut self, topic: &str, log_time: u64, data: &[u8]) -> Result<(), String> {
+        let bad = |e: &dyn fmt::Display| format!("{topic} at {log_time} ns: {e}");
+        *self.topic_counts.entry(topic.to_string()).or_default() += 1;
+        let time = log_time as f64 / 1e9;
+        if topic == TF_TOPIC {
+            let tf = FrameTransforms::decode(data).map_err(|e| bad(&e))?;
+            let robots = tf
+                .transforms
+                .iter()
+                .filter_map(|t| {
+                    let id = t.child_frame_id.strip_prefix("robot")?.parse().ok()?;
+                    let p = t.translation?;
+                    let q = t.rotation?;
+                    Some((id, Pose2::new(p.x, p.y, heading_of(&q))))
+                })
+                .collect();
+            self.poses.push(PoseFrame { time, robots });
+        } else if topic == AVOIDANCE_TOPIC {
+            self.avoidance
+                .push(serde_json::from_slice(data).map_err(|e| bad(&e))?);
+        } else if let Some(id) = robot_of(topic, "/status") {
+            let s: StatusMessage = serde_json::from_slice(data).map_err(|e| bad(&e))?;
+            self.status.entry(id).or_default().push(s);
+        } else if topic == FAULT_EVENTS_TOPIC {
+            self.fault_events
+                .push(serde_json::from_slice(data).map_err(|e| bad(&e))?);
+        } else if topic == FAULTS_TOPIC {
+            self.faults
+                .push(serde_json::from_slice(data).map_err(|e| bad(&e))?);
+        } else if let Some(id) = robot_of(topic, "/log") {
+            let l: LogMessage = serde_json::from_slice(data).map_err(|e| bad(&e))?;
+            self.logs.entry(id).or_default().push(l);
+        } else if let Some(id) = robot_of(topic, "/vision") {
+            let v: VisionMessage = serde_json::from_slice(data).map_err(|e| bad(&e))?;
+            self.vision.entry(id).or_default().push(v);
+        }
+        Ok(())
     }
 }

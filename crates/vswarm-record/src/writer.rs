@@ -15,6 +15,7 @@ use foxglove::{
 };
 use vswarm_controller::PixelBox;
 use vswarm_faults::{FaultEvent, precision};
+use vswarm_output::PartialFile;
 use vswarm_sim::{
     AvoidanceCause, FrameSample, Observer, PoseSample, RobotStatus, Simulation, VisionSample,
 };
@@ -26,7 +27,6 @@ use crate::messages::{
     AVOIDANCE_SCHEMA, AvoidanceMessage, FAULT_SCHEMA, FaultMessage, LOG_SCHEMA, LogMessage,
     STATUS_SCHEMA, SWARM_SCHEMA, StatusMessage, SwarmMessage, VISION_SCHEMA, VisionMessage,
 };
-use crate::pending_file::PendingFile;
 use crate::scene;
 use crate::{
     AVOIDANCE_TOPIC, EVENT_MARKERS_TOPIC, EVENTS_TOPIC, FAULT_EVENTS_TOPIC, FAULTS_TOPIC,
@@ -41,7 +41,6 @@ pub struct RunMetadata {
     pub entries: BTreeMap<String, String>,
 }
 
-/// A recording that could not be written.
 /// How the recording's chunks are compressed.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Compression {
@@ -54,6 +53,34 @@ pub enum Compression {
     Zstd,
 }
 
+/// How a recording file is written.
+#[derive(Clone, Copy, Debug)]
+pub struct RecordingOptions {
+    /// Chunk compression.
+    pub compression: Compression,
+    /// Replace an existing `OUT`, or a killed run's `OUT.partial`, instead of refusing.
+    pub replace_existing: bool,
+    /// Simulated seconds after which the open chunk is closed (a killed run loses at most this
+    /// much); `None` closes chunks by size only (1 MiB uncompressed, about 10 simulated seconds
+    /// of the default run).
+    pub chunk_interval_s: Option<f64>,
+}
+
+/// The default chunk interval: one simulated second. Its cost on the default run is in
+/// docs/benchmarks.md (`twin_hour`).
+pub const CHUNK_INTERVAL_S: f64 = 1.0;
+
+impl Default for RecordingOptions {
+    fn default() -> Self {
+        Self {
+            compression: Compression::default(),
+            replace_existing: false,
+            chunk_interval_s: Some(CHUNK_INTERVAL_S),
+        }
+    }
+}
+
+/// A recording that could not be written.
 #[derive(Debug)]
 pub struct RecordError(pub String);
 
@@ -83,7 +110,10 @@ struct RobotChannels {
 pub struct McapRecorder {
     context: Arc<Context>,
     /// The recording and its final path; `None` when the run is only served live.
-    file: Option<(McapWriterHandle<PendingFile>, PathBuf)>,
+    file: Option<(McapWriterHandle<PartialFile>, PathBuf)>,
+    /// Simulated time at which the open chunk is closed, s, and the interval.
+    next_chunk_close: f64,
+    chunk_interval_s: f64,
     live: Option<LiveServer>,
     /// The whole scene as it stands, for clients that subscribe late.
     live_scene: Option<SceneUpdate>,
@@ -100,6 +130,8 @@ pub struct McapRecorder {
     metadata: RunMetadata,
     error: Option<String>,
     messages: u64,
+    /// Pose samples recorded: a recording without any holds nothing worth keeping.
+    samples: u64,
     frame_size: (f64, f64),
     /// Seconds between recorded camera frames of one robot; `None` records none.
     frame_interval: Option<f64>,
@@ -139,35 +171,39 @@ fn nanos(time: f64) -> u64 {
 }
 
 impl McapRecorder {
-    /// Opens the temporary file beside `path`; the directory must exist.
+    /// Opens `path.partial` with the default options: refused when `path` exists.
     pub fn create(path: &Path, metadata: RunMetadata) -> Result<Self, RecordError> {
-        Self::create_with_compression(path, metadata, Compression::default())
+        Self::create_with_options(path, metadata, RecordingOptions::default())
     }
 
-    /// [`create`](Self::create) with the given chunk compression.
-    pub fn create_with_compression(
+    /// [`create`](Self::create) with the given options.
+    pub fn create_with_options(
         path: &Path,
         metadata: RunMetadata,
-        compression: Compression,
+        options: RecordingOptions,
     ) -> Result<Self, RecordError> {
-        let file = PendingFile::create(path).map_err(RecordError)?;
+        let file = PartialFile::create(path, options.replace_existing).map_err(RecordError)?;
         let context = Context::new();
         let mut recorder = Self::on_context(context.clone(), metadata);
-        let compression = match compression {
+        let compression = match options.compression {
             Compression::None => None,
             Compression::Lz4 => Some(McapCompression::Lz4),
             Compression::Zstd => Some(McapCompression::Zstd),
         };
         // Single-threaded compression: the same bytes on every machine, whatever its core count.
-        let options = McapWriteOptions::default()
+        let mcap_options = McapWriteOptions::default()
             .compression(compression)
             .compression_level(1)
             .compression_threads(0);
-        let writer = McapWriter::with_options(options)
+        let writer = McapWriter::with_options(mcap_options)
             .context(&context)
             .create(file)
             .map_err(|e| RecordError(format!("output {}: {e}", path.display())))?;
         recorder.file = Some((writer, path.to_path_buf()));
+        if let Some(interval) = options.chunk_interval_s.filter(|&i| i > 0.0) {
+            recorder.chunk_interval_s = interval;
+            recorder.next_chunk_close = interval;
+        }
         Ok(recorder)
     }
 
@@ -215,12 +251,15 @@ impl McapRecorder {
             scene: ChannelBuilder::new(SCENE_TOPIC).context(&context).build(),
             context,
             file: None,
+            next_chunk_close: f64::INFINITY,
+            chunk_interval_s: f64::INFINITY,
             live: None,
             live_scene: None,
             robots: Vec::new(),
             metadata,
             error: None,
             messages: 0,
+            samples: 0,
             frame_size: (1.0, 1.0),
             frame_interval: None,
             json_buffer: Vec::new(),
@@ -302,16 +341,37 @@ impl McapRecorder {
         if let Some(live) = self.live.take() {
             live.stop();
         }
-        if let Some(e) = self.error.take() {
-            return Err(RecordError(e));
-        }
         let Some((writer, path)) = self.file.take() else {
-            return Ok(None);
+            return self.error.take().map_or(Ok(None), |e| Err(RecordError(e)));
         };
-        let file = writer
-            .close()
-            .map_err(|e| RecordError(format!("writing {}: {e}", path.display())))?;
+        let closed = writer.close();
+        let kept = |e: &dyn fmt::Display| {
+            RecordError(format!(
+                "writing {}: {e}; what was written is kept in {}",
+                path.display(),
+                vswarm_output::partial_path(&path).display()
+            ))
+        };
+        if let Some(e) = self.error.take() {
+            return Err(kept(&e));
+        }
+        let file = closed.map_err(|e| kept(&e))?;
         file.finish().map(Some).map_err(RecordError)
+    }
+
+    /// Closes the open chunk once a simulated second has passed, so that a killed run's
+    /// partial file keeps all but its last second.
+    fn close_chunk_if_due(&mut self, time: f64) {
+        if time < self.next_chunk_close {
+            return;
+        }
+        let interval = self.chunk_interval_s;
+        self.next_chunk_close = ((time / interval).floor() + 1.0) * interval;
+        if let Some((w, _)) = &self.file
+            && let Err(e) = w.flush()
+        {
+            self.error.get_or_insert(format!("closing a chunk: {e}"));
+        }
     }
 
     /// Whether nothing would take a message: no file and no live client (an unwatched live run
@@ -333,6 +393,19 @@ impl McapRecorder {
                 },
                 Some(sink),
             );
+        }
+    }
+}
+
+/// A recorder dropped unfinished (a run abandoned on an error, a panic) leaves its `OUT.partial`
+/// for `recover` once it holds a pose sample, and removes it while it holds none.
+impl Drop for McapRecorder {
+    fn drop(&mut self) {
+        if let Some((writer, _)) = self.file.take()
+            && let Ok(file) = writer.close()
+            && self.samples == 0
+        {
+            file.discard();
         }
     }
 }
@@ -398,6 +471,7 @@ impl Observer for McapRecorder {
         );
         self.poses.log_with_time(&scene::poses(sample.robots, t), t);
         self.messages += 2;
+        self.samples += 1;
         let avoidance = AvoidanceMessage {
             time: sample.time,
             robots: sample.robots.iter().map(|(id, _)| *id).collect(),
@@ -417,6 +491,7 @@ impl Observer for McapRecorder {
         };
         let channel = self.swarm.clone();
         self.log_json(&channel, sample.time, &swarm);
+        self.close_chunk_if_due(sample.time);
     }
 
     fn status(&mut self, s: &RobotStatus) {

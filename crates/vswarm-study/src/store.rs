@@ -2,7 +2,6 @@
 //! where it stopped and Slurm array tasks can each write their own.
 
 use std::collections::BTreeMap;
-use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
@@ -158,17 +157,8 @@ impl RunStore {
     /// run file is either whole or absent.
     pub fn put(&self, run: &RunSpec, row: &RunRow) -> Result<(), String> {
         let path = self.path_of(&run.key());
-        let mut file = tempfile::Builder::new()
-            .prefix(".vswarm-partial-")
-            .tempfile_in(self.dir.join("runs"))
-            .map_err(|e| format!("{}: {e}", path.display()))?;
         let text = serde_json::to_string_pretty(row).expect("rows serialise");
-        file.write_all(text.as_bytes())
-            .and_then(|()| file.as_file().sync_all())
-            .map_err(|e| format!("{}: {e}", path.display()))?;
-        file.persist(&path)
-            .map_err(|e| format!("{}: {e}", path.display()))?;
-        Ok(())
+        vswarm_output::write_atomically(&path, text.as_bytes())
     }
 
     /// Removes every stored run (for `--force`).

@@ -3,6 +3,7 @@
 
 use std::path::Path;
 use std::sync::Arc;
+use vswarm_output::AtomicFile;
 
 use parquet::basic::{ConvertedType, Repetition, Type as PhysicalType};
 use parquet::data_type::{ByteArray, ByteArrayType, DoubleType, Int64Type};
@@ -187,9 +188,7 @@ impl Table {
     /// Writes the table as CSV with a header row.
     pub fn write_csv(&self, path: &Path) -> Result<(), String> {
         let fail = |e: String| format!("{}: {e}", path.display());
-        let file =
-            tempfile::NamedTempFile::new_in(parent(path)).map_err(|e| fail(e.to_string()))?;
-        let mut writer = csv::Writer::from_writer(file);
+        let mut writer = csv::Writer::from_writer(AtomicFile::create(path)?);
         writer
             .write_record(self.columns.iter().map(|(n, _)| n))
             .map_err(|e| fail(e.to_string()))?;
@@ -199,8 +198,7 @@ impl Table {
                 .map_err(|e| fail(e.to_string()))?;
         }
         let file = writer.into_inner().map_err(|e| fail(e.to_string()))?;
-        file.persist(path).map_err(|e| fail(e.to_string()))?;
-        Ok(())
+        file.finish().map(|_| ())
     }
 
     /// Writes the table as one Parquet row group: numbers as DOUBLE, counts as unsigned INT64,
@@ -228,12 +226,10 @@ impl Table {
             .with_fields(fields)
             .build()
             .map_err(|e| fail(e.to_string()))?;
-        let file =
-            tempfile::NamedTempFile::new_in(parent(path)).map_err(|e| fail(e.to_string()))?;
-        let handle = file.reopen().map_err(|e| fail(e.to_string()))?;
-        let write = || -> parquet::errors::Result<()> {
+        let file = AtomicFile::create(path)?;
+        let write = || -> parquet::errors::Result<AtomicFile> {
             let properties = Arc::new(WriterProperties::builder().build());
-            let mut writer = SerializedFileWriter::new(handle, Arc::new(schema), properties)?;
+            let mut writer = SerializedFileWriter::new(file, Arc::new(schema), properties)?;
             let mut group = writer.next_row_group()?;
             let mut index = 0;
             while let Some(mut column) = group.next_column()? {
@@ -257,12 +253,10 @@ impl Table {
                 index += 1;
             }
             group.close()?;
-            writer.close()?;
-            Ok(())
+            writer.into_inner()
         };
-        write().map_err(|e| fail(e.to_string()))?;
-        file.persist(path).map_err(|e| fail(e.to_string()))?;
-        Ok(())
+        let file = write().map_err(|e| fail(e.to_string()))?;
+        file.finish().map(|_| ())
     }
 }
 
@@ -304,24 +298,9 @@ impl Column {
     }
 }
 
-/// Writes `text` to `path` through a temporary file beside it, so that no half-written file is
-/// left behind.
+/// Writes `text` to `path` whole, or not at all.
 pub(crate) fn write_atomically(path: &Path, text: &str) -> Result<(), String> {
-    use std::io::Write as _;
-    let fail = |e: String| format!("{}: {e}", path.display());
-    let mut file =
-        tempfile::NamedTempFile::new_in(parent(path)).map_err(|e| fail(e.to_string()))?;
-    file.write_all(text.as_bytes())
-        .map_err(|e| fail(e.to_string()))?;
-    file.persist(path).map_err(|e| fail(e.to_string()))?;
-    Ok(())
-}
-
-fn parent(path: &Path) -> &Path {
-    match path.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p,
-        _ => Path::new("."),
-    }
+    vswarm_output::write_atomically(path, text.as_bytes())
 }
 
 /// Swept parameters (from each row) then fixed ones (the same in every row).

@@ -1,0 +1,191 @@
+//! What a recording holds up to its last complete record, for a file whose run never finished
+//! (killed, out of memory, power lost): its complete chunks, read in order, and a whole MCAP
+//! written from them.
+
+use std::collections::{BTreeSet, HashMap, HashSet};
+use std::io::{Seek, Write};
+use std::path::Path;
+
+use mcap::read::{ChunkReader, LinearReader, Options};
+use mcap::records::Record;
+use vswarm_output::AtomicFile;
+
+use crate::RecordError;
+
+/// Where a scan of a recording ended.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ScanEnd {
+    /// Messages read.
+    pub messages: u64,
+    /// The latest message time read, s.
+    pub last_time_s: Option<f64>,
+    /// Whether the file ended as a finished recording does (its data end record was read).
+    pub complete: bool,
+    /// Why the scan stopped before the end, when it did: the truncated or damaged record.
+    pub stopped_by: Option<String>,
+}
+
+/// Reads `bytes` record by record, chunks unpacked, handing each schema, channel, message,
+/// metadata and attachment record to `visit`, and stops at the data end record or at the first
+/// record that is cut off or damaged. An error from `visit` ends the scan with that error.
+pub(crate) fn scan(
+    bytes: &[u8],
+    mut visit: impl FnMut(&Record<'_>) -> Result<(), String>,
+) -> Result<ScanEnd, String> {
+    let mut end = ScanEnd {
+        messages: 0,
+        last_time_s: None,
+        complete: false,
+        stopped_by: None,
+    };
+    let mut last_ns: Option<u64> = None;
+    let mut take = |record: &Record<'_>, end: &mut ScanEnd| -> Result<(), String> {
+        if let Record::Message { header, .. } = record {
+            end.messages += 1;
+            last_ns = Some(last_ns.map_or(header.log_time, |t| t.max(header.log_time)));
+        }
+        visit(record)
+    };
+    let records = LinearReader::new_with_options(bytes, Options::IgnoreEndMagic.into())
+        .map_err(|e| format!("not an MCAP file: {e}"))?;
+    for record in records {
+        let record = match record {
+            Ok(r) => r,
+            Err(e) => {
+                end.stopped_by = Some(e.to_string());
+                break;
+            }
+        };
+        match record {
+            Record::Chunk { header, data } => {
+                // A chunk is taken whole or not at all: its records are checked before any is
+                // handed on.
+                let inner: Result<Vec<_>, _> = ChunkReader::new(header, &data)
+                    .and_then(|r| r.collect::<Result<Vec<_>, _>>())
+                    .map(|v| v.into_iter().map(Record::into_owned).collect::<Vec<_>>());
+                match inner {
+                    Ok(records) => {
+                        for r in &records {
+                            take(r, &mut end)?;
+                        }
+                    }
+                    Err(e) => {
+                        end.stopped_by = Some(format!("damaged chunk: {e}"));
+                        break;
+                    }
+                }
+            }
+            Record::DataEnd(_) | Record::Footer(_) => {
+                end.complete = true;
+                break;
+            }
+            Record::Schema { .. }
+            | Record::Channel(_)
+            | Record::Message { .. }
+            | Record::Metadata(_)
+            | Record::Attachment { .. } => take(&record, &mut end)?,
+            _ => {}
+        }
+    }
+    end.last_time_s = last_ns.map(|t| t as f64 / 1e9);
+    Ok(end)
+}
+
+/// What [`recover`] wrote.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Recovery {
+    /// Where the scan of the input ended.
+    pub end: ScanEnd,
+    /// Topics of the messages recovered.
+    pub topics: BTreeSet<String>,
+}
+
+/// Rewrites the readable part of the recording at `input` as a whole MCAP at `output` (chunked,
+/// LZ4, with its summary and statistics). Refused when `output` exists, unless `replace`; the
+/// output appears only when complete.
+pub fn recover(input: &Path, output: &Path, replace: bool) -> Result<Recovery, RecordError> {
+    let bytes = std::fs::read(input)
+        .map_err(|e| RecordError(format!("{}: cannot read: {e}", input.display())))?;
+    if output.exists() && !replace {
+        return Err(RecordError(format!(
+            "output {} already exists; choose another path or pass --force to replace it",
+            output.display()
+        )));
+    }
+    let file = AtomicFile::create(output).map_err(RecordError)?;
+    let options = mcap::WriteOptions::new()
+        .compression(Some(mcap::Compression::Lz4))
+        .compression_level(1)
+        .compression_threads(0)
+        .library(format!("vswarm-twin {} recover", env!("CARGO_PKG_VERSION")));
+    let mut writer = mcap::Writer::with_options(file, options)
+        .map_err(|e| RecordError(format!("output {}: {e}", output.display())))?;
+    let mut rewrite = Rewrite::default();
+    let end = scan(&bytes, |record| rewrite.take(&mut writer, record))
+        .map_err(|e| RecordError(format!("{}: {e}", input.display())))?;
+    let write_fail =
+        |e: &dyn std::fmt::Display| RecordError(format!("writing {}: {e}", output.display()));
+    writer.finish().map_err(|e| write_fail(&e))?;
+    writer.into_inner().finish().map_err(RecordError)?;
+    let topics = rewrite
+        .used_channels
+        .iter()
+        .filter_map(|id| rewrite.channel_topics.get(id).cloned())
+        .collect();
+    Ok(Recovery { end, topics })
+}
+
+/// Schemas and channels already written, so that their repeats in later chunks are not.
+#[derive(Default)]
+struct Rewrite {
+    schemas: HashSet<u16>,
+    channels: HashSet<u16>,
+    /// Channels that carried a message.
+    used_channels: HashSet<u16>,
+    channel_topics: HashMap<u16, String>,
+}
+
+impl Rewrite {
+    fn take<W: Write + Seek>(
+        &mut self,
+        writer: &mut mcap::Writer<W>,
+        record: &Record<'_>,
+    ) -> Result<(), String> {
+        let fail = |e: mcap::McapError| format!("rewriting: {e}");
+        match record {
+            Record::Schema { header, data } if self.schemas.insert(header.id) => {
+                writer
+                    .add_schema_with_id(header.id, &header.name, &header.encoding, data)
+                    .map_err(fail)?;
+            }
+            Record::Channel(c) if self.channels.insert(c.id) => {
+                writer
+                    .add_channel_with_id(
+                        c.id,
+                        c.schema_id,
+                        &c.topic,
+                        &c.message_encoding,
+                        &c.metadata,
+                    )
+                    .map_err(fail)?;
+                self.channel_topics.insert(c.id, c.topic.clone());
+            }
+            Record::Message { header, data } => {
+                writer.write_to_known_channel(header, data).map_err(fail)?;
+                self.used_channels.insert(header.channel_id);
+            }
+            Record::Metadata(m) => writer.write_metadata(m).map_err(fail)?,
+            Record::Attachment { header, data, .. } => writer
+                .attach(&mcap::Attachment {
+                    log_time: header.log_time,
+                    create_time: header.create_time,
+                    name: header.name.clone(),
+                    media_type: header.media_type.clone(),
+                    data: data.clone(),
+                })
+                .map_err(fail)?,
+            _ => {}
+        }
+        Ok(())
+    }
+}

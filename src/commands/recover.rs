@@ -1,0 +1,25 @@
+//! `vswarm-twin recover`: a killed run's partial recording rewritten as a whole MCAP file.
+
+use crate::cli::RecoverArgs;
+use crate::error::CliError;
+
+pub fn run(args: &RecoverArgs) -> Result<(), CliError> {
+    let recovery = vswarm_record::recover(&args.recording, &args.out, args.force)
+        .map_err(|e| CliError::bad_input(e.to_string()))?;
+    let end = &recovery.end;
+    let until = end
+        .last_time_s
+        .map_or("no message".to_string(), |t| format!("t = {t:.3} s"));
+    let how = match (&end.stopped_by, end.complete) {
+        (_, true) => "the file was already whole".to_string(),
+        (Some(reason), false) => format!("the rest is cut off ({reason})"),
+        (None, false) => "the file ends there".to_string(),
+    };
+    println!(
+        "recovered {} messages on {} topics, up to {until}, into {}; {how}",
+        end.messages,
+        recovery.topics.len(),
+        args.out.display()
+    );
+    Ok(())
+}
