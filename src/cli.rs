@@ -542,9 +542,13 @@ pub struct SilArgs {
     pub robot_bin: PathBuf,
 
     /// Stop the run (exit code 1) at the first robot that crashes, hangs or sends garbage; by
-    /// default its motors stop and the run goes on.
+    /// default its motors stop, the run goes on, and the exit code is 1 at the end.
     #[arg(long)]
     pub fail_fast: bool,
+
+    /// Exit 0 although robots failed: their motors stop and the run goes on, as by default.
+    #[arg(long, conflicts_with = "fail_fast")]
+    pub allow_robot_failures: bool,
 
     /// Seconds a robot may take to connect or to answer a tick.
     #[arg(long, default_value = "10", value_parser = parse_seconds)]

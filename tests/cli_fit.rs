@@ -102,3 +102,47 @@ fn fit_detector_refuses_bad_arguments_without_a_file() {
         ".md",
     );
 }
+
+/// SIGTERM during a fit ends it at once with exit status 1, saying so, and writes nothing.
+#[test]
+fn sigterm_ends_a_fit_with_nothing_written() {
+    let Some(models) = models_for_test(root(), MODEL, "fit-detector under SIGTERM") else {
+        return;
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let model = models.join(MODEL);
+    let child = std::process::Command::new(env!("CARGO_BIN_EXE_vswarm-twin"))
+        .args([
+            "fit-detector",
+            "--scenes",
+            "100000",
+            "--out",
+            "fit.toml",
+            "--model",
+        ])
+        .arg(&model)
+        .current_dir(dir.path())
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    // The signal handler's thread is the first the command starts.
+    let tasks = format!("/proc/{}/task", child.id());
+    assert!(common::wait_until(|| std::fs::read_dir(&tasks)
+        .map_or(0, |t| t.count())
+        >= 2));
+    let status = std::process::Command::new("kill")
+        .args(["-TERM", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let out = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert!(
+        stderr.contains("interrupted by a signal; nothing written to fit.toml"),
+        "{stderr}"
+    );
+    let left: Vec<_> = std::fs::read_dir(dir.path()).unwrap().collect();
+    assert!(left.is_empty(), "{left:?}");
+}

@@ -7,7 +7,6 @@ use std::io::{BufReader, BufWriter};
 use std::os::unix::net::UnixListener;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
-use std::time::Duration;
 
 use common::{json, vswarm};
 use vswarm_protocol::{PROTOCOL_VERSION, RobotMessage, TwinMessage, read_message, write_message};
@@ -74,8 +73,13 @@ fn run_and_sil(
         bin.to_str().unwrap(),
         "--out",
         "sil.mcap",
+        "--force",
     ];
-    let reports = [&["run", "--out", "run.mcap"][..], &sil_prefix[..]].map(|prefix| {
+    let reports = [
+        &["run", "--out", "run.mcap", "--force"][..],
+        &sil_prefix[..],
+    ]
+    .map(|prefix| {
         let o = vswarm(&[prefix, common].concat(), dir);
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
         serde_json::from_slice(&o.stdout).unwrap_or(serde_json::Value::Null)
@@ -254,7 +258,9 @@ fn crashed_hung_and_garbled_robots_are_named_and_the_rest_go_on() {
         ],
         dir.path(),
     );
-    let report = json(&o);
+    // The run goes on without them, then says so in its exit status.
+    assert_eq!(o.status.code(), Some(1));
+    let report: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(report["simulated_s"], 12.0);
     // Said in the report and on stderr, not only in the recording.
     let failures = report["robot_failures"].as_array().unwrap();
@@ -272,6 +278,10 @@ fn crashed_hung_and_garbled_robots_are_named_and_the_rest_go_on() {
             "{stderr}"
         );
     }
+    assert!(
+        stderr.contains("error: robots that failed during the run: 1, 2, 3"),
+        "{stderr}"
+    );
     let found = faults(&dir.path().join("f.mcap"));
     let robots: Vec<usize> = found.iter().map(|f| f.robot).collect();
     assert_eq!(robots, vec![1, 2, 3], "{found:?}");
@@ -295,21 +305,26 @@ fn a_robot_process_killed_from_outside_is_named_and_the_rest_go_on() {
     let child = Command::new(env!("CARGO_BIN_EXE_vswarm-twin"))
         .args(["sil", "--robot-bin", bin.to_str().unwrap(), "--robots", "3"])
         .args(["--duration", "1200", "--json", "--out", "k.mcap"])
+        .arg("--allow-robot-failures")
         .current_dir(dir.path())
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
         .spawn()
         .unwrap();
-    std::thread::sleep(Duration::from_millis(700));
-    let victim = processes_of(&bin)
-        .into_iter()
-        .find(|pid| {
+    let robot_1 = || {
+        processes_of(&bin).into_iter().find(|pid| {
             let cmdline = std::fs::read(format!("/proc/{pid}/cmdline")).unwrap_or_default();
             let args: Vec<&[u8]> = cmdline.split(|b| *b == 0).collect();
             args.windows(2)
                 .any(|w| w[0] == b"--robot-id" && w[1] == b"1")
         })
-        .expect("robot 1 runs");
+    };
+    // Killed once the run is under way: the robots connected and the recording started.
+    let partial = dir.path().join("k.mcap.partial");
+    assert!(common::wait_until(
+        || robot_1().is_some() && common::file_size(&partial) > 0
+    ));
+    let victim = robot_1().expect("robot 1 runs");
     Command::new("kill")
         .args(["-KILL", &victim])
         .status()
@@ -370,7 +385,11 @@ fn ctrl_c_leaves_a_valid_recording_and_no_robot_process() {
         .stderr(Stdio::piped())
         .spawn()
         .unwrap();
-    std::thread::sleep(Duration::from_millis(2000));
+    let partial = dir.path().join("long.mcap.partial");
+    assert!(
+        common::wait_until(|| common::file_size(&partial) > 0),
+        "the run starts"
+    );
     assert_eq!(
         processes_of(&bin).len(),
         10,

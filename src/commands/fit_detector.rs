@@ -3,6 +3,8 @@
 
 use std::io::{Read, Write};
 use std::path::Path;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use sha2::{Digest, Sha256};
 use vswarm_eval::{DetectorSetup, FitCheck, SceneStream, check_fit, fit_detector};
@@ -21,6 +23,22 @@ use crate::error::CliError;
 /// IoU from which a detection finds a true box (vision-eval's).
 const IOU_THRESHOLD: f64 = vswarm_eval::IOU_THRESHOLD;
 
+/// Ctrl-C, SIGTERM or SIGHUP during the fit ends the command at once with exit status 1 and
+/// nothing written (a fit of fewer frames than asked would be another fit); once the returned
+/// flag is raised the file is being written, and a signal waits for it to be whole.
+fn exit_on_signals_until_writing(out: &Path) -> Arc<AtomicBool> {
+    let writing = Arc::new(AtomicBool::new(false));
+    let raised = writing.clone();
+    let out = out.display().to_string();
+    let _ = ctrlc::set_handler(move || {
+        if !raised.load(Ordering::SeqCst) {
+            eprintln!("error: fit-detector interrupted by a signal; nothing written to {out}");
+            std::process::exit(1);
+        }
+    });
+    writing
+}
+
 pub fn fit(args: &FitDetectorArgs) -> Result<(), CliError> {
     if args.out.extension().is_none_or(|x| x != "toml") {
         return Err(CliError::bad_input(format!(
@@ -28,6 +46,7 @@ pub fn fit(args: &FitDetectorArgs) -> Result<(), CliError> {
             args.out.display()
         )));
     }
+    let writing = exit_on_signals_until_writing(&args.out);
     let setup = measure_setup(&args.files, &args.render, args.seed)?;
     let pool = load_detector_pool(&args.render, &setup.model)?;
     let model_file = detector_model_path(&args.render, &setup.model);
@@ -67,6 +86,7 @@ pub fn fit(args: &FitDetectorArgs) -> Result<(), CliError> {
         args.out.display(),
         toml::to_string(&fitted).map_err(|e| CliError::failed(e.to_string()))?
     );
+    writing.store(true, Ordering::SeqCst);
     let mut file = AtomicFile::create(&args.out).map_err(CliError::bad_input)?;
     file.write_all(text.as_bytes())
         .map_err(|e| CliError::failed(format!("{}: {e}", args.out.display())))?;

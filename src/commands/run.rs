@@ -76,7 +76,7 @@ fn compression(arg: CompressionArg) -> Compression {
 }
 
 pub fn run(args: &RunArgs) -> Result<(), CliError> {
-    run_with(args, None, false)
+    run_with(args, None, OnRobotFailure::GoOn)
 }
 
 /// Where the robots' controllers run in a software-in-the-loop run, given the simulation's setup.
@@ -85,13 +85,13 @@ pub type AttachBrains<'a> =
 
 /// The `run` job; with `attach`, the controllers run where it puts them. `render+detector` then
 /// renders frames in the twin and leaves detection to the robots.
-/// With `fail_fast`, the first robot whose brain stops answering ends the run with an error (the
-/// recording up to then is kept).
+/// `on_failure` says what a robot whose brain stops answering does to the run and its exit status.
 pub fn run_with(
     args: &RunArgs,
     attach: Option<AttachBrains>,
-    fail_fast: bool,
+    on_failure: OnRobotFailure,
 ) -> Result<(), CliError> {
+    let fail_fast = on_failure == OnRobotFailure::Stop;
     let arena_path = resolve(&args.arena);
     let model_path = resolve(&args.robot_model);
     let arena = load_arena(&arena_path).map_err(|e| CliError::bad_input(e.to_string()))?;
@@ -285,13 +285,36 @@ pub fn run_with(
         );
     }
     print_report(&report, args.json)?;
-    match sim.first_dead() {
-        Some((id, reason)) if fail_fast => Err(CliError::failed(format!(
+    match (sim.first_dead(), on_failure) {
+        (Some((id, reason)), OnRobotFailure::Stop) => Err(CliError::failed(format!(
             "robot {id} failed at {:.2} s simulated (--fail-fast): {reason}",
             sim.time()
         ))),
+        (Some(_), OnRobotFailure::GoOnThenFail) => {
+            let ids: Vec<String> = report
+                .robot_failures
+                .iter()
+                .map(|f| f.robot.to_string())
+                .collect();
+            Err(CliError::failed(format!(
+                "robots that failed during the run: {} (the run went on without them; its report \
+                 and recording are complete; --allow-robot-failures makes this exit 0)",
+                ids.join(", ")
+            )))
+        }
         _ => Ok(()),
     }
+}
+
+/// What a robot whose controller stops answering (software in the loop) does to the run.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum OnRobotFailure {
+    /// The run ends at once with exit status 1 (`--fail-fast`).
+    Stop,
+    /// The robot's motors stop, the run goes on, and the exit status is 1 (the default).
+    GoOnThenFail,
+    /// The robot's motors stop, the run goes on, and the exit status is 0.
+    GoOn,
 }
 
 fn sim_config(args: &RunArgs) -> Result<SimConfig, CliError> {

@@ -9,7 +9,7 @@ use vswarm_sil::{FleetOptions, RobotFleet};
 use vswarm_sim::{RemoteBrains, Simulation};
 
 use super::render_rig::{detector_model_path, detector_options, robot_camera_files};
-use super::run::run_with;
+use super::run::{OnRobotFailure, run_with};
 use crate::cli::{RunArgs, SilArgs, VisionArg};
 use crate::error::CliError;
 
@@ -76,5 +76,10 @@ pub fn run(args: &SilArgs) -> Result<(), CliError> {
             .map_err(|e| CliError::bad_input(format!("sil: {e}")))?;
         Ok(Box::new(fleet))
     };
-    run_with(&args.run, Some(&attach), args.fail_fast)
+    let on_failure = match (args.fail_fast, args.allow_robot_failures) {
+        (true, _) => OnRobotFailure::Stop,
+        (false, true) => OnRobotFailure::GoOn,
+        (false, false) => OnRobotFailure::GoOnThenFail,
+    };
+    run_with(&args.run, Some(&attach), on_failure)
 }

@@ -34,11 +34,23 @@ impl std::error::Error for MapsError {}
 impl UnwarpMaps {
     /// Reads a robot's `.npz` with float32 arrays `map1` and `map2` of equal 2D shape.
     pub fn load_npz(path: &Path) -> Result<Self, MapsError> {
+        let file = std::fs::File::open(path).map_err(|e| MapsError {
+            file: path.to_path_buf(),
+            message: format!("cannot open: {e}"),
+        })?;
+        Self::read_npz(std::io::BufReader::new(file), path)
+    }
+
+    /// [`load_npz`](Self::load_npz) from any reader; `path` names it in messages.
+    pub fn read_npz(
+        reader: impl std::io::Read + std::io::Seek,
+        path: &Path,
+    ) -> Result<Self, MapsError> {
         let fail = |message: String| MapsError {
             file: path.to_path_buf(),
             message,
         };
-        let mut archive = npyz::npz::NpzArchive::open(path)
+        let mut archive = npyz::npz::NpzArchive::new(reader)
             .map_err(|e| fail(format!("cannot open as .npz: {e}")))?;
         let mut read = |name: &str| -> Result<(Vec<u64>, Vec<f32>), MapsError> {
             let array = archive

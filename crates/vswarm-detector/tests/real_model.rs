@@ -159,18 +159,23 @@ fn missing_and_foreign_model_files_are_named() {
     }
     let dir = std::env::temp_dir().join(format!("vswarm-det-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
+    // The second is what fuzzing found: a flatbuffer header with nothing behind it, on which
+    // LiteRT's reader throws through its C API and aborts the process unless it is screened.
+    let junks: [&[u8]; 2] = [b"not a flatbuffer", b"\x1c\x00\x00\x00TFL3\x00\x00\x00\x00"];
     let junk = dir.join("junk.tflite");
-    std::fs::write(&junk, b"not a flatbuffer").unwrap();
-    for runtime in RUNTIMES {
-        let err = Detector::load(&junk, &options(runtime))
-            .err()
-            .unwrap()
-            .to_string();
-        assert!(
-            err.contains("junk.tflite") && err.contains("not a TFLite model"),
-            "{runtime}: {err}"
-        );
-        assert_eq!(err.lines().count(), 1, "{err}");
+    for bytes in junks {
+        std::fs::write(&junk, bytes).unwrap();
+        for runtime in RUNTIMES {
+            let err = Detector::load(&junk, &options(runtime))
+                .err()
+                .unwrap()
+                .to_string();
+            assert!(
+                err.contains("junk.tflite") && err.contains("not a TFLite model"),
+                "{runtime}: {err}"
+            );
+            assert_eq!(err.lines().count(), 1, "{err}");
+        }
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -26,7 +26,7 @@ pub use messages::{
     AvoidanceMessage, FaultMessage, LogMessage, StatusMessage, SwarmMessage, VisionMessage,
 };
 pub use reader::{PoseFrame, ReadError, Recording};
-pub use salvage::{Recovery, ScanEnd, recover};
+pub use salvage::{Recovery, ScanEnd, recover, recover_bytes};
 pub use writer::{Compression, McapRecorder, RecordError, RecordingOptions, RunMetadata};
 
 /// Topic of the robots' ground-truth transforms.

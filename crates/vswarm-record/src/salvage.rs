@@ -113,26 +113,35 @@ pub fn recover(input: &Path, output: &Path, replace: bool) -> Result<Recovery, R
         )));
     }
     let file = AtomicFile::create(output).map_err(RecordError)?;
+    let (recovery, file) = rewrite(&bytes, file)
+        .map_err(|e| RecordError(format!("{} -> {}: {e}", input.display(), output.display())))?;
+    file.finish().map_err(RecordError)?;
+    Ok(recovery)
+}
+
+/// [`recover`] in memory: the whole recording's bytes.
+pub fn recover_bytes(bytes: &[u8]) -> Result<(Recovery, Vec<u8>), String> {
+    let (recovery, out) = rewrite(bytes, std::io::Cursor::new(Vec::new()))?;
+    Ok((recovery, out.into_inner()))
+}
+
+/// Writes what [`scan`] reads from `bytes` to `out` as a whole MCAP.
+fn rewrite<W: Write + Seek>(bytes: &[u8], out: W) -> Result<(Recovery, W), String> {
     let options = mcap::WriteOptions::new()
         .compression(Some(mcap::Compression::Lz4))
         .compression_level(1)
         .compression_threads(0)
         .library(format!("vswarm-twin {} recover", env!("CARGO_PKG_VERSION")));
-    let mut writer = mcap::Writer::with_options(file, options)
-        .map_err(|e| RecordError(format!("output {}: {e}", output.display())))?;
+    let mut writer = mcap::Writer::with_options(out, options).map_err(|e| e.to_string())?;
     let mut rewrite = Rewrite::default();
-    let end = scan(&bytes, |record| rewrite.take(&mut writer, record))
-        .map_err(|e| RecordError(format!("{}: {e}", input.display())))?;
-    let write_fail =
-        |e: &dyn std::fmt::Display| RecordError(format!("writing {}: {e}", output.display()));
-    writer.finish().map_err(|e| write_fail(&e))?;
-    writer.into_inner().finish().map_err(RecordError)?;
+    let end = scan(bytes, |record| rewrite.take(&mut writer, record))?;
+    writer.finish().map_err(|e| format!("writing: {e}"))?;
     let topics = rewrite
         .used_channels
         .iter()
         .filter_map(|id| rewrite.channel_topics.get(id).cloned())
         .collect();
-    Ok(Recovery { end, topics })
+    Ok((Recovery { end, topics }, writer.into_inner()))
 }
 
 /// Schemas and channels already written, so that their repeats in later chunks are not.

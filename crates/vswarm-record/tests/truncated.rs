@@ -60,7 +60,7 @@ fn a_cut_recording_reads_to_its_last_whole_second_and_recovers_whole() {
         // end when only the summary is cut off.
         let last = read.poses.last().unwrap().time;
         let run_end = full.poses.last().unwrap().time;
-        let whole_second = (last * 30.0).round() as u64 % 30 == 0;
+        let whole_second = ((last * 30.0).round() as u64).is_multiple_of(30);
         assert!(
             (until - last).abs() < 1e-9 && (whole_second || last == run_end),
             "cut at {cut}: read up to {until} s, last pose at {last} s"

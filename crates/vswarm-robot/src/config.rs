@@ -2,6 +2,8 @@
 //! main loop.
 
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use clap::{Parser, ValueEnum};
 use vswarm_camera::{FrameCamera, RemapPlan, UnwarpMaps};
@@ -227,13 +229,32 @@ fn run_thymio(_: &RobotArgs, _: Onboard) -> Result<(), String> {
     Err("--backend thymio: this binary was built without the `thymio` feature (cargo build --release --features vswarm-robot/thymio)".into())
 }
 
-/// Senses, steps and actuates until the hardware says stop.
+/// Raised by Ctrl-C, SIGTERM (systemd, `kill`, the end of a job) or SIGHUP (a closed terminal):
+/// the loop ends after its current instant and the hardware is dropped, which on the Thymio sets
+/// the motors to 0. Without it a signal would kill the process with the wheels still turning.
+fn stop_on_signals() -> Arc<AtomicBool> {
+    let stop = Arc::new(AtomicBool::new(false));
+    let raised = stop.clone();
+    // Only one handler per process; a second install (tests calling run_robot twice) is ignored.
+    let _ = ctrlc::set_handler(move || raised.store(true, Ordering::SeqCst));
+    stop
+}
+
+/// Senses, steps and actuates until the hardware says stop or a signal arrives.
 fn run_loop(
     mut hardware: impl Hardware,
     mut onboard: Onboard,
     robot_id: u32,
 ) -> Result<(), String> {
-    while let Some(sensed) = hardware.sense().map_err(|e| e.to_string())? {
+    let stop = stop_on_signals();
+    loop {
+        if stop.load(Ordering::SeqCst) {
+            eprintln!("robot {robot_id}: stopped by a signal");
+            break;
+        }
+        let Some(sensed) = hardware.sense().map_err(|e| e.to_string())? else {
+            break;
+        };
         let (step, detections, log) = onboard.step(sensed)?;
         for line in &log {
             eprintln!("robot {robot_id}: {line}");
