@@ -186,3 +186,126 @@ fn the_end_checks_are_wrong_in_at_most_a_tenth_of_100_synthetic_studies() {
     );
     assert!(found >= 90, "found in {found} of 100 peaked studies");
 }
+
+/// The shift's verdict on fixtures with known answers: a peak moved up the grid is an established
+/// rise of about the distance moved, moved down an established fall, not moved not established;
+/// each paired over the 20 shared repetitions.
+#[test]
+fn the_shift_verdict_is_right_on_known_moves() {
+    use super::summary::shift;
+    let peak = |r: usize, i: usize, at: f64| {
+        0.6 - 0.05 * (i as f64 - at).powi(2) + 0.01 * noise(1000 * r + i)
+    };
+    let base = sweep(&GRID, 20, |r, i| peak(r, i, 3.0), |r, _| r as f64);
+    let up = sweep(&GRID, 20, |r, i| peak(r, i, 6.0), |r, _| r as f64);
+    let down = sweep(&GRID, 20, |r, i| peak(r, i, 1.0), |r, _| r as f64);
+    let same = sweep(&GRID, 20, |r, i| peak(r, i, 3.0), |r, _| r as f64);
+    let base_summary = summarise(&base, 1);
+    let verdict_of = |variant: &Sweep1d| {
+        let s = shift(
+            (variant, &summarise(variant, 2), 2),
+            (&base, &base_summary, 1),
+        );
+        assert_eq!(s.paired_repetitions, Some(20));
+        (s.shift, s.ci, s.verdict)
+    };
+    // The known answer: the shift between the fitted optima of the noiseless curves.
+    let clean = |at: f64| -> f64 {
+        let reps = vec![
+            (0..GRID.len())
+                .map(|i| 0.6 - 0.05 * (i as f64 - at).powi(2))
+                .collect(),
+        ];
+        crate::bootstrap::fitted_optimum(&GRID, &reps).unwrap()
+    };
+    let (rise, ci, verdict) = verdict_of(&up);
+    let truth = clean(6.0) - clean(3.0);
+    let (lo, hi) = ci.unwrap();
+    assert!(
+        truth > 0.5 && (rise - truth).abs() < 0.1,
+        "rise {rise}, truth {truth}"
+    );
+    assert!(
+        lo > 0.0 && lo <= truth && truth <= hi,
+        "{truth} in [{lo}, {hi}]"
+    );
+    assert!(
+        verdict.starts_with("Established: its optimum is larger"),
+        "{verdict}"
+    );
+    let (fall, ci, verdict) = verdict_of(&down);
+    let truth = clean(1.0) - clean(3.0);
+    let (lo, hi) = ci.unwrap();
+    assert!(
+        truth < -0.2 && (fall - truth).abs() < 0.1,
+        "fall {fall}, truth {truth}"
+    );
+    assert!(
+        hi < 0.0 && lo <= truth && truth <= hi,
+        "{truth} in [{lo}, {hi}]"
+    );
+    assert!(
+        verdict.starts_with("Established: its optimum is smaller"),
+        "{verdict}"
+    );
+    let (none, ci, verdict) = verdict_of(&same);
+    let (lo, hi) = ci.unwrap();
+    assert!(
+        lo <= 0.0 && hi >= 0.0 && none.abs() < 0.1,
+        "{none} [{lo}, {hi}]"
+    );
+    assert!(verdict.starts_with("Not established"), "{verdict}");
+}
+
+/// The ladder's carrying rung: the largest established rise, "reproduced"; without an established
+/// one, the largest rise, "not established"; none without a compared rung.
+#[test]
+fn the_carrying_rung_is_the_largest_established_rise() {
+    use super::carrying_rung;
+    use super::summary::LadderRow;
+    let row = |rung: &str, shift: Option<f64>, ci: (f64, f64)| LadderRow {
+        rung: rung.into(),
+        change: format!("{rung} on"),
+        optimum: 1.0,
+        ci: Some((0.5, 1.5)),
+        against: shift.map(|_| "base".into()),
+        shift,
+        shift_ci: shift.map(|_| ci),
+        paired: true,
+        shift_independent_ci: None,
+        verdict: String::new(),
+    };
+    let ladder = [
+        row("base", None, (0.0, 0.0)),
+        row("small but sure", Some(0.3), (0.1, 0.5)),
+        row("large but unsure", Some(2.0), (-0.5, 4.0)),
+        row("sure", Some(0.6), (0.2, 1.0)),
+    ];
+    let check = carrying_rung(&ladder).unwrap();
+    assert_eq!(check.verdict, "reproduced");
+    assert!(check.name.contains("\"sure\""), "{}", check.name);
+    assert_eq!(check.estimate, 0.6);
+    let unsure = [
+        row("base", None, (0.0, 0.0)),
+        ladder[2].clone(),
+        row("x", Some(0.1), (-0.1, 0.3)),
+    ];
+    let check = carrying_rung(&unsure).unwrap();
+    assert_eq!(check.verdict, "not established");
+    assert!(check.name.contains("large but unsure"), "{}", check.name);
+    assert!(carrying_rung(&ladder[..1]).is_none());
+}
+
+#[test]
+fn verdicts_read_the_interval_against_zero() {
+    use super::summary::{claim, verdict};
+    assert!(verdict(Some((0.1, 0.4)), "A", "B").starts_with("Established: A is larger than B"));
+    assert!(verdict(Some((-0.4, -0.1)), "A", "B").starts_with("Established: A is smaller"));
+    assert!(verdict(Some((-0.1, 0.4)), "A", "B").starts_with("Not established"));
+    assert!(verdict(Some((0.0, 0.4)), "A", "B").starts_with("Not established"));
+    assert_eq!(verdict(None, "A", "B"), "No repetitions to resample.");
+    assert_eq!(claim(Some((0.1, 0.2))), "reproduced");
+    assert_eq!(claim(Some((-0.2, -0.1))), "not reproduced");
+    assert_eq!(claim(Some((-0.2, 0.1))), "not established");
+    assert_eq!(claim(None), "not established");
+}
