@@ -1,9 +1,15 @@
-//! Stops the build with how to fetch LiteRT when its library is not in the folder litert-sys links
-//! it from (`LITERT_LIB_DIR`, set in `.cargo/config.toml`), before the linker fails on it.
+//! Compiles the C++ exception barrier for LiteRT calls (`src/litert/barrier.cpp`), and stops the
+//! build with how to fetch LiteRT when its library is not in the folder litert-sys links it from
+//! (`LITERT_LIB_DIR`, set in `.cargo/config.toml`), before the linker fails on it.
 
 use std::path::Path;
 
 fn main() {
+    println!("cargo:rerun-if-changed=src/litert/barrier.cpp");
+    cc::Build::new()
+        .cpp(true)
+        .file("src/litert/barrier.cpp")
+        .compile("vswarm_litert_barrier");
     println!("cargo:rerun-if-env-changed=LITERT_LIB_DIR");
     let Some(dir) = std::env::var_os("LITERT_LIB_DIR") else {
         return;

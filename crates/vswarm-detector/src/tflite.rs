@@ -18,22 +18,6 @@ pub(crate) struct TfliteEngine {
     _model: Model,
 }
 
-/// Checks that the file at `path` is a model whose flatbuffer verifies, with TensorFlow Lite's
-/// reader (which verifies before it reads). LiteRT 2.1.4's reader does not: on a file that fails
-/// the check (fuzzing found a 12-byte one) it throws a C++ exception through its C API, which
-/// aborts the process. So every model goes through this before LiteRT sees it.
-pub(crate) fn verify_model_file(path: &Path) -> Result<(), String> {
-    let path_str = path.to_str().ok_or("path is not UTF-8")?;
-    let (result, errors) = quietly(|| Model::new(path_str).map(drop));
-    result.map_err(|e| match errors.is_empty() {
-        true => format!("not a TFLite model: {e}"),
-        false => format!(
-            "not a TFLite model: {e}; TensorFlow Lite says: {}",
-            errors.join("; ")
-        ),
-    })
-}
-
 impl TfliteEngine {
     /// The model at `path` in an interpreter of `threads` threads; TensorFlow Lite's own error
     /// lines, if any, are part of the error.

@@ -160,7 +160,9 @@ fn missing_and_foreign_model_files_are_named() {
     let dir = std::env::temp_dir().join(format!("vswarm-det-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     // The second is what fuzzing found: a flatbuffer header with nothing behind it, on which
-    // LiteRT's reader throws through its C API and aborts the process unless it is screened.
+    // LiteRT's reader throws a C++ exception through its C API; uncaught, it aborts the process.
+    // The fuzzer's other find, a real model with 11 bytes changed, is rebuilt and loaded in
+    // `a_damaged_copy_of_the_real_model_is_refused`.
     let junks: [&[u8]; 2] = [b"not a flatbuffer", b"\x1c\x00\x00\x00TFL3\x00\x00\x00\x00"];
     let junk = dir.join("junk.tflite");
     for bytes in junks {
@@ -178,6 +180,43 @@ fn missing_and_foreign_model_files_are_named() {
         }
     }
     std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// The real model with the 11 bytes the model fuzz target changed (found on 2026-12-18): LiteRT's
+/// reader threw "Span::at failed bounds check" through its C API, which aborted the process.
+/// The damaged copy is made here rather than committed, as the model is never committed.
+#[test]
+fn a_damaged_copy_of_the_real_model_is_refused() {
+    let Some(models) = models_for_test(root(), MODEL, "damaged model") else {
+        return;
+    };
+    let mut bytes = std::fs::read(models.join(MODEL)).unwrap();
+    let changed: [(usize, u8); 11] = [
+        (157, 255),
+        (158, 255),
+        (8027, 50),
+        (1861356, 56),
+        (2198032, 110),
+        (2198033, 97),
+        (2198034, 109),
+        (2198035, 101),
+        (3074380, 110),
+        (3074382, 109),
+        (3074383, 101),
+    ];
+    for (at, byte) in changed {
+        bytes[at] = byte;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let damaged = dir.path().join("damaged.tflite");
+    std::fs::write(&damaged, &bytes).unwrap();
+    for runtime in RUNTIMES {
+        let err = Detector::load(&damaged, &options(runtime))
+            .err()
+            .unwrap_or_else(|| panic!("{runtime}: the damaged model loaded"))
+            .to_string();
+        assert!(err.contains("damaged.tflite"), "{runtime}: {err}");
+    }
 }
 
 /// Position of field `field` of the flatbuffer table at `table`, if present.

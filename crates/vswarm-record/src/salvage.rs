@@ -6,7 +6,7 @@ use std::collections::{BTreeSet, HashMap, HashSet};
 use std::io::{Seek, Write};
 use std::path::Path;
 
-use mcap::read::{ChunkReader, LinearReader, Options};
+use mcap::read::{LinearReader, Options};
 use mcap::records::Record;
 use vswarm_output::AtomicFile;
 
@@ -60,10 +60,7 @@ pub(crate) fn scan(
             Record::Chunk { header, data } => {
                 // A chunk is taken whole or not at all: its records are checked before any is
                 // handed on.
-                let inner: Result<Vec<_>, _> = ChunkReader::new(header, &data)
-                    .and_then(|r| r.collect::<Result<Vec<_>, _>>())
-                    .map(|v| v.into_iter().map(Record::into_owned).collect::<Vec<_>>());
-                match inner {
+                match chunk_records(&header, &data) {
                     Ok(records) => {
                         for r in &records {
                             take(r, &mut end)?;
@@ -89,6 +86,64 @@ pub(crate) fn scan(
     }
     end.last_time_s = last_ns.map(|t| t as f64 / 1e9);
     Ok(end)
+}
+
+/// The largest uncompressed chunk believed: the twin's chunks hold about 1 MiB (one more
+/// message at most, a camera frame of a few hundred kB).
+const MAX_CHUNK_BYTES: u64 = 1 << 30;
+/// The largest compression ratio believed (LZ4's format allows about 255).
+const MAX_CHUNK_RATIO: u64 = 1024;
+
+/// The records of a chunk, decompressed here rather than by the mcap crate's chunk reader: that
+/// reader believes the chunk's declared size and its records' lengths and reserves as much
+/// before reading, so one damaged length field aborts the process on an impossible allocation
+/// (found by fuzzing `recording`). Here the declared size is checked against what is stored,
+/// the decompressed bytes against the declared size, and each record's length against the
+/// bytes there are.
+fn chunk_records(
+    header: &mcap::records::ChunkHeader,
+    data: &[u8],
+) -> Result<Vec<Record<'static>>, String> {
+    use std::io::Read;
+    let declared = header.uncompressed_size;
+    let stored = data.len() as u64;
+    let limit = MAX_CHUNK_BYTES.min(
+        stored
+            .saturating_mul(MAX_CHUNK_RATIO)
+            .saturating_add(1 << 20),
+    );
+    if declared > limit {
+        return Err(format!(
+            "it declares {declared} uncompressed bytes from {stored} stored"
+        ));
+    }
+    let decompressed;
+    let plain: &[u8] = match header.compression.as_str() {
+        "" => data,
+        "lz4" => {
+            let mut out = Vec::with_capacity(declared as usize);
+            lz4::Decoder::new(data)
+                .and_then(|d| d.take(declared + 1).read_to_end(&mut out))
+                .map_err(|e| format!("lz4: {e}"))?;
+            decompressed = out;
+            &decompressed
+        }
+        "zstd" => {
+            decompressed = zstd::bulk::decompress(data, declared as usize)
+                .map_err(|e| format!("zstd: {e}"))?;
+            &decompressed
+        }
+        other => return Err(format!("unknown compression `{other}`")),
+    };
+    if plain.len() as u64 != declared {
+        return Err(format!(
+            "it declares {declared} uncompressed bytes and holds {}",
+            plain.len()
+        ));
+    }
+    LinearReader::sans_magic(plain)
+        .map(|r| r.map(Record::into_owned).map_err(|e| e.to_string()))
+        .collect()
 }
 
 /// What [`recover`] wrote.

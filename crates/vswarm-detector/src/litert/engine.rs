@@ -5,7 +5,7 @@
 //! are declared with shape `[]`, and buffers sized from that let LiteRT write past them.
 
 use std::ffi::{CStr, CString};
-use std::os::raw::{c_char, c_void};
+use std::os::raw::{c_char, c_int, c_ulong, c_void};
 use std::path::Path;
 use std::ptr;
 
@@ -38,11 +38,23 @@ pub(crate) struct LitertEngine {
 // `drop`), so never from two threads at once; LiteRT's CPU objects have no thread affinity.
 unsafe impl Send for LitertEngine {}
 
+unsafe extern "C" {
+    /// `src/litert/barrier.cpp`: calls `create`, storing its status; 1 with the message in `what`
+    /// if it threw a C++ exception.
+    fn vswarm_litert_create_model_from_file(
+        create: unsafe extern "C" fn(*const c_char, *mut sys::LiteRtModel) -> sys::LiteRtStatus,
+        path: *const c_char,
+        model: *mut sys::LiteRtModel,
+        status: *mut sys::LiteRtStatus,
+        what: *mut c_char,
+        what_len: c_ulong,
+    ) -> c_int;
+}
+
 impl LitertEngine {
     /// The model at `path` compiled as `options` say; LiteRT's own error lines, if any, are part
     /// of the error.
     pub(crate) fn load(path: &Path, options: &DetectorOptions) -> Result<Self, String> {
-        crate::tflite::verify_model_file(path)?;
         let (result, litert_errors) = quietly(|| Self::load_logging(path, options));
         result.map_err(|e| match litert_errors.is_empty() {
             true => e,
@@ -71,8 +83,28 @@ impl LitertEngine {
         };
         // From here on, whatever was created is released by `drop` if a later step fails.
         engine.create_environment(options.accelerator)?;
-        // SAFETY: a valid C string and an out-pointer to a null handle.
-        let status = unsafe { (api.LiteRtCreateModelFromFile)(path_c.as_ptr(), &mut engine.model) };
+        let mut what = [0 as c_char; 512];
+        let mut status: sys::LiteRtStatus = 0;
+        // SAFETY: LiteRT's own function, called through the barrier with a valid C string, an
+        // out-pointer to a null handle and to the status, and a buffer for a message.
+        let threw = unsafe {
+            vswarm_litert_create_model_from_file(
+                api.LiteRtCreateModelFromFile,
+                path_c.as_ptr(),
+                &mut engine.model,
+                &mut status,
+                what.as_mut_ptr(),
+                what.len() as c_ulong,
+            )
+        };
+        if threw != 0 {
+            // SAFETY: the barrier wrote a NUL-terminated message into `what`.
+            let what = unsafe { CStr::from_ptr(what.as_ptr()) };
+            return Err(format!(
+                "not a TFLite model LiteRT can read (it threw: {})",
+                what.to_string_lossy()
+            ));
+        }
         api.check(status, "not a TFLite model LiteRT can read")?;
         engine.compile(options)?;
         engine.bind_buffers()?;
