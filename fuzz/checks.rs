@@ -2,6 +2,9 @@
 //! the stable replay of their corpora (`tests/fuzz_corpora.rs`). A check returns normally for
 //! every input: a panic is a finding.
 
+// Each fuzz target uses one of these.
+#![allow(dead_code)]
+
 use std::io::Write;
 use std::path::Path;
 

@@ -360,6 +360,85 @@ mod tests {
         events
     }
 
+    /// Found missing by cargo-mutants (docs/testing.md): each manoeuvre's wheel signs, the
+    /// thresholds' strictness (the onboard code compares with `>` and `<`), the fixes' names,
+    /// and the time tolerance that lets a sample due exactly at a manoeuvre's end end it.
+    #[test]
+    fn manoeuvres_turn_the_right_way_at_the_onboard_units() {
+        let cfg = AvoidanceConfig::default();
+        let turn = cfg.turn_units;
+        let targets = |m: Manoeuvre| {
+            let t = m.targets(&cfg);
+            (t.left, t.right)
+        };
+        assert_eq!(targets(Manoeuvre::TurnLeft), (-turn, turn));
+        assert_eq!(targets(Manoeuvre::TurnRight), (turn, -turn));
+        assert_eq!(targets(Manoeuvre::BlindTurnRight), (turn, -turn));
+        let forward = cfg.forward_units;
+        assert_eq!(targets(Manoeuvre::Forward), (forward, forward));
+        assert_eq!(targets(Manoeuvre::BackStop), (0, 0));
+    }
+
+    #[test]
+    fn thresholds_are_strict_as_onboard() {
+        let cfg = AvoidanceConfig::default();
+        let at = cfg.back_threshold;
+        for sensor in [5, 6] {
+            let mut reading = [0; 7];
+            reading[sensor] = at;
+            assert!(!cfg.back_over(&reading), "sensor {sensor} at the threshold");
+            reading[sensor] = at + 1;
+            assert!(cfg.back_over(&reading), "sensor {sensor} over it");
+        }
+        for sensor in 0..5 {
+            let mut reading = [0; 7];
+            reading[sensor] = at;
+            assert!(
+                !cfg.front_over(&reading),
+                "sensor {sensor} at the threshold"
+            );
+            reading[sensor] = at + 1;
+            assert!(cfg.front_over(&reading), "sensor {sensor} over it");
+        }
+        // Left and right differ by exactly the margin: not symmetric, so a side turn.
+        let margin = cfg.symmetry_margin as i32;
+        let reading = [1000 + margin, 1000 + margin, 0, 1000, 1000, 0, 0];
+        assert_eq!(turn_for(&cfg, &reading), Manoeuvre::TurnRight);
+        let reading = [1000 + margin - 1, 1000 + margin - 1, 0, 1000, 1000, 0, 0];
+        assert_eq!(turn_for(&cfg, &reading), Manoeuvre::BlindTurnRight);
+        // Symmetric with the centre exactly at its limit: not blind either.
+        let reading = [1000, 1000, cfg.centre_limit, 1000, 1000, 0, 0];
+        assert_eq!(turn_for(&cfg, &reading), Manoeuvre::TurnLeft);
+        let reading = [1000, 1000, cfg.centre_limit - 1, 1000, 1000, 0, 0];
+        assert_eq!(turn_for(&cfg, &reading), Manoeuvre::BlindTurnRight);
+    }
+
+    #[test]
+    fn the_fixes_are_named_as_on_the_command_line() {
+        for fix in AvoidanceFix::ALL {
+            assert_eq!(fix.to_string(), fix.name());
+            assert_eq!(AvoidanceFix::from_name(&fix.to_string()), Ok(fix));
+        }
+        assert_eq!(AvoidanceFix::PassForward.to_string(), "pass-forward");
+    }
+
+    #[test]
+    fn a_sample_due_exactly_at_the_end_ends_the_manoeuvre_despite_rounding() {
+        let (cfg, cal, _) = setup();
+        let duration = Manoeuvre::TurnRight.duration(&cfg, &cal);
+        // A start time at which `start + duration - start` rounds below `duration`.
+        let start = (1..10_000)
+            .map(|k| k as f64 * 0.1)
+            .find(|&t| (t + duration) - t < duration)
+            .expect("a start time where the sum rounds down");
+        let mut a = Avoidance::default();
+        assert_eq!(a.start(&cfg, start, &LEFT_OBSTACLE), Manoeuvre::TurnRight);
+        assert_eq!(
+            a.on_sample(&cfg, &cal, start + duration, None),
+            RoutineEvent::Started(Manoeuvre::Forward)
+        );
+    }
+
     #[test]
     fn decisions_follow_the_reading() {
         let cfg = AvoidanceConfig::default();

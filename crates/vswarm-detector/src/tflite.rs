@@ -18,6 +18,24 @@ pub(crate) struct TfliteEngine {
     _model: Model,
 }
 
+/// Checks with TensorFlow Lite's reader, which verifies a model's flatbuffer before it reads it,
+/// that the file at `path` is one. LiteRT 2.1.4's reader does not verify: on a damaged
+/// flatbuffer it reads out of bounds and the process dies of SIGSEGV (found by fuzzing: the
+/// real model with 824,048 bytes changed), so every model goes through this before LiteRT
+/// sees it. (Flatbuffers that verify but that LiteRT still rejects by throwing are caught by the
+/// exception barrier in `litert/barrier.cpp`.)
+pub(crate) fn verify_model_file(path: &Path) -> Result<(), String> {
+    let path_str = path.to_str().ok_or("path is not UTF-8")?;
+    let (result, errors) = quietly(|| Model::new(path_str).map(drop));
+    result.map_err(|e| match errors.is_empty() {
+        true => format!("not a TFLite model: {e}"),
+        false => format!(
+            "not a TFLite model: {e}; TensorFlow Lite says: {}",
+            errors.join("; ")
+        ),
+    })
+}
+
 impl TfliteEngine {
     /// The model at `path` in an interpreter of `threads` threads; TensorFlow Lite's own error
     /// lines, if any, are part of the error.

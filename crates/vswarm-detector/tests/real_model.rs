@@ -210,6 +210,23 @@ fn a_damaged_copy_of_the_real_model_is_refused() {
     let dir = tempfile::tempdir().unwrap();
     let damaged = dir.path().join("damaged.tflite");
     std::fs::write(&damaged, &bytes).unwrap();
+    // The fuzzer's third find, reduced to a damage made here: bytes 1,639,169 to 3,202,768
+    // overwritten with 0xFF. The flatbuffer no longer verifies; LiteRT, which does not verify,
+    // read out of bounds and died of SIGSEGV. It must be refused before LiteRT reads it.
+    let mut overwritten = std::fs::read(models.join(MODEL)).unwrap();
+    overwritten[1_639_169..=3_202_768].fill(0xff);
+    let segv = dir.path().join("overwritten.tflite");
+    std::fs::write(&segv, &overwritten).unwrap();
+    for runtime in RUNTIMES {
+        let err = Detector::load(&segv, &options(runtime))
+            .err()
+            .unwrap_or_else(|| panic!("{runtime}: the overwritten model loaded"))
+            .to_string();
+        assert!(
+            err.contains("overwritten.tflite") && err.contains("not a TFLite model"),
+            "{runtime}: {err}"
+        );
+    }
     for runtime in RUNTIMES {
         let err = Detector::load(&damaged, &options(runtime))
             .err()

@@ -6,7 +6,6 @@ use std::collections::{BTreeSet, HashMap, HashSet};
 use std::io::{Seek, Write};
 use std::path::Path;
 
-use mcap::read::{LinearReader, Options};
 use mcap::records::Record;
 use vswarm_output::AtomicFile;
 
@@ -46,9 +45,10 @@ pub(crate) fn scan(
         }
         visit(record)
     };
-    let records = LinearReader::new_with_options(bytes, Options::IgnoreEndMagic.into())
-        .map_err(|e| format!("not an MCAP file: {e}"))?;
-    for record in records {
+    let Some(body) = bytes.strip_prefix(mcap::MAGIC) else {
+        return Err("not an MCAP file: it does not start with MCAP's magic bytes".into());
+    };
+    for record in Records(body) {
         let record = match record {
             Ok(r) => r,
             Err(e) => {
@@ -141,9 +141,64 @@ fn chunk_records(
             plain.len()
         ));
     }
-    LinearReader::sans_magic(plain)
-        .map(|r| r.map(Record::into_owned).map_err(|e| e.to_string()))
-        .collect()
+    Records(plain).map(|r| r.map(Record::into_owned)).collect()
+}
+
+/// The records in `bytes` (a file after its magic, or a chunk's contents), framed here: each
+/// record's length is checked against the bytes left before the mcap crate parses its body, and
+/// an attachment's body against its own header, on which that parser panics otherwise (found by
+/// fuzzing `recording`: "slice index starts at 48 but ends at 45"). Ends at the first record that
+/// is cut off or damaged, with its error.
+struct Records<'a>(&'a [u8]);
+
+impl<'a> Iterator for Records<'a> {
+    type Item = Result<Record<'a>, String>;
+
+    fn next(&mut self) -> Option<Self::Item> {
+        if self.0.is_empty() {
+            return None;
+        }
+        let bytes = std::mem::take(&mut self.0);
+        let (&op, rest) = bytes.split_first()?;
+        let Some((length, rest)) = rest.split_first_chunk::<8>() else {
+            return Some(Err(format!("record 0x{op:02x} cut off in its length")));
+        };
+        let length = u64::from_le_bytes(*length);
+        if length > rest.len() as u64 {
+            return Some(Err(format!(
+                "record 0x{op:02x} of {length} bytes cut off after {}",
+                rest.len()
+            )));
+        }
+        let (body, rest) = rest.split_at(length as usize);
+        if op == mcap::records::op::ATTACHMENT && !attachment_is_framed(body) {
+            return Some(Err("an attachment shorter than its header".into()));
+        }
+        match mcap::read::parse_record(op, body) {
+            Ok(record) => {
+                self.0 = rest;
+                Some(Ok(record))
+            }
+            Err(e) => Some(Err(format!("record 0x{op:02x}: {e}"))),
+        }
+    }
+}
+
+/// Whether an attachment record's body holds its header (two times, two strings, a data length)
+/// and a CRC after it.
+fn attachment_is_framed(body: &[u8]) -> bool {
+    let mut at: usize = 16;
+    for _ in 0..2 {
+        let Some(n) = body.get(at..at + 4) else {
+            return false;
+        };
+        let n = u32::from_le_bytes([n[0], n[1], n[2], n[3]]) as usize;
+        at = match at.checked_add(4 + n) {
+            Some(a) => a,
+            None => return false,
+        };
+    }
+    at.checked_add(8 + 4).is_some_and(|need| body.len() >= need)
 }
 
 /// What [`recover`] wrote.
