@@ -55,6 +55,8 @@ impl LitertEngine {
     /// The model at `path` compiled as `options` say; LiteRT's own error lines, if any, are part
     /// of the error.
     pub(crate) fn load(path: &Path, options: &DetectorOptions) -> Result<Self, String> {
+        // The library first, so that a missing one is said before anything about the model.
+        litert()?;
         crate::tflite::verify_model_file(path)?;
         let (result, litert_errors) = quietly(|| Self::load_logging(path, options));
         result.map_err(|e| match litert_errors.is_empty() {
