@@ -18,22 +18,15 @@ pub(crate) struct TfliteEngine {
     _model: Model,
 }
 
-/// Checks with TensorFlow Lite's reader, which verifies a model's flatbuffer before it reads it,
-/// that the file at `path` is one. LiteRT 2.1.4's reader does not verify: on a damaged
-/// flatbuffer it reads out of bounds and the process dies of SIGSEGV (found by fuzzing: the
-/// real model with 824,048 bytes changed), so every model goes through this before LiteRT
-/// sees it. (Flatbuffers that verify but that LiteRT still rejects by throwing are caught by the
-/// exception barrier in `litert/barrier.cpp`.)
+/// Checks that TensorFlow Lite can load the model at `path` (its reader verifies the flatbuffer,
+/// its interpreter checks the tensors and operators against each other). LiteRT 2.1.4 does
+/// neither as thoroughly: fuzzing found damaged models on which it read out of bounds and the
+/// process died of SIGSEGV, one whose flatbuffer does not verify and one that verifies but whose
+/// tensor sizes do not match (TensorFlow Lite refuses both). So every model goes through this
+/// before LiteRT sees it, at the cost of one interpreter built and dropped per load. (Models that
+/// pass and that LiteRT still rejects by throwing are caught by `litert/barrier.cpp`.)
 pub(crate) fn verify_model_file(path: &Path) -> Result<(), String> {
-    let path_str = path.to_str().ok_or("path is not UTF-8")?;
-    let (result, errors) = quietly(|| Model::new(path_str).map(drop));
-    result.map_err(|e| match errors.is_empty() {
-        true => format!("not a TFLite model: {e}"),
-        false => format!(
-            "not a TFLite model: {e}; TensorFlow Lite says: {}",
-            errors.join("; ")
-        ),
-    })
+    TfliteEngine::load(path, 1).map(drop)
 }
 
 impl TfliteEngine {

@@ -217,6 +217,33 @@ fn a_damaged_copy_of_the_real_model_is_refused() {
     overwritten[1_639_169..=3_202_768].fill(0xff);
     let segv = dir.path().join("overwritten.tflite");
     std::fs::write(&segv, &overwritten).unwrap();
+    // The fourth: 10 bytes changed; the flatbuffer verifies, but a tensor's size does not match
+    // its shape. TensorFlow Lite's interpreter refuses it; LiteRT died of SIGSEGV.
+    let mut resized = std::fs::read(models.join(MODEL)).unwrap();
+    let changed: [(usize, u8); 10] = [
+        (1557822, 159),
+        (1710114, 3),
+        (2289785, 196),
+        (2547966, 54),
+        (2825611, 41),
+        (3163344, 253),
+        (3163345, 255),
+        (3196391, 16),
+        (3310762, 64),
+        (3658011, 47),
+    ];
+    for (at, byte) in changed {
+        resized[at] = byte;
+    }
+    let resized_path = dir.path().join("resized.tflite");
+    std::fs::write(&resized_path, &resized).unwrap();
+    for runtime in RUNTIMES {
+        let err = Detector::load(&resized_path, &options(runtime))
+            .err()
+            .unwrap_or_else(|| panic!("{runtime}: the resized model loaded"))
+            .to_string();
+        assert!(err.contains("resized.tflite"), "{runtime}: {err}");
+    }
     for runtime in RUNTIMES {
         let err = Detector::load(&segv, &options(runtime))
             .err()
