@@ -74,6 +74,23 @@ fn circular_mean(values: impl Iterator<Item = f64>, period: f64) -> f64 {
 mod tests {
     use super::*;
 
+    /// Known answers, found missing by cargo-mutants (docs/testing.md).
+    #[test]
+    fn the_circular_mean_wraps_around_the_period() {
+        let near = |got: f64, want: f64, period: f64| {
+            let d = (got - want).rem_euclid(period);
+            d.min(period - d) < 1e-9
+        };
+        let mean = |v: &[f64], period: f64| circular_mean(v.iter().copied(), period);
+        assert!(near(mean(&[2.0, 4.0], 10.0), 3.0, 10.0));
+        assert!(near(mean(&[7.0, 9.0], 10.0), 8.0, 10.0));
+        assert!(near(mean(&[9.0, 1.0], 10.0), 0.0, 10.0));
+        assert!(near(mean(&[9.5, 0.5, 1.5], 10.0), 0.5, 10.0));
+        assert!(near(mean(&[3.0], 6.0), 3.0, 6.0));
+        let m = mean(&[5.5, 5.9], 6.0);
+        assert!((0.0..6.0).contains(&m) && near(m, 5.7, 6.0), "{m}");
+    }
+
     #[test]
     fn torus_unwrap_joins_a_group_split_by_the_seam() {
         let torus = Space::Torus {

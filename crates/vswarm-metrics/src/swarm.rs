@@ -97,6 +97,63 @@ mod tests {
     use super::*;
     use std::f64::consts::PI;
 
+    /// Known answers, found missing by cargo-mutants (docs/testing.md): the hull's area over the
+    /// area of the circle on its diameter.
+    #[test]
+    fn circularity_of_known_shapes() {
+        let open = Space::Bounded {
+            width: 100.0,
+            height: 100.0,
+        };
+        let c = |points: &[[f64; 2]]| circularity(points, &open);
+        let close = |got: f64, want: f64| (got - want).abs() < 1e-9;
+        // A unit square (with an inner point): area 1, diameter the diagonal.
+        let square = [
+            [10.0, 10.0],
+            [11.0, 10.0],
+            [11.0, 11.0],
+            [10.0, 11.0],
+            [10.5, 10.5],
+        ];
+        assert!(close(c(&square), 2.0 / PI), "{}", c(&square));
+        // An equilateral triangle of side 1: every pair counts, the diameter is a side.
+        let h = 3f64.sqrt() / 2.0;
+        let triangle = [[10.0, 10.0], [11.0, 10.0], [10.5, 10.0 + h]];
+        assert!(close(c(&triangle), 3f64.sqrt() / PI), "{}", c(&triangle));
+        // A regular hexagon of radius 1: area 3 sqrt(3) / 2, diameter 2.
+        let hexagon: Vec<[f64; 2]> = (0..6)
+            .map(|k| {
+                let a = k as f64 * PI / 3.0;
+                [20.0 + a.cos(), 20.0 + a.sin()]
+            })
+            .collect();
+        assert!(
+            close(c(&hexagon), 3.0 * 3f64.sqrt() / 2.0 / PI),
+            "{}",
+            c(&hexagon)
+        );
+        // A 2 x 1 rectangle: area 2, diameter sqrt(5).
+        let rectangle = [[0.0, 0.0], [2.0, 0.0], [2.0, 1.0], [0.0, 1.0]];
+        assert!(
+            close(c(&rectangle), 2.0 / (PI * 5.0 / 4.0)),
+            "{}",
+            c(&rectangle)
+        );
+        // A flat trapezoid whose longest distance is an edge: the reference analysis takes the
+        // diameter over non-adjacent hull vertices only (here the two equal diagonals).
+        let trapezoid = [[0.0, 0.0], [10.0, 0.0], [5.1, 0.5], [4.9, 0.5]];
+        let diagonal = (5.1f64 * 5.1 + 0.25).sqrt();
+        let want = 2.55 / (PI * diagonal * diagonal / 4.0);
+        assert!(
+            close(c(&trapezoid), want),
+            "{} against {want}",
+            c(&trapezoid)
+        );
+        // Fewer than three points, or all on a line: no area.
+        assert_eq!(c(&[[1.0, 1.0], [2.0, 2.0]]), 0.0);
+        assert_eq!(c(&[[1.0, 1.0], [2.0, 2.0], [3.0, 3.0], [4.0, 4.0]]), 0.0);
+    }
+
     const OPEN: Space = Space::Bounded {
         width: 900.0,
         height: 900.0,
