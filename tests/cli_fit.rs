@@ -111,31 +111,24 @@ fn sigterm_ends_a_fit_with_nothing_written() {
     };
     let dir = tempfile::tempdir().unwrap();
     let model = models.join(MODEL);
-    let child = std::process::Command::new(env!("CARGO_BIN_EXE_vswarm-twin"))
-        .args([
+    let child = common::spawn(
+        &[
             "fit-detector",
             "--scenes",
             "100000",
             "--out",
             "fit.toml",
             "--model",
-        ])
-        .arg(&model)
-        .current_dir(dir.path())
-        .stdout(std::process::Stdio::piped())
-        .stderr(std::process::Stdio::piped())
-        .spawn()
-        .unwrap();
+            model.to_str().unwrap(),
+        ],
+        dir.path(),
+    );
     // The signal handler's thread is the first the command starts.
     let tasks = format!("/proc/{}/task", child.id());
     assert!(common::wait_until(|| std::fs::read_dir(&tasks)
         .map_or(0, |t| t.count())
         >= 2));
-    let status = std::process::Command::new("kill")
-        .args(["-TERM", &child.id().to_string()])
-        .status()
-        .unwrap();
-    assert!(status.success());
+    common::signal(child.id(), "TERM");
     let out = child.wait_with_output().unwrap();
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(1), "{stderr}");

@@ -5,7 +5,7 @@ mod common;
 
 use common::{assert_refused, json, vswarm};
 use std::path::Path;
-use std::process::{Command, Stdio};
+use std::process::Command;
 
 #[test]
 fn run_without_options_records_ten_minutes_of_ten_robots() {
@@ -309,20 +309,13 @@ fn every_compression_records_the_same_run() {
 fn ctrl_c_sigterm_and_sighup_finish_a_valid_shorter_recording() {
     for signal in ["INT", "TERM", "HUP"] {
         let dir = tempfile::tempdir().unwrap();
-        let child = Command::new(env!("CARGO_BIN_EXE_vswarm-twin"))
-            .args(["run", "--duration", "36000", "--json", "--out", "long.mcap"])
-            .current_dir(dir.path())
-            .stdout(Stdio::piped())
-            .stderr(Stdio::piped())
-            .spawn()
-            .unwrap();
+        let child = common::spawn(
+            &["run", "--duration", "36000", "--json", "--out", "long.mcap"],
+            dir.path(),
+        );
         let partial = dir.path().join("long.mcap.partial");
         assert!(common::wait_until(|| common::file_size(&partial) > 0));
-        let status = Command::new("kill")
-            .args([&format!("-{signal}"), &child.id().to_string()])
-            .status()
-            .unwrap();
-        assert!(status.success());
+        common::signal(child.id(), signal);
         let out = child.wait_with_output().unwrap();
         assert!(out.status.success(), "SIG{signal}: {out:?}");
         let v = json(&out);

@@ -302,15 +302,22 @@ fn crashed_hung_and_garbled_robots_are_named_and_the_rest_go_on() {
 fn a_robot_process_killed_from_outside_is_named_and_the_rest_go_on() {
     let dir = tempfile::tempdir().unwrap();
     let bin = own_robot_bin(dir.path());
-    let child = Command::new(env!("CARGO_BIN_EXE_vswarm-twin"))
-        .args(["sil", "--robot-bin", bin.to_str().unwrap(), "--robots", "3"])
-        .args(["--duration", "1200", "--json", "--out", "k.mcap"])
-        .arg("--allow-robot-failures")
-        .current_dir(dir.path())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
+    let child = common::spawn(
+        &[
+            "sil",
+            "--robot-bin",
+            bin.to_str().unwrap(),
+            "--robots",
+            "3",
+            "--duration",
+            "1200",
+            "--json",
+            "--out",
+            "k.mcap",
+            "--allow-robot-failures",
+        ],
+        dir.path(),
+    );
     let robot_1 = || {
         processes_of(&bin).into_iter().find(|pid| {
             let cmdline = std::fs::read(format!("/proc/{pid}/cmdline")).unwrap_or_default();
@@ -325,10 +332,7 @@ fn a_robot_process_killed_from_outside_is_named_and_the_rest_go_on() {
         || robot_1().is_some() && common::file_size(&partial) > 0
     ));
     let victim = robot_1().expect("robot 1 runs");
-    Command::new("kill")
-        .args(["-KILL", &victim])
-        .status()
-        .unwrap();
+    common::signal(victim.parse().unwrap(), "KILL");
     let o = child.wait_with_output().unwrap();
     let report = json(&o);
     assert_eq!(report["simulated_s"], 1200.0);
@@ -377,14 +381,19 @@ fn fail_fast_ends_the_run_at_the_first_fault() {
 fn ctrl_c_leaves_a_valid_recording_and_no_robot_process() {
     let dir = tempfile::tempdir().unwrap();
     let bin = own_robot_bin(dir.path());
-    let child = Command::new(env!("CARGO_BIN_EXE_vswarm-twin"))
-        .args(["sil", "--robot-bin", bin.to_str().unwrap()])
-        .args(["--duration", "36000", "--json", "--out", "long.mcap"])
-        .current_dir(dir.path())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
+    let child = common::spawn(
+        &[
+            "sil",
+            "--robot-bin",
+            bin.to_str().unwrap(),
+            "--duration",
+            "36000",
+            "--json",
+            "--out",
+            "long.mcap",
+        ],
+        dir.path(),
+    );
     let partial = dir.path().join("long.mcap.partial");
     assert!(
         common::wait_until(|| common::file_size(&partial) > 0),
@@ -395,10 +404,7 @@ fn ctrl_c_leaves_a_valid_recording_and_no_robot_process() {
         10,
         "ten robot processes while running"
     );
-    Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
-        .status()
-        .unwrap();
+    common::signal(child.id(), "INT");
     let o = child.wait_with_output().unwrap();
     let report = json(&o);
     assert_eq!(report["interrupted"], true);

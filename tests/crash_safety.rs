@@ -5,27 +5,9 @@
 mod common;
 
 use std::path::Path;
-use std::process::{Child, Command, Output, Stdio};
+use std::process::{Command, Output};
 
-use common::{file_size, json, vswarm, wait_until};
-
-fn spawn(args: &[&str], dir: &Path) -> Child {
-    Command::new(env!("CARGO_BIN_EXE_vswarm-twin"))
-        .args(args)
-        .current_dir(dir)
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("the binary starts")
-}
-
-fn signal(child: &Child, name: &str) {
-    let status = Command::new("kill")
-        .args([&format!("-{name}"), &child.id().to_string()])
-        .status()
-        .unwrap();
-    assert!(status.success(), "kill -{name}");
-}
+use common::{file_size, json, signal, spawn, vswarm, wait_until};
 
 /// Python with the official `mcap` package, or `None` with the reason said (a failure under CI).
 fn python_mcap() -> Option<()> {
@@ -105,7 +87,7 @@ fn sigterm_finishes_a_recording_the_official_reader_reads() {
         d,
     );
     assert!(wait_until(|| file_size(&d.join("t.mcap.partial")) > 0));
-    signal(&child, "TERM");
+    signal(child.id(), "TERM");
     let out = child.wait_with_output().unwrap();
     let report = json(&out);
     assert_eq!(report["interrupted"], true);
@@ -215,7 +197,7 @@ fn recordings_are_not_replaced_silently_nor_written_twice() {
             && err.contains(&format!("pid {}", long.id())),
         "{err}"
     );
-    signal(&long, "TERM");
+    signal(long.id(), "TERM");
     let out = long.wait_with_output().unwrap();
     assert!(out.status.success());
     assert!(d.join("busy.mcap").exists());

@@ -79,6 +79,26 @@ pub fn json_files(dir: &Path) -> usize {
     })
 }
 
+/// Starts the `vswarm-twin` binary with `args` in `dir`, its output piped.
+pub fn spawn(args: &[&str], dir: &Path) -> std::process::Child {
+    Command::new(env!("CARGO_BIN_EXE_vswarm-twin"))
+        .args(args)
+        .current_dir(dir)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("the binary starts")
+}
+
+/// Sends signal `name` (INT, TERM, HUP, KILL) to process `pid`.
+pub fn signal(pid: u32, name: &str) {
+    let status = Command::new("kill")
+        .args([&format!("-{name}"), &pid.to_string()])
+        .status()
+        .expect("kill runs");
+    assert!(status.success(), "kill -{name} {pid}");
+}
+
 /// Waits (polling every few milliseconds, for up to two minutes) until `condition` holds;
 /// returns whether it did.
 pub fn wait_until(mut condition: impl FnMut() -> bool) -> bool {

@@ -70,6 +70,18 @@ impl AtomicFile {
     }
 }
 
+/// Refuses an output path that exists: the one message for outputs not replaced without
+/// `--force`.
+pub fn refuse_existing(path: &Path) -> Result<(), String> {
+    if path.exists() {
+        return Err(format!(
+            "output {} already exists; choose another path or pass --force to replace it",
+            path.display()
+        ));
+    }
+    Ok(())
+}
+
 /// Writes `bytes` to `path` whole, or not at all.
 pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), String> {
     let mut file = AtomicFile::create(path)?;

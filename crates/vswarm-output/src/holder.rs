@@ -3,7 +3,7 @@
 use std::fs::File;
 
 /// The process holding an `flock` on `file`, where the system says (Linux's `/proc/locks`).
-pub(crate) fn lock_holder(file: &File) -> Option<u32> {
+fn lock_holder(file: &File) -> Option<u32> {
     #[cfg(target_os = "linux")]
     {
         use std::os::unix::fs::MetadataExt;
@@ -16,6 +16,13 @@ pub(crate) fn lock_holder(file: &File) -> Option<u32> {
         let _ = file;
         None
     }
+}
+
+/// " (pid N)" naming the holder of the lock on `file`, or nothing where the system does not say.
+pub(crate) fn held_by(file: &File) -> String {
+    lock_holder(file)
+        .map(|p| format!(" (pid {p})"))
+        .unwrap_or_default()
 }
 
 /// Linux's major and minor device numbers of a `st_dev`.

@@ -14,10 +14,23 @@ mod holder;
 mod lock;
 mod partial;
 
-pub use atomic::{AtomicFile, write_atomically};
+pub use atomic::{AtomicFile, refuse_existing, write_atomically};
 pub use lock::OutputLock;
 pub use partial::{PartialFile, partial_path};
 
 /// Mode asked for at creation; the kernel takes the umask off.
 #[cfg(unix)]
 const CREATE_MODE: u32 = 0o666;
+
+/// Opens `path` for reading and writing, created (0666 less the umask) if missing, its contents
+/// kept: for a file that is locked before anything is decided about what it holds.
+fn open_to_lock(path: &std::path::Path) -> std::io::Result<std::fs::File> {
+    let mut options = std::fs::OpenOptions::new();
+    options.read(true).write(true).create(true).truncate(false);
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::OpenOptionsExt;
+        options.mode(CREATE_MODE);
+    }
+    options.open(path)
+}

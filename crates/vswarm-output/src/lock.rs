@@ -1,10 +1,10 @@
 //! One writer per output directory: an `flock`ed lock file naming its holder.
 
-use std::fs::{File, OpenOptions, TryLockError};
+use std::fs::{File, TryLockError};
 use std::io::{Read, Seek, Write};
 use std::path::{Path, PathBuf};
 
-use crate::holder::lock_holder;
+use crate::holder::held_by;
 
 /// Name of the lock file inside a locked directory.
 const LOCK_FILE: &str = "vswarm-twin.lock";
@@ -15,17 +15,6 @@ const LOCK_FILE: &str = "vswarm-twin.lock";
 pub struct OutputLock {
     path: PathBuf,
     file: File,
-}
-
-fn open_lock_file(path: &Path) -> std::io::Result<File> {
-    let mut options = OpenOptions::new();
-    options.read(true).write(true).create(true).truncate(false);
-    #[cfg(unix)]
-    {
-        use std::os::unix::fs::OpenOptionsExt;
-        options.mode(crate::CREATE_MODE);
-    }
-    options.open(path)
 }
 
 /// Whether `file` is still the file at `path` (a releasing holder removes it before unlocking).
@@ -63,15 +52,13 @@ impl OutputLock {
         let path = dir.join(LOCK_FILE);
         let fail = |e: std::io::Error| format!("output {}: cannot lock: {e}", dir.display());
         loop {
-            let mut file = open_lock_file(&path).map_err(fail)?;
+            let mut file = crate::open_to_lock(&path).map_err(fail)?;
             match file.try_lock() {
                 Ok(()) => {}
                 Err(TryLockError::WouldBlock) => {
                     let mut text = String::new();
                     let _ = file.read_to_string(&mut text);
-                    let pid = lock_holder(&file)
-                        .map(|p| format!(" (pid {p})"))
-                        .unwrap_or_default();
+                    let pid = held_by(&file);
                     return Err(format!(
                         "output {} is being written by another process{pid}: {}; wait for it to \
                          end or choose another output (lock file {})",

@@ -2,12 +2,12 @@
 //! `OUT` when complete. A run that is killed leaves `OUT.partial` for its user to see and recover.
 
 use std::ffi::OsString;
-use std::fs::{File, OpenOptions, TryLockError};
+use std::fs::{File, TryLockError};
 use std::io::{self, BufWriter, Seek, SeekFrom, Write};
 use std::path::{Path, PathBuf};
 
-use crate::atomic::existing_parent;
-use crate::holder::lock_holder;
+use crate::atomic::{existing_parent, refuse_existing};
+use crate::holder::held_by;
 
 /// `OUT.partial`: where `OUT` is written until it is complete.
 pub fn partial_path(out: &Path) -> PathBuf {
@@ -26,17 +26,6 @@ pub struct PartialFile {
     writer: BufWriter<File>,
 }
 
-fn open_partial(path: &Path) -> io::Result<File> {
-    let mut options = OpenOptions::new();
-    options.read(true).write(true).create(true).truncate(false);
-    #[cfg(unix)]
-    {
-        use std::os::unix::fs::OpenOptionsExt;
-        options.mode(crate::CREATE_MODE);
-    }
-    options.open(path)
-}
-
 impl PartialFile {
     /// Opens `OUT.partial` for writing. Refused, with the reason: when `OUT` exists or
     /// `OUT.partial` holds a killed run's output (unless `replace`), and always when another
@@ -44,20 +33,15 @@ impl PartialFile {
     pub fn create(out: &Path, replace: bool) -> Result<Self, String> {
         existing_parent(out)?;
         let partial = partial_path(out);
-        if out.exists() && !replace {
-            return Err(format!(
-                "output {} already exists; choose another path or pass --force to replace it",
-                out.display()
-            ));
+        if !replace {
+            refuse_existing(out)?;
         }
         let fail = |e: io::Error| format!("output {}: cannot write: {e}", partial.display());
-        let file = open_partial(&partial).map_err(fail)?;
+        let file = crate::open_to_lock(&partial).map_err(fail)?;
         match file.try_lock() {
             Ok(()) => {}
             Err(TryLockError::WouldBlock) => {
-                let pid = lock_holder(&file)
-                    .map(|p| format!(" (pid {p})"))
-                    .unwrap_or_default();
+                let pid = held_by(&file);
                 return Err(format!(
                     "output {}: {} is being written by another process{pid}; wait for it to end \
                      or choose another path",

@@ -216,11 +216,8 @@ pub struct Recovery {
 pub fn recover(input: &Path, output: &Path, replace: bool) -> Result<Recovery, RecordError> {
     let bytes = std::fs::read(input)
         .map_err(|e| RecordError(format!("{}: cannot read: {e}", input.display())))?;
-    if output.exists() && !replace {
-        return Err(RecordError(format!(
-            "output {} already exists; choose another path or pass --force to replace it",
-            output.display()
-        )));
+    if !replace {
+        vswarm_output::refuse_existing(output).map_err(RecordError)?;
     }
     let file = AtomicFile::create(output).map_err(RecordError)?;
     let (recovery, file) = rewrite(&bytes, file)

@@ -3,81 +3,15 @@
 //! a missing one is a failure, elsewhere a skip.
 #![cfg(feature = "thymio")]
 
-use std::io::{BufRead, BufReader, Write};
-use std::process::{Child, Command, Stdio};
+mod fake_thymio;
+
+use std::io::Write;
 use std::sync::{Arc, Mutex};
+
+use fake_thymio::{Thymio, private_bus, serve};
 
 use vswarm_controller::{ControllerConfig, Mode, StepOutput};
 use vswarm_robot::{Actuation, AsebaLink, CameraFrame, Hardware, PiCamera, ThymioHardware};
-
-/// What the fake Thymio holds.
-#[derive(Default)]
-struct Thymio {
-    prox: Vec<i16>,
-    motors: Vec<(String, i16)>,
-    leds: Vec<[i16; 3]>,
-}
-
-struct FakeAseba(Arc<Mutex<Thymio>>);
-
-#[zbus::interface(name = "ch.epfl.mobots.AsebaNetwork")]
-impl FakeAseba {
-    fn get_variable(&self, node: &str, variable: &str) -> zbus::fdo::Result<Vec<i16>> {
-        match (node, variable) {
-            ("thymio-II", "prox.horizontal") => Ok(self.0.lock().unwrap().prox.clone()),
-            _ => Err(zbus::fdo::Error::InvalidArgs(format!("{node}.{variable}"))),
-        }
-    }
-
-    fn set_variable(&self, node: &str, variable: &str, data: Vec<i16>) -> zbus::fdo::Result<()> {
-        let mut thymio = self.0.lock().unwrap();
-        match (node, variable, data.len()) {
-            ("thymio-II", "motor.left.target" | "motor.right.target", 1) => {
-                thymio.motors.push((variable.into(), data[0]));
-            }
-            ("thymio-II", "leds.top", 3) => thymio.leds.push([data[0], data[1], data[2]]),
-            _ => {
-                return Err(zbus::fdo::Error::InvalidArgs(format!(
-                    "{node}.{variable} with {} values",
-                    data.len()
-                )));
-            }
-        }
-        Ok(())
-    }
-}
-
-/// A private session bus daemon, stopped when dropped (also when a test fails).
-struct Bus(Child);
-
-impl Drop for Bus {
-    fn drop(&mut self) {
-        let _ = self.0.kill();
-        let _ = self.0.wait();
-    }
-}
-
-/// A private session bus: the daemon and its address.
-fn private_bus() -> Option<(Bus, String)> {
-    let daemon = Command::new("dbus-daemon")
-        .args(["--session", "--nofork", "--print-address=1"])
-        .stdout(Stdio::piped())
-        .stderr(Stdio::null())
-        .spawn();
-    let Ok(mut daemon) = daemon else {
-        assert!(
-            std::env::var("CI").is_err(),
-            "CI must have dbus-daemon (apt-get install dbus-daemon)"
-        );
-        eprintln!("skipped: dbus-daemon is not installed");
-        return None;
-    };
-    let mut line = String::new();
-    BufReader::new(daemon.stdout.take().unwrap())
-        .read_line(&mut line)
-        .unwrap();
-    Some((Bus(daemon), line.trim().to_string()))
-}
 
 #[test]
 fn the_backend_reads_prox_and_sets_motors_over_dbus_and_reads_camera_frames() {
@@ -88,14 +22,7 @@ fn the_backend_reads_prox_and_sets_motors_over_dbus_and_reads_camera_frames() {
         prox: vec![0, 100, 2500, 100, 0, 0, 4000],
         ..Thymio::default()
     }));
-    let _service = zbus::blocking::connection::Builder::address(address.as_str())
-        .unwrap()
-        .name("ch.epfl.mobots.Aseba")
-        .unwrap()
-        .serve_at("/", FakeAseba(thymio.clone()))
-        .unwrap()
-        .build()
-        .unwrap();
+    let _service = serve(&address, thymio.clone());
 
     let dir = tempfile::tempdir().unwrap();
     let frames = dir.path().join("frames.i420");
