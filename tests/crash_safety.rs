@@ -7,7 +7,7 @@ mod common;
 use std::path::Path;
 use std::process::{Command, Output};
 
-use common::{file_size, json, signal, spawn, vswarm, wait_until};
+use common::{file_size, json, lock_table_lists, signal, spawn, vswarm, wait_until};
 
 /// Python with the official `mcap` package, or `None` with the reason said (a failure under CI).
 fn python_mcap() -> Option<()> {
@@ -194,7 +194,7 @@ fn recordings_are_not_replaced_silently_nor_written_twice() {
     assert_eq!(o.status.code(), Some(2), "{err}");
     assert!(
         err.contains("is being written by another process")
-            && err.contains(&format!("pid {}", long.id())),
+            && (err.contains(&format!("pid {}", long.id())) || !lock_table_lists(long.id())),
         "{err}"
     );
     signal(long.id(), "TERM");

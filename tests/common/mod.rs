@@ -135,3 +135,12 @@ pub fn kill_once_written(args: &[&str], dir: &Path, watched: &Path, at_least: us
     child.wait().expect("the child is reaped");
     json_files(watched)
 }
+
+/// Whether the system's table of locks (`/proc/locks`) lists a lock held by `pid`: sandboxes
+/// that keep none cannot name a lock's holder, and the CLI then leaves the pid out.
+pub fn lock_table_lists(pid: u32) -> bool {
+    std::fs::read_to_string("/proc/locks")
+        .unwrap_or_default()
+        .lines()
+        .any(|l| l.split_whitespace().nth(4) == Some(pid.to_string().as_str()))
+}

@@ -34,19 +34,34 @@ fn device_numbers(dev: u64) -> (u64, u64) {
 }
 
 /// The pid of the granted lock on `(major, minor, inode)` in a `/proc/locks` table; waiting
-/// requests (`->`) are not holders.
+/// requests (`->`) are not holders. Where no line has the device (overlay file systems list the
+/// lock under the underlying device), the one granted lock on that inode, if only one.
 fn holder_in_table(table: &str, (major, minor): (u64, u64), inode: u64) -> Option<u32> {
-    table.lines().find_map(|line| {
-        let fields: Vec<&str> = line.split_whitespace().collect();
-        if fields.get(1) == Some(&"->") || fields.len() < 6 {
-            return None;
-        }
-        let mut id = fields[5].split(':');
-        let ma = u64::from_str_radix(id.next()?, 16).ok()?;
-        let mi = u64::from_str_radix(id.next()?, 16).ok()?;
-        let ino: u64 = id.next()?.parse().ok()?;
-        (ma == major && mi == minor && ino == inode).then(|| fields[4].parse().ok())?
-    })
+    let granted: Vec<((u64, u64, u64), u32)> = table.lines().filter_map(granted_lock).collect();
+    let exact = granted
+        .iter()
+        .find(|((ma, mi, ino), _)| (*ma, *mi, *ino) == (major, minor, inode));
+    if let Some((_, pid)) = exact {
+        return Some(*pid);
+    }
+    let mut on_inode = granted.iter().filter(|((_, _, ino), _)| *ino == inode);
+    match (on_inode.next(), on_inode.next()) {
+        (Some((_, pid)), None) => Some(*pid),
+        _ => None,
+    }
+}
+
+/// `((major, minor, inode), pid)` of one granted lock in a `/proc/locks` line.
+fn granted_lock(line: &str) -> Option<((u64, u64, u64), u32)> {
+    let fields: Vec<&str> = line.split_whitespace().collect();
+    if fields.get(1) == Some(&"->") || fields.len() < 6 {
+        return None;
+    }
+    let mut id = fields[5].split(':');
+    let ma = u64::from_str_radix(id.next()?, 16).ok()?;
+    let mi = u64::from_str_radix(id.next()?, 16).ok()?;
+    let ino: u64 = id.next()?.parse().ok()?;
+    Some(((ma, mi, ino), fields[4].parse().ok()?))
 }
 
 #[cfg(test)]
@@ -61,6 +76,14 @@ mod tests {
         assert_eq!(holder_in_table(table, (0, 0x2f), 77), Some(4242));
         assert_eq!(holder_in_table(table, (8, 1), 77), Some(99));
         assert_eq!(holder_in_table(table, (0, 0x2f), 78), None);
+        assert_eq!(
+            holder_in_table(table, (0, 0x30), 77),
+            None,
+            "two locks on inode 77"
+        );
+        assert_eq!(holder_in_table(table, (0, 0x30), 99), None);
+        let overlay = "1: FLOCK  ADVISORY  WRITE 4242 00:2f:77 0 EOF\n";
+        assert_eq!(holder_in_table(overlay, (0, 0x30), 77), Some(4242));
     }
 
     #[cfg(target_os = "linux")]
@@ -71,6 +94,21 @@ mod tests {
         let held = File::create(&path).unwrap();
         held.try_lock().unwrap();
         let other = File::open(&path).unwrap();
-        assert_eq!(lock_holder(&other), Some(std::process::id()));
+        let pid = std::process::id();
+        let table = std::fs::read_to_string("/proc/locks").unwrap_or_default();
+        use std::os::unix::fs::MetadataExt;
+        let inode = other.metadata().unwrap().ino();
+        let listed = table
+            .lines()
+            .filter_map(granted_lock)
+            .any(|((_, _, ino), p)| ino == inode && p == pid);
+        if !listed {
+            // Sandboxes (gVisor, some CI runners) keep no table of flocks: there the holder is
+            // not named, which the messages allow for.
+            eprintln!("skipped: this system's /proc/locks does not list this process's flock");
+            assert_eq!(lock_holder(&other), None);
+            return;
+        }
+        assert_eq!(lock_holder(&other), Some(pid));
     }
 }
