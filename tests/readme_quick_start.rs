@@ -30,7 +30,7 @@ fn quick_start_commands(lines: usize) -> Vec<String> {
 fn the_quick_start_fits_the_first_screen_and_builds_runs_and_tests() {
     let commands = quick_start_commands(60);
     let build = "scripts/fetch-litert && cargo build --release && target/release/vswarm-twin run";
-    let test = "scripts/fetch-litert && cargo test --workspace --all-features";
+    let test = "scripts/fetch-litert && cargo test --workspace --all-features --no-fail-fast";
     assert!(commands.iter().any(|c| c == build), "{commands:?}");
     assert!(commands.iter().any(|c| c == test), "{commands:?}");
     assert!(
