@@ -10,6 +10,10 @@ use vswarm_spec::load_calibration;
 use vswarm_spec::models::models_for_test;
 
 #[test]
+#[cfg_attr(
+    models_missing,
+    ignore = "needs the shared model data: ../shared/models or VSWARM_MODELS"
+)]
 fn calibrate_reproduces_the_shipped_calibrations() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let Some(models) = models_for_test(root, "calibration/robot1_unwarp_maps.npz", "calibrate")

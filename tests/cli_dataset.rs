@@ -260,6 +260,10 @@ fn the_same_spec_gives_the_same_dataset_at_any_thread_count_and_after_a_kill() {
 }
 
 #[test]
+#[cfg_attr(
+    models_missing,
+    ignore = "needs the shared model data: ../shared/models or VSWARM_MODELS"
+)]
 fn dataset_eval_gives_pycocotools_ap_for_the_real_detector() {
     let Some(models) = models_for_test(root(), MODEL, "dataset eval") else {
         return;

@@ -125,6 +125,10 @@ fn the_robot_binary_takes_and_checks_the_same_flags() {
 }
 
 #[test]
+#[cfg_attr(
+    models_missing,
+    ignore = "needs the shared model data: ../shared/models or VSWARM_MODELS"
+)]
 fn both_runtimes_drive_a_rendered_run_and_name_themselves_in_its_report() {
     let Some(models) = models_for_test(root(), MODEL, "detector runtimes run") else {
         return;
@@ -151,6 +155,10 @@ fn both_runtimes_drive_a_rendered_run_and_name_themselves_in_its_report() {
 /// On a machine without a Vulkan adapter LiteRT's GPU accelerator cannot compile the model: that
 /// must be one clear line, not a silent CPU run. Where a GPU is usable, the run goes through on it.
 #[test]
+#[cfg_attr(
+    models_missing,
+    ignore = "needs the shared model data: ../shared/models or VSWARM_MODELS"
+)]
 fn the_gpu_accelerator_runs_or_says_plainly_why_not() {
     let Some(models) = models_for_test(root(), MODEL, "detector gpu") else {
         return;
@@ -173,6 +181,10 @@ fn the_gpu_accelerator_runs_or_says_plainly_why_not() {
 }
 
 #[test]
+#[cfg_attr(
+    models_missing,
+    ignore = "needs the shared model data: ../shared/models or VSWARM_MODELS"
+)]
 fn the_runtimes_agree_on_most_rendered_frames() {
     let Some(models) = models_for_test(root(), MODEL, "detector agreement") else {
         return;

@@ -17,6 +17,10 @@ fn root() -> &'static Path {
 }
 
 #[test]
+#[cfg_attr(
+    models_missing,
+    ignore = "needs the shared model data: ../shared/models or VSWARM_MODELS"
+)]
 fn a_fit_of_the_real_detector_writes_a_checked_perception_file() {
     let Some(models) = models_for_test(root(), MODEL, "fit-detector") else {
         return;
@@ -105,6 +109,10 @@ fn fit_detector_refuses_bad_arguments_without_a_file() {
 
 /// SIGTERM during a fit ends it at once with exit status 1, saying so, and writes nothing.
 #[test]
+#[cfg_attr(
+    models_missing,
+    ignore = "needs the shared model data: ../shared/models or VSWARM_MODELS"
+)]
 fn sigterm_ends_a_fit_with_nothing_written() {
     let Some(models) = models_for_test(root(), MODEL, "fit-detector under SIGTERM") else {
         return;

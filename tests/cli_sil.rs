@@ -152,6 +152,10 @@ fn sil_finds_the_faults_of_the_onboard_binary_and_its_fix_frees_the_robot() {
 }
 
 #[test]
+#[cfg_attr(
+    models_missing,
+    ignore = "needs the shared model data: ../shared/models or VSWARM_MODELS"
+)]
 fn sil_with_the_real_detector_in_the_robots_matches_the_in_process_pipeline() {
     let Some(models) = models_for_test(root(), MODEL, "render+detector sil") else {
         return;
@@ -232,7 +236,7 @@ fn robots_join_and_leave_alike_in_process_and_in_the_loop() {
 }
 
 #[test]
-fn crashed_hung_and_garbled_robots_are_named_and_the_rest_go_on() {
+fn crashed_hung_garbled_and_reconnecting_robots_are_named_and_the_rest_go_on() {
     let dir = tempfile::tempdir().unwrap();
     let bin = own_robot_bin(dir.path());
     let o = vswarm(
@@ -241,7 +245,7 @@ fn crashed_hung_and_garbled_robots_are_named_and_the_rest_go_on() {
             "--robot-bin",
             bin.to_str().unwrap(),
             "--robots",
-            "4",
+            "5",
             "--duration",
             "12",
             "--robot-timeout",
@@ -252,6 +256,8 @@ fn crashed_hung_and_garbled_robots_are_named_and_the_rest_go_on() {
             "2=--fault=hang@5",
             "--robot-arg",
             "3=--fault=garbage@6",
+            "--robot-arg",
+            "4=--fault=reconnect@7",
             "--out",
             "f.mcap",
             "--json",
@@ -268,31 +274,37 @@ fn crashed_hung_and_garbled_robots_are_named_and_the_rest_go_on() {
         .iter()
         .map(|f| f["robot"].as_u64().unwrap())
         .collect();
-    assert_eq!(failed, [1, 2, 3], "{report}");
+    assert_eq!(failed, [1, 2, 3, 4], "{report}");
     assert!((failures[0]["time_s"].as_f64().unwrap() - 4.0).abs() < 0.05);
     assert!(failures[0]["reason"].as_str().unwrap().contains("exited"));
     let stderr = String::from_utf8_lossy(&o.stderr);
-    for id in 1..4 {
+    for id in 1..5 {
         assert!(
             stderr.contains(&format!("robot {id} stopped answering at")),
             "{stderr}"
         );
     }
     assert!(
-        stderr.contains("error: robots that failed during the run: 1, 2, 3"),
+        stderr.contains("error: robots that failed during the run: 1, 2, 3, 4"),
         "{stderr}"
     );
     let found = faults(&dir.path().join("f.mcap"));
     let robots: Vec<usize> = found.iter().map(|f| f.robot).collect();
-    assert_eq!(robots, vec![1, 2, 3], "{found:?}");
+    assert_eq!(robots, vec![1, 2, 3, 4], "{found:?}");
     assert!(found[0].reason.contains("exited"), "{}", found[0].reason);
     assert!(found[1].reason.contains("no answer"), "{}", found[1].reason);
     assert!(found[2].reason.contains("malformed"), "{}", found[2].reason);
+    assert!(
+        found[3].reason.contains("opened a second connection"),
+        "{}",
+        found[3].reason
+    );
     assert!((found[0].time - 4.0).abs() < 0.05 && (found[2].time - 6.0).abs() < 0.05);
+    assert!((found[3].time - 7.0).abs() < 0.05, "{}", found[3].time);
     let r = Recording::read(&dir.path().join("f.mcap")).unwrap();
     let last = |id: usize| r.status[&id].last().unwrap().targets;
     assert_ne!(last(0), [0, 0], "the healthy robot still drives");
-    for id in 1..4 {
+    for id in 1..5 {
         assert_eq!(last(id), [0, 0], "dead robot {id} stopped");
     }
     assert!(processes_of(&bin).is_empty(), "robot processes left");

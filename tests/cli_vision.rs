@@ -6,6 +6,7 @@ mod common;
 use std::path::Path;
 
 use common::{assert_refused, json, vswarm};
+use vswarm_record::Recording;
 use vswarm_spec::models::models_for_test;
 
 const MODEL: &str = "thymio_ssd_fpnlite320_unwarped_uint8.tflite";
@@ -54,6 +55,10 @@ fn render_gt_runs_are_reproducible_and_record_camera_frames() {
 }
 
 #[test]
+#[cfg_attr(
+    models_missing,
+    ignore = "needs the shared model data: ../shared/models or VSWARM_MODELS"
+)]
 fn render_detector_runs_the_real_model_in_the_loop() {
     let Some(models) = models_for_test(root(), MODEL, "render+detector run") else {
         return;
@@ -79,10 +84,23 @@ fn render_detector_runs_the_real_model_in_the_loop() {
     );
     let report = json(&o);
     assert_eq!(report["simulated_s"], 1.0);
-    assert!(dir.path().join("d.mcap").exists());
+    let r = Recording::read(&dir.path().join("d.mcap")).unwrap();
+    let cycles: Vec<_> = r.vision.values().flatten().collect();
+    assert!(cycles.len() >= 3, "every robot saw: {}", cycles.len());
+    let in_view: usize = cycles.iter().map(|c| c.truth.len()).sum();
+    let found: usize = cycles.iter().map(|c| c.detections.len()).sum();
+    assert!(in_view > 0, "the robots see each other");
+    assert!(
+        found > 0 && cycles.iter().any(|c| !c.field_runs.is_empty()),
+        "the detector found nothing of {in_view} robots in view"
+    );
 }
 
 #[test]
+#[cfg_attr(
+    models_missing,
+    ignore = "needs the shared model data: ../shared/models or VSWARM_MODELS"
+)]
 fn vision_eval_reports_precision_recall_and_iou_by_band() {
     let Some(models) = models_for_test(root(), MODEL, "vision-eval") else {
         return;
@@ -126,6 +144,10 @@ fn vision_eval_reports_precision_recall_and_iou_by_band() {
         totals["true_positives"].as_u64().unwrap() + totals["false_negatives"].as_u64().unwrap()
     );
     assert!(robots > 6, "scenes place robots in view: {r}");
+    assert!(
+        totals["true_positives"].as_u64().unwrap() > 0,
+        "the detector finds some of the {robots} robots: {r}"
+    );
     let causes = &r["false_positive_causes"];
     let by_cause: u64 = [
         "duplicate",
@@ -145,6 +167,7 @@ fn vision_eval_reports_precision_recall_and_iou_by_band() {
     let near_count = near["count"].as_u64().unwrap();
     let within_2m = bands[0]["count"].as_u64().unwrap() + bands[1]["count"].as_u64().unwrap();
     assert!(near_count > 0 && near_count <= within_2m, "{r}");
+    assert!(near["recall"].as_f64().unwrap() > 0.0, "{r}");
     assert!(
         near_count <= r["untruncated"]["count"].as_u64().unwrap(),
         "{r}"

@@ -98,6 +98,10 @@ fn run_recover_sweep_dataset_and_abm_outputs_follow_the_umask() {
 }
 
 #[test]
+#[cfg_attr(
+    models_missing,
+    ignore = "needs the shared model data: ../shared/models or VSWARM_MODELS"
+)]
 fn fit_detector_output_follows_the_umask() {
     const MODEL: &str = "thymio_ssd_fpnlite320_unwarped_uint8.tflite";
     let Some(models) = models_for_test(root(), MODEL, "fit-detector under umask 022") else {

@@ -1,10 +1,15 @@
 //! Compiles the C++ exception barrier for LiteRT calls (`src/litert/barrier.cpp`), and stops the
 //! build with how to fetch LiteRT when its library is not in the folder litert-sys links it from
-//! (`LITERT_LIB_DIR`, set in `.cargo/config.toml`), before the linker fails on it.
+//! (`LITERT_LIB_DIR`, set in `.cargo/config.toml`), before the linker fails on it; marks the
+//! tests that need the shared model data as ignored where it is missing (outside CI).
 
 use std::path::Path;
 
+#[path = "../../build-support/model_tests.rs"]
+mod model_tests;
+
 fn main() {
+    model_tests::declare("../..");
     println!("cargo:rerun-if-changed=src/litert/barrier.cpp");
     cc::Build::new()
         .cpp(true)

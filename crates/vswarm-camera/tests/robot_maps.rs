@@ -13,6 +13,10 @@ fn root() -> &'static Path {
 }
 
 #[test]
+#[cfg_attr(
+    models_missing,
+    ignore = "needs the shared model data: ../shared/models or VSWARM_MODELS"
+)]
 fn fitted_cameras_reproduce_robot_maps_to_a_pixel() {
     let Some(dir) = models_for_test(
         root(),

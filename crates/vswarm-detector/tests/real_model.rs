@@ -30,6 +30,10 @@ fn options(runtime: Runtime) -> DetectorOptions {
 }
 
 #[test]
+#[cfg_attr(
+    models_missing,
+    ignore = "needs the shared model data: ../shared/models or VSWARM_MODELS"
+)]
 fn the_model_decodes_to_valid_detections_deterministically_in_any_pool() {
     let Some(dir) = models_for_test(root(), MODEL, "detector") else {
         return;
@@ -41,7 +45,8 @@ fn the_model_decodes_to_valid_detections_deterministically_in_any_pool() {
         assert_eq!(detector.input_size(), 320);
         let sequential: Vec<_> = frames.iter().map(|f| detector.detect(f).unwrap()).collect();
         for detections in &sequential {
-            assert!(detections.len() <= 10);
+            // Every one of the model's 10 slots is decoded, so the checks below see boxes.
+            assert_eq!(detections.len(), 10, "{runtime}");
             for d in detections {
                 assert!((0.0..=1.0).contains(&d.score), "{runtime}: {d:?}");
                 assert!(d.class <= 1, "{runtime}: {d:?}");
@@ -64,6 +69,10 @@ fn the_model_decodes_to_valid_detections_deterministically_in_any_pool() {
 }
 
 #[test]
+#[cfg_attr(
+    models_missing,
+    ignore = "needs the shared model data: ../shared/models or VSWARM_MODELS"
+)]
 fn litert_gives_the_same_detections_on_one_thread_and_on_two() {
     let Some(dir) = models_for_test(root(), MODEL, "detector") else {
         return;
@@ -87,6 +96,10 @@ fn litert_gives_the_same_detections_on_one_thread_and_on_two() {
 /// be 1 byte and overrun. Every buffer must hold the compiled layout the decoding reads: 40 bytes
 /// of boxes, 10 of scores and of classes, 1 of count.
 #[test]
+#[cfg_attr(
+    models_missing,
+    ignore = "needs the shared model data: ../shared/models or VSWARM_MODELS"
+)]
 fn every_output_buffer_holds_exactly_what_the_decoding_reads() {
     let Some(dir) = models_for_test(root(), MODEL, "detector") else {
         return;
@@ -123,6 +136,10 @@ fn every_output_buffer_holds_exactly_what_the_decoding_reads() {
 }
 
 #[test]
+#[cfg_attr(
+    models_missing,
+    ignore = "needs the shared model data: ../shared/models or VSWARM_MODELS"
+)]
 fn litert_kernel_modes_all_detect_the_same_objects() {
     let Some(dir) = models_for_test(root(), MODEL, "detector") else {
         return;
@@ -186,6 +203,10 @@ fn missing_and_foreign_model_files_are_named() {
 /// reader threw "Span::at failed bounds check" through its C API, which aborted the process.
 /// The damaged copy is made here rather than committed, as the model is never committed.
 #[test]
+#[cfg_attr(
+    models_missing,
+    ignore = "needs the shared model data: ../shared/models or VSWARM_MODELS"
+)]
 fn a_damaged_copy_of_the_real_model_is_refused() {
     let Some(models) = models_for_test(root(), MODEL, "damaged model") else {
         return;
@@ -307,6 +328,10 @@ fn without_signatures(buf: &mut [u8]) {
 }
 
 #[test]
+#[cfg_attr(
+    models_missing,
+    ignore = "needs the shared model data: ../shared/models or VSWARM_MODELS"
+)]
 fn models_with_unexpected_outputs_are_refused_naming_their_shapes() {
     let Some(dir) = models_for_test(root(), MODEL, "detector") else {
         return;

@@ -13,6 +13,10 @@ use vswarm_spec::{load_arena, load_calibration, load_robot_model};
 const MODEL: &str = "thymio_ssd_fpnlite320_unwarped_uint8.tflite";
 
 #[test]
+#[cfg_attr(
+    models_missing,
+    ignore = "needs the shared model data: ../shared/models or VSWARM_MODELS"
+)]
 fn a_robot_0_6_m_ahead_is_detected() {
     let root = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."));
     let Some(models) = models_for_test(root, MODEL, "close robot detection") else {

@@ -33,12 +33,15 @@ pub enum Fault {
     HangAt(f64),
     /// Send bytes that are no message at this simulated time.
     GarbageAt(f64),
+    /// Open a second connection to the twin at this simulated time, saying hello again under
+    /// the same id, while going on answering on the first.
+    ReconnectAt(f64),
 }
 
 fn parse_fault(text: &str) -> Result<Fault, String> {
     let (kind, time) = text
         .split_once('@')
-        .ok_or_else(|| format!("'{text}': expected crash@T, hang@T or garbage@T"))?;
+        .ok_or_else(|| format!("'{text}': expected crash@T, hang@T, garbage@T or reconnect@T"))?;
     let t: f64 = time
         .parse()
         .map_err(|_| format!("'{time}' in '{text}': expected a time in seconds"))?;
@@ -46,8 +49,9 @@ fn parse_fault(text: &str) -> Result<Fault, String> {
         "crash" => Ok(Fault::CrashAt(t)),
         "hang" => Ok(Fault::HangAt(t)),
         "garbage" => Ok(Fault::GarbageAt(t)),
+        "reconnect" => Ok(Fault::ReconnectAt(t)),
         _ => Err(format!(
-            "'{kind}' in '{text}': expected crash, hang or garbage"
+            "'{kind}' in '{text}': expected crash, hang, garbage or reconnect"
         )),
     }
 }
@@ -99,7 +103,7 @@ pub struct RobotArgs {
     #[command(flatten)]
     pub detector: DetectorArgs,
 
-    /// Misbehave on purpose (tests of the twin): crash@T, hang@T or garbage@T.
+    /// Misbehave on purpose (tests of the twin): crash@T, hang@T, garbage@T or reconnect@T.
     #[arg(long, hide = true, value_parser = parse_fault)]
     pub fault: Option<Fault>,
 

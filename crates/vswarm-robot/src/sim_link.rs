@@ -17,44 +17,59 @@ pub struct SimLink {
     reader: BufReader<Box<dyn Read + Send>>,
     writer: BufWriter<Box<dyn Write + Send>>,
     fault: Option<Fault>,
+    address: String,
+    robot_id: u32,
+    /// The second connection a `reconnect` fault opened, kept open.
+    second: Option<Box<dyn Write + Send>>,
+}
+
+type Halves = (Box<dyn Read + Send>, Box<dyn Write + Send>);
+
+/// Opens `address` (`unix:PATH` or `tcp:HOST:PORT`) as a read and a write half.
+fn open(address: &str) -> Result<Halves, HardwareError> {
+    if let Some(path) = address.strip_prefix("unix:") {
+        let s = UnixStream::connect(path)
+            .map_err(|e| HardwareError(format!("connecting to {address}: {e}")))?;
+        let w = s.try_clone().map_err(|e| HardwareError(e.to_string()))?;
+        Ok((Box::new(s), Box::new(w)))
+    } else if let Some(host) = address.strip_prefix("tcp:") {
+        let s = TcpStream::connect(host)
+            .map_err(|e| HardwareError(format!("connecting to {address}: {e}")))?;
+        s.set_nodelay(true)
+            .map_err(|e| HardwareError(e.to_string()))?;
+        let w = s.try_clone().map_err(|e| HardwareError(e.to_string()))?;
+        Ok((Box::new(s), Box::new(w)))
+    } else {
+        Err(HardwareError(format!(
+            "--connect {address}: expected unix:PATH or tcp:HOST:PORT"
+        )))
+    }
+}
+
+/// The hello that opens a connection.
+fn hello(robot_id: u32) -> RobotMessage {
+    RobotMessage::Hello {
+        robot_id,
+        protocol_version: PROTOCOL_VERSION,
+        binary_version: env!("CARGO_PKG_VERSION").into(),
+    }
 }
 
 impl SimLink {
     /// Connects to `address` (`unix:PATH` or `tcp:HOST:PORT`), announces robot `robot_id` and
     /// checks the twin's protocol version.
     pub fn connect(address: &str, robot_id: u32) -> Result<Self, HardwareError> {
-        let (reader, writer): (Box<dyn Read + Send>, Box<dyn Write + Send>) =
-            if let Some(path) = address.strip_prefix("unix:") {
-                let s = UnixStream::connect(path)
-                    .map_err(|e| HardwareError(format!("connecting to {address}: {e}")))?;
-                let w = s.try_clone().map_err(|e| HardwareError(e.to_string()))?;
-                (Box::new(s), Box::new(w))
-            } else if let Some(host) = address.strip_prefix("tcp:") {
-                let s = TcpStream::connect(host)
-                    .map_err(|e| HardwareError(format!("connecting to {address}: {e}")))?;
-                s.set_nodelay(true)
-                    .map_err(|e| HardwareError(e.to_string()))?;
-                let w = s.try_clone().map_err(|e| HardwareError(e.to_string()))?;
-                (Box::new(s), Box::new(w))
-            } else {
-                return Err(HardwareError(format!(
-                    "--connect {address}: expected unix:PATH or tcp:HOST:PORT"
-                )));
-            };
+        let (reader, writer) = open(address)?;
         let mut link = Self {
             reader: BufReader::new(reader),
             writer: BufWriter::new(writer),
             fault: None,
+            address: address.to_string(),
+            robot_id,
+            second: None,
         };
-        write_message(
-            &mut link.writer,
-            &RobotMessage::Hello {
-                robot_id,
-                protocol_version: PROTOCOL_VERSION,
-                binary_version: env!("CARGO_PKG_VERSION").into(),
-            },
-        )
-        .map_err(|e| HardwareError(format!("sending hello: {e}")))?;
+        write_message(&mut link.writer, &hello(robot_id))
+            .map_err(|e| HardwareError(format!("sending hello: {e}")))?;
         match read_message::<TwinMessage>(&mut link.reader) {
             Ok(TwinMessage::Welcome { protocol_version })
                 if protocol_version == PROTOCOL_VERSION =>
@@ -99,6 +114,15 @@ impl SimLink {
                     .and_then(|()| self.writer.flush())
                     .map_err(|e| HardwareError(e.to_string()))?;
                 Ok(true)
+            }
+            Some(Fault::ReconnectAt(t)) if time >= t && self.second.is_none() => {
+                // The hello goes out and its answer is never awaited: the tick is answered on
+                // the first connection as if nothing happened.
+                let (_, mut second) = open(&self.address)?;
+                write_message(&mut second, &hello(self.robot_id))
+                    .map_err(|e| HardwareError(format!("a second hello: {e}")))?;
+                self.second = Some(second);
+                Ok(false)
             }
             _ => Ok(false),
         }

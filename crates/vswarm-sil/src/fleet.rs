@@ -274,6 +274,58 @@ impl RobotFleet {
         reason
     }
 
+    /// Accepts the connections opened since the start, which no robot may open: each is refused,
+    /// and a connected robot that opened one is failed (killed, its motors held at 0 from then
+    /// on), with the reason returned under its id. Connections that name no connected robot are
+    /// refused and dropped.
+    fn refuse_late_connections(&mut self) -> Vec<(usize, String)> {
+        let mut failed = Vec::new();
+        while let Ok((stream, _)) = self.listener.accept() {
+            let Some((id, mut writer)) = self.late_hello(stream) else {
+                continue;
+            };
+            let reason = format!(
+                "robot {id}: opened a second connection to the twin and said hello again; a \
+                 robot keeps the one connection it started with"
+            );
+            let _ = write_message(
+                &mut writer,
+                &TwinMessage::Refused {
+                    reason: reason.clone(),
+                },
+            );
+            let robot = &mut self.robots[id];
+            let reason = format!("{reason}{}", robot.last_words());
+            robot.kill();
+            failed.push((id, reason));
+        }
+        failed
+    }
+
+    /// The connected robot a late connection's hello names, and the connection's writer; `None`
+    /// (the connection refused or dropped) when it names none or says no hello in time.
+    fn late_hello(&mut self, stream: UnixStream) -> Option<(usize, BufWriter<UnixStream>)> {
+        stream.set_nonblocking(false).ok()?;
+        stream.set_read_timeout(Some(self.options.timeout)).ok()?;
+        let mut writer = BufWriter::new(stream.try_clone().ok()?);
+        let mut reader = BufReader::new(stream);
+        let id = match read_message::<RobotMessage>(&mut reader) {
+            Ok(RobotMessage::Hello { robot_id, .. }) => robot_id as usize,
+            _ => return None,
+        };
+        if self.robots.get(id).is_some_and(|r| r.link.is_some()) {
+            Some((id, writer))
+        } else {
+            let _ = write_message(
+                &mut writer,
+                &TwinMessage::Refused {
+                    reason: format!("robot id {id}: not expected"),
+                },
+            );
+            None
+        }
+    }
+
     /// The process ids of the robots still running.
     pub fn live_process_ids(&mut self) -> Vec<u32> {
         self.robots
@@ -286,8 +338,16 @@ impl RobotFleet {
 impl RemoteBrains for RobotFleet {
     fn step_all(&mut self, inputs: &[BrainInput]) -> Vec<Result<BrainOutput, String>> {
         let mut results: Vec<Option<Result<BrainOutput, String>>> = vec![None; inputs.len()];
+        for (id, reason) in self.refuse_late_connections() {
+            if let Some(k) = inputs.iter().position(|input| input.robot == id) {
+                results[k] = Some(Err(reason));
+            }
+        }
         // Every robot gets its tick before any answer is read, so that they work in parallel.
         for (k, input) in inputs.iter().enumerate() {
+            if results[k].is_some() {
+                continue;
+            }
             let id = input.robot;
             let camera = input.camera.map(|c| match c {
                 Delivery::Detections(d) => CameraInput::Detections(d.to_vec()),
