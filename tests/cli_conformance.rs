@@ -1,5 +1,6 @@
 //! `vswarm-twin conformance`: the reference vectors of the robots' onboard code, through the
-//! command line; tampered copies fail by the kind that was changed; bad files are refused.
+//! command line: its exit statuses, JSON and text reports, refusals. Every failure kind is
+//! caught by a tampered copy in the crate's own tests (`crates/vswarm-conformance/tests`).
 
 mod common;
 
@@ -132,98 +133,6 @@ fn a_changed_expectation_fails_by_its_kind() {
         "{text}"
     );
     assert!(String::from_utf8_lossy(&o.stderr).contains("2 conformance cases failed"));
-}
-
-/// Every failure kind the suite reports, each caught when one expectation (or, for the sample
-/// schedule, the input's sample period) of one case is changed: deleting any comparison would
-/// fail this test.
-#[test]
-fn every_failure_kind_is_caught_by_a_tampered_copy() {
-    let Some(dir) = shared_conformance() else {
-        return;
-    };
-    type Edit = fn(&mut serde_json::Value);
-    fn bump(x: &mut serde_json::Value) {
-        *x = (x.as_f64().unwrap() + 1.0).into();
-    }
-    let cases: [(&str, &str, Edit); 16] = [
-        ("vpf.jsonl", "field", |c| {
-            c["expect"]["V_runs"][0][0] = 3.into()
-        }),
-        ("vpf.jsonl", "dv", |c| bump(&mut c["expect"]["dv"])),
-        ("vpf.jsonl", "dpsi", |c| bump(&mut c["expect"]["dpsi"])),
-        ("vpf_overlap.jsonl", "dv", |c| bump(&mut c["expect"]["dv"])),
-        ("sequences.jsonl", "field", |c| {
-            c["expect"][1]["V_runs"] = serde_json::json!([[0, 5]])
-        }),
-        ("sequences.jsonl", "v", |c| {
-            bump(&mut c["expect"][1]["cmd"]["v"])
-        }),
-        ("sequences.jsonl", "dv", |c| {
-            bump(&mut c["expect"][1]["cmd"]["dv"])
-        }),
-        ("sequences.jsonl", "dpsi", |c| {
-            bump(&mut c["expect"][1]["cmd"]["dpsi"])
-        }),
-        ("sequences.jsonl", "left", |c| {
-            bump(&mut c["expect"][1]["cmd"]["left"])
-        }),
-        ("sequences.jsonl", "right", |c| {
-            bump(&mut c["expect"][1]["cmd"]["right"])
-        }),
-        ("sequences.jsonl", "command", |c| {
-            c["expect"][1]["cmd"] = serde_json::Value::Null
-        }),
-        ("avoidance.jsonl", "sentinel", |c| {
-            let s = c["expect"]["sentinel"].as_str().unwrap();
-            c["expect"]["sentinel"] = format!("F{}", &s[1..]).into();
-        }),
-        ("avoidance.jsonl", "commands", |c| {
-            c["expect"]["commands"][1][2] = "avoid".into()
-        }),
-        ("avoidance.jsonl", "sequence", |c| {
-            c["expect"]["sequence"] = serde_json::json!(["BackStop", "BackStop"])
-        }),
-        ("avoidance.jsonl", "end", |c| {
-            c["expect"]["end"]["queue"] = "emergency".into()
-        }),
-        ("avoidance.jsonl", "steps", |c| {
-            bump(&mut c["expect"]["steps"][3][1])
-        }),
-    ];
-    let tmp = tempfile::tempdir().unwrap();
-    for (file, kind, edit) in cases {
-        let case_dir = tmp.path().join(format!("{file}-{kind}"));
-        fs::create_dir(&case_dir).unwrap();
-        fs::write(case_dir.join(file), tampered(&dir.join(file), 1, edit)).unwrap();
-        let o = vswarm(
-            &["conformance", case_dir.to_str().unwrap(), "--json"],
-            Path::new("."),
-        );
-        assert_eq!(o.status.code(), Some(1), "{file} {kind}");
-        let report: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
-        let by_kind = &report["files"][0]["failures_by_kind"];
-        assert!(
-            by_kind[kind].as_u64() >= Some(1),
-            "{file} {kind}: {by_kind}"
-        );
-    }
-    // The sample schedule is the controller's: samples arriving ten times as often as it takes
-    // them are reported as not taken.
-    let schedule = tmp.path().join("schedule");
-    fs::create_dir(&schedule).unwrap();
-    let faster = tampered(&dir.join("avoidance.jsonl"), 1, |c| {
-        c["sample_period_us"] = 10_000.into()
-    });
-    fs::write(schedule.join("avoidance.jsonl"), faster).unwrap();
-    let o = vswarm(
-        &["conformance", schedule.to_str().unwrap(), "--json"],
-        Path::new("."),
-    );
-    assert_eq!(o.status.code(), Some(1));
-    let report: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
-    let by_kind = &report["files"][0]["failures_by_kind"];
-    assert!(by_kind["schedule"].as_u64() >= Some(1), "{by_kind}");
 }
 
 #[test]

@@ -177,6 +177,17 @@ pub fn largest_difference(means: &[f64]) -> f64 {
 mod tests {
     use super::*;
 
+    /// Found missing by cargo-mutants (docs/testing.md): the interval's ends are the 2.5 and 97.5
+    /// percentiles at the nearest rank of `q (n - 1)`.
+    #[test]
+    fn the_interval_takes_the_percentiles_at_their_nearest_rank() {
+        let ranks: Vec<f64> = (0..=40).rev().map(f64::from).collect();
+        assert_eq!(interval(&ranks), Some((1.0, 39.0)));
+        let with_gaps = [f64::NAN, 3.0, f64::INFINITY, 1.0, 2.0];
+        assert_eq!(interval(&with_gaps), Some((1.0, 3.0)));
+        assert_eq!(interval(&[f64::NAN]), None);
+    }
+
     #[test]
     fn repetitions_that_agree_give_a_point_interval_and_split_ones_a_wide_one() {
         let grid = [0.0, 1.0, 2.0];
