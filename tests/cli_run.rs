@@ -350,7 +350,11 @@ fn bad_input_is_refused_with_one_line_and_no_file() {
     )
     .unwrap();
     refused(&["--arena", "negative.toml"], "outer_wall.height_m", d);
-    refused(&["--robots", "400"], "cannot place 400 robots", d);
+    refused(
+        &["--robots", "331"],
+        "cannot place 331 robots: the 9 x 6 m floor holds at most 330",
+        d,
+    );
     refused(&["--out", "missing/dir/run.mcap"], "does not exist", d);
     refused(&["--robots", "0"], "'0' for '--robots", d);
     refused(&["--substep-hz", "100"], "substep rate 100", d);
@@ -382,6 +386,33 @@ fn bad_input_is_refused_with_one_line_and_no_file() {
         &["--scenario", &both],
         "key `event[0]`: expected exactly one",
         d,
+    );
+}
+
+/// A swarm too large for the protocol's block at the wall starts with the defaults: 200 robots in
+/// the 18 x 12 m arena (the square block would cross the wall from its centre 1 m off it).
+#[test]
+fn two_hundred_robots_start_in_the_large_arena_with_the_defaults() {
+    let dir = tempfile::tempdir().unwrap();
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let arena = root.join("arenas/vswarm_18x12.toml");
+    let args = ["run", "--arena", arena.to_str().unwrap(), "--robots", "200"];
+    let full: Vec<&str> = args
+        .iter()
+        .chain(&["--duration", "2", "--no-record", "--json"])
+        .copied()
+        .collect();
+    let report = json(&vswarm(&full, dir.path()));
+    assert_eq!(
+        (report["robots"].as_u64(), report["simulated_s"].as_f64()),
+        (Some(200), Some(2.0))
+    );
+    assert_refused(
+        &args[..3],
+        &["--robots", "1351", "--duration", "1"],
+        "holds at most 1350",
+        dir.path(),
+        ".mcap",
     );
 }
 

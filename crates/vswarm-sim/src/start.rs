@@ -1,4 +1,6 @@
-//! The paper's initial condition: a polarised group centred near a random point close to a wall.
+//! The paper's initial condition: a polarised group centred near a random point close to a wall;
+//! a swarm too large for that block is laid out wider along the wall and moved off it, as far as
+//! needed, so that any swarm the floor can hold at the start spacing starts.
 
 use std::f64::consts::{FRAC_PI_2, PI};
 
@@ -14,7 +16,10 @@ const CLEARANCE_M: f64 = 0.02;
 
 /// Places `n` robots on a grid around a point `wall_distance_m` from a randomly chosen side of the
 /// floor, all heading along that side (random direction) with some noise. In an arena without walls
-/// the group is centred on the floor. Fails if the robots do not fit.
+/// the group is centred on the floor. A group whose square block does not fit there gets more
+/// columns along the wall and is moved away from it until it does; where the group fits as it is,
+/// it is placed exactly as the robots' protocol says. Fails, naming the largest swarm that fits,
+/// only when the floor cannot hold `n` robots at the spacing.
 pub fn place_robots(
     arena: &Arena,
     model: &RobotModel,
@@ -26,29 +31,44 @@ pub fn place_robots(
         return Ok(Vec::new());
     }
     let (w, d) = (arena.floor.width_m, arena.floor.depth_m);
-    let cols = (n as f64).sqrt().ceil() as usize;
-    let along = (cols - 1) as f64 * start.spacing_m;
     let reach = model.bounding_radius() + CLEARANCE_M;
+    let min_gap = 2.0 * model.bounding_radius() + CLEARANCE_M;
+    if n > 1 && start.spacing_m < min_gap {
+        return Err(format!(
+            "cannot place {n} robots: spacing {} m is below the {min_gap:.2} m two robots need",
+            start.spacing_m
+        ));
+    }
+    let capacity = grid_capacity(w, reach, start.spacing_m).saturating_mul(grid_capacity(
+        d,
+        reach,
+        start.spacing_m,
+    ));
+    if n > capacity {
+        return Err(format!(
+            "cannot place {n} robots: the {w} x {d} m floor holds at most {capacity} at the start \
+             spacing of {} m, {reach:.2} m clear of the walls; use --robots {capacity} or fewer, a \
+             smaller spacing or a larger arena",
+            start.spacing_m
+        ));
+    }
+    let mut cols = (n as f64).sqrt().ceil() as usize;
 
-    // The axis along the chosen wall (0: x, 1: y), if there are walls.
-    let mut along_axis = None;
+    // The chosen wall (0: y = 0, 1: y = depth, 2: x = 0, 3: x = width), if there are walls.
+    let mut wall = None;
     let (centre, heading) = if arena.inner_wall.is_none() {
         ([w / 2.0, d / 2.0], rng.random::<f64>() * 2.0 * PI)
     } else {
         let side = rng.random_range(0..4);
-        let length = if side < 2 { w } else { d };
-        let half = along / 2.0 + reach;
-        if length < 2.0 * half {
-            return Err(format!(
-                "cannot place {n} robots: a row of {cols} at {} m spacing needs {:.2} m along a wall of {length} m",
-                start.spacing_m,
-                2.0 * half
-            ));
-        }
+        let (length, depth) = if side < 2 { (w, d) } else { (d, w) };
+        let most_cols = grid_capacity(length, reach, start.spacing_m);
+        let most_rows = grid_capacity(depth, reach, start.spacing_m);
+        cols = cols.max(n.div_ceil(most_rows)).min(most_cols);
+        let half = (cols - 1) as f64 * start.spacing_m / 2.0 + reach;
         let s = half + rng.random::<f64>() * (length - 2.0 * half);
         let k = start.wall_distance_m;
         let sign = if rng.random::<bool>() { 0.0 } else { PI };
-        along_axis = Some(if side < 2 { 0 } else { 1 });
+        wall = Some(side);
         match side {
             0 => ([s, k], sign),
             1 => ([s, d - k], sign),
@@ -88,11 +108,15 @@ pub fn place_robots(
         })
         .collect();
 
-    if let Some(axis) = along_axis {
+    if let Some(side) = wall {
+        let axis = if side < 2 { 0 } else { 1 };
         keep_along_the_wall(&mut poses, axis, if axis == 0 { w } else { d }, reach);
+        keep_off_the_wall(&mut poses, side, [w, d], reach);
     }
     for (i, p) in poses.iter().enumerate() {
-        let inside = p.x >= reach && p.y >= reach && p.x <= w - reach && p.y <= d - reach;
+        // A group moved flush to its clearance may sit a rounding error inside it.
+        let clear = reach - 1e-9;
+        let inside = p.x >= clear && p.y >= clear && p.x <= w - clear && p.y <= d - clear;
         if !inside {
             return Err(format!(
                 "cannot place {n} robots: robot {i} at ({:.2}, {:.2}) m is outside the {w} x {d} m floor; \
@@ -101,14 +125,46 @@ pub fn place_robots(
             ));
         }
     }
-    let min_gap = 2.0 * model.bounding_radius() + CLEARANCE_M;
-    if n > 1 && start.spacing_m < min_gap {
-        return Err(format!(
-            "cannot place {n} robots: spacing {} m is below the {min_gap:.2} m two robots need",
-            start.spacing_m
-        ));
-    }
     Ok(poses)
+}
+
+/// How many grid lines at `spacing` fit across `extent` keeping `reach` from both ends.
+fn grid_capacity(extent: f64, reach: f64, spacing: f64) -> usize {
+    let free = extent - 2.0 * reach;
+    if free < 0.0 {
+        0
+    } else if spacing <= 0.0 {
+        // One robot needs no spacing.
+        1
+    } else {
+        // The tolerance keeps a line that lands exactly on the end.
+        (free / spacing + 1e-9).floor() as usize + 1
+    }
+}
+
+/// Moves the group straight away from wall `side` until every robot keeps `reach` from it: a
+/// block deeper than twice the wall distance would otherwise cross the wall. Groups that keep
+/// clear already do not move.
+fn keep_off_the_wall(poses: &mut [Pose2], side: usize, [w, d]: [f64; 2], reach: f64) {
+    let distance = |p: &Pose2| match side {
+        0 => p.y,
+        1 => d - p.y,
+        2 => p.x,
+        _ => w - p.x,
+    };
+    let nearest = poses.iter().map(distance).fold(f64::INFINITY, f64::min);
+    if nearest >= reach {
+        return;
+    }
+    let shift = reach - nearest;
+    for p in poses {
+        match side {
+            0 => p.y += shift,
+            1 => p.y -= shift,
+            2 => p.x += shift,
+            _ => p.x -= shift,
+        }
+    }
 }
 
 /// Slides the group along the wall (coordinate `axis`, of `length`) until every robot keeps
