@@ -234,3 +234,66 @@ fn first_difference(a: &[u8], b: &[u8]) -> usize {
         .position(|(x, y)| x != y)
         .unwrap_or(a.len().min(b.len()))
 }
+
+/// Found missing by cargo-mutants (docs/testing.md): the run-length coding's checks, the
+/// tolerance kept to vision commands alone, and where a sentinel first differs.
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn run(start: usize, activity: &str) -> StepRun {
+        StepRun(start, Some(1.0), Some(-1.0), activity.to_string())
+    }
+
+    #[test]
+    fn the_steps_coding_must_cover_every_input_in_order() {
+        let states = expand(&[run(0, "vision"), run(2, "Forward"), run(2, "hold")], 4).unwrap();
+        let activities: Vec<&str> = states.iter().map(|s| s.activity.as_str()).collect();
+        // A run that ends where it starts is empty.
+        assert_eq!(activities, ["vision", "vision", "hold", "hold"]);
+        assert_eq!(states[0].wheels, Some([1.0, -1.0]));
+        let refused = |runs: &[StepRun], steps: usize| expand(runs, steps).unwrap_err();
+        // Not starting at the first input, or leaving a gap.
+        assert!(refused(&[run(1, "vision")], 3).contains("starts at 1, expected 0"));
+        // Going back: the second run ends before it starts.
+        let back = refused(&[run(0, "vision"), run(3, "hold"), run(1, "hold")], 5);
+        assert!(back.contains("entry 1 starts at 3"), "{back}");
+        // Running past the inputs.
+        assert!(refused(&[run(0, "vision"), run(6, "hold")], 5).contains("entry 0 starts at 0"));
+        // Falling short of them.
+        let short = refused(&[], 2);
+        assert!(short.contains("steps cover 0 inputs of 2"), "{short}");
+    }
+
+    #[test]
+    fn only_vision_commands_are_compared_within_the_tolerance() {
+        let state = |wheels: [f64; 2], activity: &str| State {
+            wheels: Some(wheels),
+            activity: activity.to_string(),
+        };
+        let nearly = [100.0 + 1e-10, -50.0];
+        assert!(same_state(
+            &state([100.0, -50.0], "vision"),
+            &state(nearly, "vision")
+        ));
+        assert!(!same_state(
+            &state([100.0, -50.0], "Forward"),
+            &state(nearly, "Forward")
+        ));
+        assert!(same_state(
+            &state([100.0, -50.0], "Forward"),
+            &state([100.0, -50.0], "Forward")
+        ));
+        assert!(!same_state(
+            &state([100.0, -50.0], "Forward"),
+            &state([100.0, -50.0], "hold")
+        ));
+    }
+
+    #[test]
+    fn the_first_difference_is_the_first_unequal_sample_or_the_shorter_end() {
+        assert_eq!(first_difference(b"0012F0", b"0012A0"), 4);
+        assert_eq!(first_difference(b"F0", b"00"), 0);
+        assert_eq!(first_difference(b"001", b"00123"), 3);
+    }
+}

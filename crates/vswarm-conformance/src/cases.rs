@@ -194,3 +194,58 @@ pub struct AvoidanceCase {
     pub frames: Vec<TimedFrame>,
     pub expect: AvoidanceExpect,
 }
+
+/// Found missing by cargo-mutants (docs/testing.md): how a frame's detector output is read.
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn output(count: usize, classes: Vec<f64>) -> DetectorOutput {
+        DetectorOutput {
+            boxes: vec![[0.1, 0.2, 0.3, 0.4], [0.5, 0.6, 0.7, 0.8]],
+            scores: vec![0.9, 0.8],
+            classes,
+            count,
+        }
+    }
+
+    #[test]
+    fn the_first_count_entries_become_detections_in_the_onboard_box_order() {
+        // Entries beyond `count` are ignored.
+        let one = output(1, vec![0.0, 1.0]).detections().unwrap();
+        assert_eq!(one.len(), 1);
+        let d = &one[0];
+        assert_eq!([d.ymin, d.xmin, d.ymax, d.xmax], [0.1, 0.2, 0.3, 0.4]);
+        assert_eq!((d.score, d.class), (0.9, 0));
+        assert_eq!(output(2, vec![0.0, 1.0]).detections().unwrap()[1].class, 1);
+    }
+
+    #[test]
+    fn a_count_beyond_any_list_or_a_class_that_is_no_index_is_refused() {
+        let mut short = output(2, vec![0.0, 1.0]);
+        short.boxes.pop();
+        assert!(short.detections().unwrap_err().contains("1 boxes"));
+        let mut short = output(2, vec![0.0, 1.0]);
+        short.scores.pop();
+        assert!(short.detections().unwrap_err().contains("1 scores"));
+        assert!(
+            output(2, vec![0.0])
+                .detections()
+                .unwrap_err()
+                .contains("1 classes")
+        );
+        for class in [-1.0, 0.5, u32::MAX as f64, f64::NAN] {
+            let err = output(1, vec![class, 0.0]).detections().unwrap_err();
+            assert!(err.contains("expected a whole number"), "{class}: {err}");
+        }
+    }
+
+    #[test]
+    fn kap_is_one_where_a_file_does_not_give_it() {
+        let p: Params = serde_json::from_str(
+            r#"{"GAM": 0.1, "V0": 0.2, "ALP0": 0.3, "ALP1": 0.4, "BET0": 0.5, "BET1": 0.6}"#,
+        )
+        .unwrap();
+        assert_eq!(p.kap, 1.0);
+    }
+}

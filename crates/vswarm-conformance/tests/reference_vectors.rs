@@ -123,11 +123,13 @@ fn every_failure_kind_is_caught_by_a_tampered_copy() {
     ];
     let tmp = tempfile::tempdir().unwrap();
     for (file, kind, edit) in cases {
-        let copy = tmp.path().join(kind).join(file);
+        let copy = tmp.path().join(format!("{file}-{kind}")).join(file);
         fs::create_dir_all(copy.parent().unwrap()).unwrap();
         // Two cases: the tampered first and an untouched second, which must still pass.
         fs::write(&copy, tampered(&dir.join(file), 2, edit)).unwrap();
-        let report = run_file(&copy).unwrap();
+        let whole = run_dir(copy.parent().unwrap()).unwrap();
+        let text = whole.to_string();
+        let report = whole.files.into_iter().next().unwrap();
         assert_eq!(
             (report.cases, report.failed),
             (2, 1),
@@ -144,6 +146,19 @@ fn every_failure_kind_is_caught_by_a_tampered_copy() {
             "{file} {kind}: {first:?}"
         );
         assert!(!first.details[kind].is_empty());
+        // The text report: the file's counts, the kind, the first failing case and its detail.
+        for line in [
+            format!("{file:<20}     2 cases      1 failed"),
+            format!("    {kind}: 1"),
+            format!("    first failing case: {}", first.case),
+            format!("      {kind}: {}", first.details[kind]),
+            "2 cases, 1 failed".to_string(),
+        ] {
+            assert!(
+                text.contains(&line),
+                "{file} {kind}: no '{line}' in\n{text}"
+            );
+        }
     }
 }
 
@@ -152,6 +167,7 @@ fn unreadable_and_unknown_files_are_refused_naming_them() {
     let tmp = tempfile::tempdir().unwrap();
     let missing = run_dir(&tmp.path().join("missing")).unwrap_err();
     assert!(missing.0.contains("not a directory"), "{missing}");
+    assert_eq!(missing.to_string(), missing.0);
     let empty = run_dir(tmp.path()).unwrap_err();
     assert!(empty.0.contains("no conformance file"), "{empty}");
     let bad = tmp.path().join("vpf.jsonl");
