@@ -98,10 +98,17 @@ pub fn largest_cluster(
         return n;
     }
     let matrix = dissimilarity_matrix(positions, headings, space, config.dissimilarity);
+    let mut condensed = ward_input(&matrix, n, config.input);
+    largest_ward_cluster(&mut condensed, n, config.threshold)
+}
+
+/// The condensed (upper-triangle, row by row) distances Ward's method is given for the `n x n`
+/// dissimilarity `matrix`.
+fn ward_input(matrix: &[f64], n: usize, input: WardInput) -> Vec<f64> {
     let mut condensed = Vec::with_capacity(n * (n - 1) / 2);
     for i in 0..n {
         for j in i + 1..n {
-            condensed.push(match config.input {
+            condensed.push(match input {
                 WardInput::Precomputed => matrix[i * n + j],
                 WardInput::RowsAsObservations => (0..n)
                     .map(|k| (matrix[i * n + k] - matrix[j * n + k]).powi(2))
@@ -110,7 +117,7 @@ pub fn largest_cluster(
             });
         }
     }
-    largest_ward_cluster(&mut condensed, n, config.threshold)
+    condensed
 }
 
 fn dissimilarity_matrix(
@@ -268,5 +275,75 @@ mod tests {
             ClusterConfig::simulation().dissimilarity,
             Dissimilarity::Simulation(DistanceScale::HalfDiagonal)
         );
+    }
+
+    /// Known answers, found missing by cargo-mutants (docs/testing.md): both dissimilarities of
+    /// three agents worked by hand, and what Ward's method is given.
+    #[test]
+    fn dissimilarities_of_three_agents_by_hand() {
+        use std::f64::consts::PI;
+        let positions = [[0.0, 0.0], [3.0, 4.0], [0.0, 10.0]];
+        let headings = [0.0, PI / 2.0, PI / 4.0];
+        // Half the 30 x 40 m diagonal is 25 m; distances 5, 10 and sqrt(45).
+        let space = Space::Bounded {
+            width: 30.0,
+            height: 40.0,
+        };
+        let check = |kind, upper: [f64; 3]| {
+            let m = dissimilarity_matrix(&positions, &headings, &space, kind);
+            let want = [
+                [0.0, upper[0], upper[1]],
+                [upper[0], 0.0, upper[2]],
+                [upper[1], upper[2], 0.0],
+            ];
+            for i in 0..3 {
+                for j in 0..3 {
+                    assert!(
+                        (m[i * 3 + j] - want[i][j]).abs() < 1e-12,
+                        "{kind:?} {i} {j}: {m:?}"
+                    );
+                }
+            }
+        };
+        // ((1 - |n_i + n_j| / 2) + d / 25) / 2, e.g. ((1 - sqrt(2) / 2) + 0.2) / 2 for 0 and 1.
+        check(
+            Dissimilarity::Simulation(DistanceScale::HalfDiagonal),
+            [
+                0.24644660940672622,
+                0.23806023374435664,
+                0.17222431239434402,
+            ],
+        );
+        // 1 - sqrt((1 - d / 20) (n_i . n_j + 1) / 2), e.g. 1 - sqrt(0.75 / 2) for 0 and 1.
+        check(
+            Dissimilarity::Robot { r_max: 20.0 },
+            [0.38762756430420553, 0.3467185175618117, 0.24683143983270572],
+        );
+    }
+
+    #[test]
+    fn ward_is_given_the_dissimilarities_or_the_distances_between_rows() {
+        let m = [0.0, 1.0, 2.0, 1.0, 0.0, 4.0, 2.0, 4.0, 0.0];
+        assert_eq!(ward_input(&m, 3, WardInput::Precomputed), [1.0, 2.0, 4.0]);
+        let rows = ward_input(&m, 3, WardInput::RowsAsObservations);
+        let want = [6f64.sqrt(), 17f64.sqrt(), 33f64.sqrt()];
+        for (got, want) in rows.iter().zip(want) {
+            assert!((got - want).abs() < 1e-12, "{rows:?}");
+        }
+    }
+
+    #[test]
+    fn fewer_than_two_agents_are_their_own_cluster_and_two_far_apart_are_two() {
+        let space = Space::Bounded {
+            width: 100.0,
+            height: 100.0,
+        };
+        let config = ClusterConfig::robot(20.0);
+        assert_eq!(largest_cluster(&[], &[], &space, &config), 0);
+        assert_eq!(largest_cluster(&[[1.0, 1.0]], &[0.0], &space, &config), 1);
+        let apart = [[1.0, 1.0], [60.0, 1.0]];
+        assert_eq!(largest_cluster(&apart, &[0.0, 0.0], &space, &config), 1);
+        let close = [[1.0, 1.0], [1.3, 1.0]];
+        assert_eq!(largest_cluster(&close, &[0.0, 0.0], &space, &config), 2);
     }
 }

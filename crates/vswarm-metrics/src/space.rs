@@ -105,4 +105,27 @@ mod tests {
         assert!((torus.distance(split[0], split[1]) - 20.0).abs() < 1e-9);
         assert!((torus.max_distance() - 900.0 * 2f64.sqrt() / 2.0).abs() < 1e-9);
     }
+
+    /// Known answers, found missing by cargo-mutants (docs/testing.md).
+    #[test]
+    fn the_torus_wraps_both_axes_and_unwraps_around_the_centre() {
+        let torus = Space::Torus {
+            width: 10.0,
+            height: 10.0,
+        };
+        let d = torus.displacement([1.0, 1.0], [2.0, 9.0]);
+        assert!(
+            (d[0] - 1.0).abs() < 1e-12 && (d[1] + 2.0).abs() < 1e-12,
+            "{d:?}"
+        );
+        // Across the x seam, the circular-mean centre is x = 0 (or its copy 10; y = 5): the
+        // points land 0.5 either side of it, in their order.
+        let u = torus.unwrapped(&[[0.5, 4.0], [9.5, 6.0]]);
+        assert!((u[0][0] - u[1][0] - 1.0).abs() < 1e-9, "{u:?}");
+        assert!((u[0][0].rem_euclid(10.0) - 0.5).abs() < 1e-9, "{u:?}");
+        assert!(
+            (u[0][1] - 4.0).abs() < 1e-9 && (u[1][1] - 6.0).abs() < 1e-9,
+            "{u:?}"
+        );
+    }
 }

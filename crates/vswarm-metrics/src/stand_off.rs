@@ -73,15 +73,13 @@ pub fn stand_off_percent(
         .filter(|&i| {
             let heading = now.headings[i];
             let (c, s) = (heading.cos(), heading.sin());
-            let [dx, dy] = space.displacement(before[i], now.positions[i]);
-            let speed = (dx * c + dy * s) / dt;
+            let speed = speed_along([c, s], space.displacement(before[i], now.positions[i]), dt);
             let avoiding = now.avoiding.get(i).copied().unwrap_or(true);
             let someone_ahead = || {
                 (0..n).filter(|&j| j != i).any(|j| {
-                    let [x, y] = space.displacement(now.positions[i], now.positions[j]);
-                    let distance = x.hypot(y);
-                    let ahead = (x * c + y * s) / distance.max(f64::MIN_POSITIVE);
-                    distance < rule.range && ahead >= cos_half_angle
+                    let offset = space.displacement(now.positions[i], now.positions[j]);
+                    let distance = offset[0].hypot(offset[1]);
+                    distance < rule.range && cosine_to([c, s], offset, distance) >= cos_half_angle
                 })
             };
             // The pairwise search only for robots that are stopped and not avoiding.
@@ -89,6 +87,17 @@ pub fn stand_off_percent(
         })
         .count();
     100.0 * standing as f64 / n as f64
+}
+
+/// The speed along the unit heading `[cos, sin]` of a `displacement` made in `dt`.
+fn speed_along([c, s]: [f64; 2], [dx, dy]: [f64; 2], dt: f64) -> f64 {
+    (dx * c + dy * s) / dt
+}
+
+/// The cosine of the angle between the unit heading `[cos, sin]` and an `offset` of length
+/// `distance` (0 for no offset).
+fn cosine_to([c, s]: [f64; 2], [x, y]: [f64; 2], distance: f64) -> f64 {
+    (x * c + y * s) / distance.max(f64::MIN_POSITIVE)
 }
 
 #[cfg(test)]
@@ -148,5 +157,50 @@ mod tests {
             stand_off_percent(&rule, &SPACE, Some((1.0, &p)), &sample),
             0.0
         );
+    }
+
+    /// Known answers, found missing by cargo-mutants (docs/testing.md).
+    #[test]
+    fn speed_and_bearing_are_taken_along_the_heading() {
+        let (s, c) = (std::f64::consts::PI / 3.0).sin_cos();
+        assert!(
+            (speed_along([c, s], [0.3, 0.4], 2.0) - (0.15 + 0.2 * 3f64.sqrt()) / 2.0).abs() < 1e-15
+        );
+        assert!((cosine_to([c, s], [1.0, 0.0], 1.0) - 0.5).abs() < 1e-15);
+        assert!((cosine_to([1.0, 0.0], [1.0, 3f64.sqrt()], 2.0) - 0.5).abs() < 1e-15);
+        assert_eq!(cosine_to([1.0, 0.0], [0.0, 0.0], 0.0), 0.0);
+    }
+
+    #[test]
+    fn the_range_and_the_speed_limit_are_strict() {
+        // A neighbour exactly at the range is not within it.
+        let at_range = [[2.0, 3.0], [3.5, 3.0]];
+        let facing = [0.0, std::f64::consts::PI];
+        assert_eq!(percent(&at_range, &at_range, &facing, &[false; 2]), 0.0);
+        // Moving exactly at the speed limit is not stopped (0.25 m in 1 s, exact in binary).
+        let rule = StandOffRule {
+            max_speed: 0.25,
+            ..StandOffRule::ROBOTS
+        };
+        let before = [[2.0, 3.0], [2.5, 3.0]];
+        let now = [[2.25, 3.0], [2.5, 3.0]];
+        let sample = StandOffSample {
+            time: 1.0,
+            positions: &now,
+            headings: &facing,
+            avoiding: &[false; 2],
+        };
+        assert_eq!(
+            stand_off_percent(&rule, &SPACE, Some((0.0, &before)), &sample),
+            50.0
+        );
+    }
+
+    #[test]
+    fn the_agents_rule_scales_with_cruising_speed_and_radius() {
+        let rule = StandOffRule::agents(0.055, 0.6);
+        assert!((rule.max_speed - 0.1).abs() < 1e-15);
+        assert!((rule.range - 1.485).abs() < 1e-12);
+        assert_eq!(rule.half_angle, std::f64::consts::FRAC_PI_4);
     }
 }

@@ -209,4 +209,47 @@ mod tests {
         let whole = series.summary_after(0);
         assert!(whole.polarization.mean < 1.0);
     }
+
+    /// Known answers, found missing by cargo-mutants (docs/testing.md): what one step records.
+    #[test]
+    fn each_step_records_the_overlap_percent_and_the_stand_off_one_step_later() {
+        use std::f64::consts::PI;
+        let space = Space::Bounded {
+            width: 9.0,
+            height: 6.0,
+        };
+        let mut series =
+            MetricSeries::new(space, 0.1, ClusterConfig::robot(9.0), StandOffRule::ROBOTS);
+        assert!(series.is_empty());
+        // Two discs of radius 0.1 touching (0.15 apart), stopped and facing each other, and a
+        // third far off.
+        let positions = [[2.0, 3.0], [2.15, 3.0], [7.0, 3.0]];
+        let headings = [0.0, PI, 0.0];
+        series.record(&positions, &headings);
+        assert!(!series.is_empty());
+        assert!((series.overlap_percent[0] - 200.0 / 3.0).abs() < 1e-12);
+        // The first step has no speed; the second, one step later, finds the two standing off.
+        series.record(&positions, &headings);
+        assert_eq!(series.stand_off_percent, [0.0, 200.0 / 3.0]);
+        assert_eq!(series.len(), 2);
+    }
+
+    #[test]
+    fn robots_overlap_as_the_percent_avoiding_a_robot() {
+        let space = Space::Bounded {
+            width: 9.0,
+            height: 6.0,
+        };
+        let mut series =
+            MetricSeries::new(space, 0.1, ClusterConfig::robot(9.0), StandOffRule::ROBOTS);
+        let positions = [[1.0, 1.0], [3.0, 1.0], [5.0, 1.0], [7.0, 1.0]];
+        let sample = StandOffSample {
+            time: 0.0,
+            positions: &positions,
+            headings: &[0.0; 4],
+            avoiding: &[false; 4],
+        };
+        series.record_robots(&sample, &[false, true, false, false]);
+        assert_eq!(series.overlap_percent, [25.0]);
+    }
 }

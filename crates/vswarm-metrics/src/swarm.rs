@@ -204,4 +204,54 @@ mod tests {
         let square = [[895.0, 10.0], [5.0, 10.0], [5.0, 20.0], [895.0, 20.0]];
         assert!((circularity(&square, &torus) - 2.0 / PI).abs() < 1e-9);
     }
+
+    /// Known answers, found missing by cargo-mutants (docs/testing.md).
+    #[test]
+    fn mean_distance_of_one_and_two_agents() {
+        assert_eq!(mean_distance(&[[1.0, 1.0]], &OPEN), 0.0);
+        assert_eq!(mean_distance(&[[1.0, 1.0], [4.0, 5.0]], &OPEN), 5.0);
+    }
+
+    #[test]
+    fn discs_overlap_strictly_closer_than_two_radii() {
+        // Radius 5: 10 apart touch without overlapping; 9 apart overlap.
+        assert_eq!(
+            overlap_fraction(&[[0.0, 0.0], [10.0, 0.0]], &OPEN, 5.0),
+            0.0
+        );
+        assert_eq!(
+            overlap_fraction(&[[0.0, 0.0], [9.0, 0.0], [30.0, 0.0]], &OPEN, 5.0),
+            2.0 / 3.0
+        );
+    }
+
+    #[test]
+    fn circularity_skips_every_hull_edge_wherever_the_hull_starts() {
+        // The flat trapezoid turned a quarter at a time and mirrored: its long edge lands in
+        // every position of the hull's vertex order, the first-to-last pair among them.
+        let trapezoid = [[0.0, 0.0], [10.0, 0.0], [5.1, 0.5], [4.9, 0.5]];
+        let diagonal = (5.1f64 * 5.1 + 0.25).sqrt();
+        let want = 2.55 / (PI * diagonal * diagonal / 4.0);
+        for quarter in 0..4 {
+            for mirror in [1.0, -1.0] {
+                let (s, c) = (quarter as f64 * PI / 2.0).sin_cos();
+                let turned: Vec<[f64; 2]> = trapezoid
+                    .iter()
+                    .map(|&[x, y]| [50.0 + mirror * (c * x - s * y), 50.0 + s * x + c * y])
+                    .collect();
+                let got = circularity(&turned, &OPEN);
+                assert!(
+                    (got - want).abs() < 1e-9,
+                    "{quarter} {mirror}: {got} against {want}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn a_hull_of_rounding_error_has_no_area() {
+        // 100 m long and 1e-10 m off a line: area 5e-9 m^2, below 1e-12 of the squared diameter.
+        let sliver = [[0.0, 0.0], [50.0, 1e-10], [100.0, 0.0]];
+        assert_eq!(circularity(&sliver, &OPEN), 0.0);
+    }
 }
