@@ -167,6 +167,7 @@ mod tests {
             (speed_along([c, s], [0.3, 0.4], 2.0) - (0.15 + 0.2 * 3f64.sqrt()) / 2.0).abs() < 1e-15
         );
         assert!((cosine_to([c, s], [1.0, 0.0], 1.0) - 0.5).abs() < 1e-15);
+        assert!((cosine_to([c, s], [1.0, 3f64.sqrt()], 2.0) - 1.0).abs() < 1e-15);
         assert!((cosine_to([1.0, 0.0], [1.0, 3f64.sqrt()], 2.0) - 0.5).abs() < 1e-15);
         assert_eq!(cosine_to([1.0, 0.0], [0.0, 0.0], 0.0), 0.0);
     }

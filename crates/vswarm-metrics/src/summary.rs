@@ -250,6 +250,7 @@ mod tests {
             avoiding: &[false; 4],
         };
         series.record_robots(&sample, &[false, true, false, false]);
-        assert_eq!(series.overlap_percent, [25.0]);
+        series.record_robots(&sample, &[true, true, false, false]);
+        assert_eq!(series.overlap_percent, [25.0, 50.0]);
     }
 }
