@@ -188,4 +188,20 @@ mod tests {
                 .is_some_and(|m| m.is_some())
         );
     }
+
+    /// Found missing by cargo-mutants (docs/testing.md): the tolerance also counts the samples
+    /// taken, so a call half a nanosecond before a due time takes that sample and the next is
+    /// due a whole period later.
+    #[test]
+    fn a_sample_a_fraction_of_a_nanosecond_early_counts_as_due() {
+        let cfg = SentinelConfig::default();
+        let mut s = Sentinel::default();
+        assert!(s.observe(&cfg, 0.0, &CLEAR).is_some());
+        let early = 0.3 - 5e-10;
+        assert!(s.due(&cfg, early));
+        assert!(s.observe(&cfg, early, &CLEAR).is_some());
+        assert_eq!(s.samples_taken, 4);
+        assert!(!s.due(&cfg, 0.35));
+        assert!(s.due(&cfg, 0.4));
+    }
 }

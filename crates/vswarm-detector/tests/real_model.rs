@@ -258,12 +258,57 @@ fn a_damaged_copy_of_the_real_model_is_refused() {
     }
     let resized_path = dir.path().join("resized.tflite");
     std::fs::write(&resized_path, &resized).unwrap();
-    for runtime in RUNTIMES {
-        let err = Detector::load(&resized_path, &options(runtime))
-            .err()
-            .unwrap_or_else(|| panic!("{runtime}: the resized model loaded"))
-            .to_string();
-        assert!(err.contains("resized.tflite"), "{runtime}: {err}");
+    // The fifth (a longer run of the model target): 30 bytes changed, a tensor's 15 zero points
+    // against 1 scale. TensorFlow Lite's interpreter refuses it; LiteRT dies of SIGSEGV.
+    let mut requantized = std::fs::read(models.join(MODEL)).unwrap();
+    let changed: [(usize, u8); 30] = [
+        (28431, 45),
+        (28432, 0),
+        (1276049, 36),
+        (1557822, 159),
+        (2289785, 196),
+        (2547966, 54),
+        (2588948, 255),
+        (2588949, 255),
+        (2588950, 212),
+        (2588951, 45),
+        (2588952, 240),
+        (2588953, 80),
+        (2844984, 244),
+        (3074648, 255),
+        (3074649, 255),
+        (3074650, 255),
+        (3074651, 255),
+        (3082667, 8),
+        (3085820, 15),
+        (3310762, 64),
+        (3380482, 1),
+        (3582848, 1),
+        (3582849, 0),
+        (3582850, 0),
+        (3582851, 0),
+        (3582852, 0),
+        (3582853, 0),
+        (3582854, 0),
+        (3582855, 133),
+        (3658011, 47),
+    ];
+    for (at, byte) in changed {
+        requantized[at] = byte;
+    }
+    let requantized_path = dir.path().join("requantized.tflite");
+    std::fs::write(&requantized_path, &requantized).unwrap();
+    for (path, name) in [
+        (&resized_path, "resized.tflite"),
+        (&requantized_path, "requantized.tflite"),
+    ] {
+        for runtime in RUNTIMES {
+            let err = Detector::load(path, &options(runtime))
+                .err()
+                .unwrap_or_else(|| panic!("{runtime}: {name} loaded"))
+                .to_string();
+            assert!(err.contains(name), "{runtime}: {err}");
+        }
     }
     for runtime in RUNTIMES {
         let err = Detector::load(&segv, &options(runtime))
