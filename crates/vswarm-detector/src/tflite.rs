@@ -1,6 +1,7 @@
 //! The TensorFlow Lite 2.6 runtime through tflitec 0.5.2 (the twin's first runtime, kept as the
 //! second one to compare against).
 
+use std::panic::AssertUnwindSafe;
 use std::path::Path;
 
 use tflitec::interpreter::{Interpreter, Options};
@@ -33,7 +34,19 @@ impl TfliteEngine {
     /// The model at `path` in an interpreter of `threads` threads; TensorFlow Lite's own error
     /// lines, if any, are part of the error.
     pub(crate) fn load(path: &Path, threads: usize) -> Result<Self, String> {
-        let (result, errors) = quietly(|| Self::load_logging(path, threads));
+        // tflitec 0.5.2 unwraps each tensor's name as UTF-8 (`Tensor::from_raw`): a damaged name
+        // (the model fuzz target's sixth find) panics inside it. The panic is caught here, inside
+        // the redirection, so that its message is dropped with the runtime's log and the load is
+        // refused in one line.
+        let (result, errors) =
+            quietly(|| {
+                std::panic::catch_unwind(AssertUnwindSafe(|| Self::load_logging(path, threads)))
+                    .unwrap_or_else(|_| {
+                        Err("TensorFlow Lite's reader failed on its tensors (a tensor name that is \
+                         not UTF-8, or another damaged field)"
+                        .to_string())
+                    })
+            });
         result.map_err(|e| match errors.is_empty() {
             true => e,
             false => format!("{e}; TensorFlow Lite says: {}", errors.join("; ")),

@@ -298,6 +298,23 @@ fn a_damaged_copy_of_the_real_model_is_refused() {
     }
     let requantized_path = dir.path().join("requantized.tflite");
     std::fs::write(&requantized_path, &requantized).unwrap();
+    // The sixth: one byte of an output tensor's name made 0xAA, which is not UTF-8. tflitec
+    // 0.5.2 unwraps the name and panicked; the process exited 101 without a word.
+    let mut renamed = std::fs::read(models.join(MODEL)).unwrap();
+    renamed[3_085_867] = 0xaa;
+    let renamed_path = dir.path().join("renamed.tflite");
+    std::fs::write(&renamed_path, &renamed).unwrap();
+    for runtime in RUNTIMES {
+        let err = Detector::load(&renamed_path, &options(runtime))
+            .err()
+            .unwrap_or_else(|| panic!("{runtime}: the renamed model loaded"))
+            .to_string();
+        assert!(
+            err.contains("renamed.tflite") && err.contains("not UTF-8"),
+            "{runtime}: {err}"
+        );
+        assert_eq!(err.lines().count(), 1, "{err}");
+    }
     for (path, name) in [
         (&resized_path, "resized.tflite"),
         (&requantized_path, "requantized.tflite"),
