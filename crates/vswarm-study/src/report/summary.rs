@@ -295,3 +295,18 @@ pub fn end_below_optimum(sweep: &Sweep1d, parameter: &str, end: f64, stream: u64
         estimate,
     }
 }
+
+/// Found missing by cargo-mutants (docs/testing.md): the spread of the optima by repetition is
+/// the sample standard deviation.
+#[cfg(test)]
+mod tests {
+    use super::sd;
+
+    #[test]
+    fn sd_is_the_sample_standard_deviation() {
+        assert!((sd(&[1.0, 2.0, 3.0, 4.0]) - (5.0f64 / 3.0).sqrt()).abs() < 1e-15);
+        assert!((sd(&[2.0, 4.0]) - 2f64.sqrt()).abs() < 1e-15);
+        assert!(sd(&[5.0]).is_nan());
+        assert!(sd(&[]).is_nan());
+    }
+}

@@ -309,3 +309,60 @@ fn verdicts_read_the_interval_against_zero() {
     assert_eq!(claim(Some((-0.2, 0.1))), "not established");
     assert_eq!(claim(None), "not established");
 }
+
+/// Found missing by cargo-mutants (docs/testing.md): the summary's stand-off is read at the
+/// grid optimum, runs with a seed but no P are counted, and a curve whose every repetition
+/// differs by exactly the flatness bound is not flat within it.
+#[test]
+fn the_summary_reads_the_optimum_counts_runs_without_p_and_bounds_flatness_strictly() {
+    let values = [0.0, 1.0, 2.0];
+    let curves = [[0.2, 0.9, 0.4], [0.2, 0.5, 0.6], [f64::NAN, 0.9, 0.4]];
+    let mut s = sweep(&values, 3, |r, i| curves[r][i], |r, i| (10 * r + i) as f64);
+    let stand_off = vec![vec![5.0, 7.0, 9.0]; 3];
+    s.metrics.insert("stand_off_percent", stand_off);
+    let summary = summarise(&s, 0);
+    // Means 0.2, 0.767, 0.467: the optimum is the middle value, where the stand-off is 7 %.
+    assert_eq!(summary.optimum.grid, 1.0);
+    assert_eq!(summary.stand_off_at_optimum, 7.0);
+    assert_eq!(summary.runs_without_p, 1);
+
+    // 0.05 - 0.0 is exactly FLAT_WITHIN in binary: the bound is not met.
+    let edge = sweep(
+        &values,
+        4,
+        |_, i| [0.0, 0.05, 0.0][i],
+        |r, i| (10 * r + i) as f64,
+    );
+    let flat = summarise(&edge, 0).flat;
+    assert_eq!(flat.ci, Some((0.05, 0.05)));
+    assert_eq!(flat.within, None);
+    let flatter = sweep(
+        &values,
+        4,
+        |_, i| [0.0, 0.04, 0.0][i],
+        |r, i| (10 * r + i) as f64,
+    );
+    assert_eq!(summarise(&flatter, 0).flat.within, Some(0.05));
+}
+
+/// Found missing by cargo-mutants (docs/testing.md): a claim needs its interval clear of 0, and
+/// the end check's estimate is the mean of the two halves' cross-fitted rises.
+#[test]
+fn a_claim_needs_its_interval_clear_of_zero_and_the_end_estimate_averages_the_halves() {
+    use super::summary::claim;
+    assert_eq!(claim(Some((0.0, 1.0))), "not established");
+    assert_eq!(claim(Some((-1.0, 0.0))), "not established");
+    assert_eq!(claim(Some((1e-9, 1.0))), "reproduced");
+    assert_eq!(claim(Some((-1.0, -1e-9))), "not reproduced");
+    // Every repetition alike, peaked at 1: both halves find the optimum at 1, and each rise
+    // over the end at 0 is 0.9 - 0.8.
+    let curve = |v: f64| 0.9 - 0.1 * (v - 1.0) * (v - 1.0);
+    let s = sweep(&GRID, 6, |_, i| curve(GRID[i]), |r, i| (10 * r + i) as f64);
+    let check = end_below_optimum(&s, "beta0", 0.0, 0);
+    assert!(
+        (check.estimate - (curve(1.0) - curve(0.0))).abs() < 1e-12,
+        "{}",
+        check.estimate
+    );
+    assert_eq!(check.verdict, "reproduced");
+}
