@@ -315,6 +315,43 @@ fn a_damaged_copy_of_the_real_model_is_refused() {
         );
         assert_eq!(err.lines().count(), 1, "{err}");
     }
+    // The eighth: 18 bytes changed; TensorFlow Lite loads it, LiteRT died of SIGSEGV reading it
+    // (a memcpy in LiteRtCreateModelFromFile). A probe process reads it first now.
+    let mut unread = std::fs::read(models.join(MODEL)).unwrap();
+    let changed: [(usize, u8); 18] = [
+        (268, 0),
+        (862311, 183),
+        (893923, 51),
+        (1531250, 235),
+        (1531251, 3),
+        (1531252, 255),
+        (1531253, 240),
+        (1531254, 209),
+        (1531255, 50),
+        (1531256, 242),
+        (1531257, 19),
+        (1557822, 159),
+        (2289785, 196),
+        (2547966, 54),
+        (3310762, 64),
+        (3417290, 218),
+        (3417291, 196),
+        (3658011, 47),
+    ];
+    for (at, byte) in changed {
+        unread[at] = byte;
+    }
+    let unread_path = dir.path().join("unread.tflite");
+    std::fs::write(&unread_path, &unread).unwrap();
+    let err = Detector::load(&unread_path, &options(Runtime::Litert))
+        .err()
+        .expect("LiteRT loaded the model it crashes on")
+        .to_string();
+    assert!(
+        err.contains("unread.tflite") && err.contains("LiteRT crashed reading it"),
+        "{err}"
+    );
+    assert_eq!(err.lines().count(), 1, "{err}");
     for (path, name) in [
         (&resized_path, "resized.tflite"),
         (&requantized_path, "requantized.tflite"),

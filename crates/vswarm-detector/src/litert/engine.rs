@@ -72,6 +72,11 @@ impl LitertEngine {
             .map_err(|_| "the library's folder has a NUL in its name".to_string())?;
         let path_c = CString::new(path.to_str().ok_or("path is not UTF-8")?)
             .map_err(|_| "path has a NUL in it".to_string())?;
+        super::probe::reading_survives(
+            vswarm_litert_create_model_from_file,
+            api.LiteRtCreateModelFromFile,
+            &path_c,
+        )?;
         let mut engine = Self {
             api,
             env: ptr::null_mut(),

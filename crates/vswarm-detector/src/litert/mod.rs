@@ -3,6 +3,7 @@
 mod api;
 mod engine;
 mod library;
+mod probe;
 
 pub(crate) use engine::LitertEngine;
 pub use library::LIBRARY_VARIABLE;
