@@ -23,8 +23,9 @@ type Barrier = unsafe extern "C" fn(
 ) -> c_int;
 
 /// Reads the model at `path` with `create` (through `barrier`) in a child process. An error
-/// naming the signal if the child died of one; otherwise `Ok`, also when no child could be made
-/// or it did not finish in time (then nothing is known and the caller reads the model itself).
+/// naming the signal if the child died of one, or the status if it left otherwise than after
+/// LiteRT returned; otherwise `Ok`, also when no child could be made or it did not finish in
+/// time (then nothing is known and the caller reads the model itself).
 pub(crate) fn reading_survives(
     barrier: Barrier,
     create: Create,
@@ -69,6 +70,15 @@ pub(crate) fn reading_survives(
                     "LiteRT crashed reading it (signal {}, in a probe process): the file is \
                      damaged in a way TensorFlow Lite does not check",
                     libc::WTERMSIG(status)
+                ));
+            }
+            // The child leaves with 0 once LiteRT returns; anything else ended it inside LiteRT
+            // (under a fuzzer, its allocation limit).
+            let code = libc::WEXITSTATUS(status);
+            if code != 0 {
+                return Err(format!(
+                    "LiteRT failed reading it (exit status {code}, in a probe process): the \
+                     file is damaged in a way TensorFlow Lite does not check"
                 ));
             }
             return Ok(());
