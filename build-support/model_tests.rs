@@ -16,6 +16,7 @@ pub fn declare(project_root: &str) {
     println!("cargo::rerun-if-env-changed=CI");
     let manifest = PathBuf::from(std::env::var_os("CARGO_MANIFEST_DIR").unwrap_or_default());
     let root = manifest.join(project_root);
+    // As `vswarm_spec::models::models_dir`, which a build script cannot call.
     let dir = match std::env::var_os("VSWARM_MODELS") {
         Some(dir) => PathBuf::from(dir),
         None => root.join("../shared/models"),

@@ -8,23 +8,11 @@ use std::fs;
 use std::path::{Path, PathBuf};
 
 use common::vswarm;
+use vswarm_spec::models::conformance_for_test;
 
 /// `../shared/conformance` beside the project; missing: a skip here, a failure under CI.
 fn shared_conformance() -> Option<PathBuf> {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/conformance");
-    if dir.is_dir() {
-        return Some(dir);
-    }
-    assert!(
-        std::env::var("CI").as_deref() != Ok("true"),
-        "{} is missing: the conformance vectors are required under CI",
-        dir.display()
-    );
-    eprintln!(
-        "skipped: {} is missing (the shared conformance vectors)",
-        dir.display()
-    );
-    None
+    conformance_for_test(Path::new(env!("CARGO_MANIFEST_DIR")), "conformance vectors")
 }
 
 /// The first `n` lines of a reference file, the first one changed by `edit`.

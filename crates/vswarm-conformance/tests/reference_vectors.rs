@@ -6,23 +6,14 @@ use std::path::{Path, PathBuf};
 
 use serde_json::Value;
 use vswarm_conformance::{run_dir, run_file};
+use vswarm_spec::models::conformance_for_test;
 
 /// `../shared/conformance` beside the project; missing: a skip here, a failure under CI.
 fn shared_conformance() -> Option<PathBuf> {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/conformance");
-    if dir.is_dir() {
-        return Some(dir);
-    }
-    assert!(
-        std::env::var("CI").as_deref() != Ok("true"),
-        "{} is missing: the conformance vectors are required under CI",
-        dir.display()
-    );
-    eprintln!(
-        "skipped: {} is missing (the shared conformance vectors)",
-        dir.display()
-    );
-    None
+    conformance_for_test(
+        Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../..")),
+        "conformance vectors",
+    )
 }
 
 /// The first `n` lines of a reference file, the first one changed by `edit`.

@@ -1,7 +1,7 @@
 //! The shared detector model runs through the onboard pipeline in both runtimes, its outputs fit
 //! their buffers, and bad model files are refused.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use image::RgbImage;
 use vswarm_detector::{Detector, DetectorOptions, DetectorPool, Element, Kernels, Runtime};
@@ -199,9 +199,125 @@ fn missing_and_foreign_model_files_are_named() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
-/// The real model with the 11 bytes the model fuzz target changed (found on 2026-12-18): LiteRT's
-/// reader threw "Span::at failed bounds check" through its C API, which aborted the process.
-/// The damaged copy is made here rather than committed, as the model is never committed.
+/// Finds of the model fuzz target on 2026-12-18, as (offset, new byte) of the shared model; the
+/// damaged copies are made by the test rather than committed, as the model is never committed.
+/// This one: LiteRT's reader threw "Span::at failed bounds check" through its C API, which
+/// aborted the process.
+const THROWS: [(usize, u8); 11] = [
+    (157, 255),
+    (158, 255),
+    (8027, 50),
+    (1861356, 56),
+    (2198032, 110),
+    (2198033, 97),
+    (2198034, 109),
+    (2198035, 101),
+    (3074380, 110),
+    (3074382, 109),
+    (3074383, 101),
+];
+
+/// The flatbuffer verifies, but a tensor's size does not match its shape: TensorFlow Lite's
+/// interpreter refuses it; LiteRT died of SIGSEGV.
+const RESIZED: [(usize, u8); 10] = [
+    (1557822, 159),
+    (1710114, 3),
+    (2289785, 196),
+    (2547966, 54),
+    (2825611, 41),
+    (3163344, 253),
+    (3163345, 255),
+    (3196391, 16),
+    (3310762, 64),
+    (3658011, 47),
+];
+
+/// A tensor's 15 zero points against 1 scale: TensorFlow Lite's interpreter refuses it; LiteRT
+/// died of SIGSEGV.
+const REQUANTIZED: [(usize, u8); 30] = [
+    (28431, 45),
+    (28432, 0),
+    (1276049, 36),
+    (1557822, 159),
+    (2289785, 196),
+    (2547966, 54),
+    (2588948, 255),
+    (2588949, 255),
+    (2588950, 212),
+    (2588951, 45),
+    (2588952, 240),
+    (2588953, 80),
+    (2844984, 244),
+    (3074648, 255),
+    (3074649, 255),
+    (3074650, 255),
+    (3074651, 255),
+    (3082667, 8),
+    (3085820, 15),
+    (3310762, 64),
+    (3380482, 1),
+    (3582848, 1),
+    (3582849, 0),
+    (3582850, 0),
+    (3582851, 0),
+    (3582852, 0),
+    (3582853, 0),
+    (3582854, 0),
+    (3582855, 133),
+    (3658011, 47),
+];
+
+/// TensorFlow Lite loads it; LiteRT died of SIGSEGV reading it (a memcpy in
+/// `LiteRtCreateModelFromFile`). A probe process reads it first now.
+const UNREAD: [(usize, u8); 18] = [
+    (268, 0),
+    (862311, 183),
+    (893923, 51),
+    (1531250, 235),
+    (1531251, 3),
+    (1531252, 255),
+    (1531253, 240),
+    (1531254, 209),
+    (1531255, 50),
+    (1531256, 242),
+    (1531257, 19),
+    (1557822, 159),
+    (2289785, 196),
+    (2547966, 54),
+    (3310762, 64),
+    (3417290, 218),
+    (3417291, 196),
+    (3658011, 47),
+];
+
+/// The shared model with `damage` done to it, written as `dir/name`.
+fn damaged_copy(models: &Path, dir: &Path, name: &str, damage: impl FnOnce(&mut [u8])) -> PathBuf {
+    let mut bytes = std::fs::read(models.join(MODEL)).unwrap();
+    damage(&mut bytes);
+    let path = dir.join(name);
+    std::fs::write(&path, &bytes).unwrap();
+    path
+}
+
+/// A damage setting the (offset, new byte) `changes`.
+fn changed(changes: &[(usize, u8)]) -> impl FnOnce(&mut [u8]) + '_ {
+    move |bytes| {
+        for &(at, byte) in changes {
+            bytes[at] = byte;
+        }
+    }
+}
+
+/// Why loading `path` through `runtime` was refused; a failure if it loaded.
+fn refusal(path: &Path, runtime: Runtime) -> String {
+    Detector::load(path, &options(runtime))
+        .err()
+        .unwrap_or_else(|| panic!("{runtime}: {} loaded", path.display()))
+        .to_string()
+}
+
+/// Every damaged copy the fuzz target found is refused, naming the file, before the runtime that
+/// crashed on it reads it.
 #[test]
 #[cfg_attr(
     models_missing,
@@ -211,176 +327,48 @@ fn a_damaged_copy_of_the_real_model_is_refused() {
     let Some(models) = models_for_test(root(), MODEL, "damaged model") else {
         return;
     };
-    let mut bytes = std::fs::read(models.join(MODEL)).unwrap();
-    let changed: [(usize, u8); 11] = [
-        (157, 255),
-        (158, 255),
-        (8027, 50),
-        (1861356, 56),
-        (2198032, 110),
-        (2198033, 97),
-        (2198034, 109),
-        (2198035, 101),
-        (3074380, 110),
-        (3074382, 109),
-        (3074383, 101),
-    ];
-    for (at, byte) in changed {
-        bytes[at] = byte;
-    }
     let dir = tempfile::tempdir().unwrap();
-    let damaged = dir.path().join("damaged.tflite");
-    std::fs::write(&damaged, &bytes).unwrap();
+    let at = dir.path();
+    let throws = damaged_copy(&models, at, "damaged.tflite", changed(&THROWS));
     // The fuzzer's third find, reduced to a damage made here: bytes 1,639,169 to 3,202,768
     // overwritten with 0xFF. The flatbuffer no longer verifies; LiteRT, which does not verify,
     // read out of bounds and died of SIGSEGV. It must be refused before LiteRT reads it.
-    let mut overwritten = std::fs::read(models.join(MODEL)).unwrap();
-    overwritten[1_639_169..=3_202_768].fill(0xff);
-    let segv = dir.path().join("overwritten.tflite");
-    std::fs::write(&segv, &overwritten).unwrap();
-    // The fourth: 10 bytes changed; the flatbuffer verifies, but a tensor's size does not match
-    // its shape. TensorFlow Lite's interpreter refuses it; LiteRT died of SIGSEGV.
-    let mut resized = std::fs::read(models.join(MODEL)).unwrap();
-    let changed: [(usize, u8); 10] = [
-        (1557822, 159),
-        (1710114, 3),
-        (2289785, 196),
-        (2547966, 54),
-        (2825611, 41),
-        (3163344, 253),
-        (3163345, 255),
-        (3196391, 16),
-        (3310762, 64),
-        (3658011, 47),
-    ];
-    for (at, byte) in changed {
-        resized[at] = byte;
-    }
-    let resized_path = dir.path().join("resized.tflite");
-    std::fs::write(&resized_path, &resized).unwrap();
-    // The fifth (a longer run of the model target): 30 bytes changed, a tensor's 15 zero points
-    // against 1 scale. TensorFlow Lite's interpreter refuses it; LiteRT dies of SIGSEGV.
-    let mut requantized = std::fs::read(models.join(MODEL)).unwrap();
-    let changed: [(usize, u8); 30] = [
-        (28431, 45),
-        (28432, 0),
-        (1276049, 36),
-        (1557822, 159),
-        (2289785, 196),
-        (2547966, 54),
-        (2588948, 255),
-        (2588949, 255),
-        (2588950, 212),
-        (2588951, 45),
-        (2588952, 240),
-        (2588953, 80),
-        (2844984, 244),
-        (3074648, 255),
-        (3074649, 255),
-        (3074650, 255),
-        (3074651, 255),
-        (3082667, 8),
-        (3085820, 15),
-        (3310762, 64),
-        (3380482, 1),
-        (3582848, 1),
-        (3582849, 0),
-        (3582850, 0),
-        (3582851, 0),
-        (3582852, 0),
-        (3582853, 0),
-        (3582854, 0),
-        (3582855, 133),
-        (3658011, 47),
-    ];
-    for (at, byte) in changed {
-        requantized[at] = byte;
-    }
-    let requantized_path = dir.path().join("requantized.tflite");
-    std::fs::write(&requantized_path, &requantized).unwrap();
-    // The sixth: one byte of an output tensor's name made 0xAA, which is not UTF-8. tflitec
-    // 0.5.2 unwraps the name and panicked; the process exited 101 without a word.
-    let mut renamed = std::fs::read(models.join(MODEL)).unwrap();
-    renamed[3_085_867] = 0xaa;
-    let renamed_path = dir.path().join("renamed.tflite");
-    std::fs::write(&renamed_path, &renamed).unwrap();
+    let overwritten = damaged_copy(&models, at, "overwritten.tflite", |b| {
+        b[1_639_169..=3_202_768].fill(0xff)
+    });
+    let resized = damaged_copy(&models, at, "resized.tflite", changed(&RESIZED));
+    let requantized = damaged_copy(&models, at, "requantized.tflite", changed(&REQUANTIZED));
+    // One byte of an output tensor's name made 0xAA, which is not UTF-8. tflitec 0.5.2 unwraps
+    // the name and panicked; the process exited 101 without a word.
+    let renamed = damaged_copy(&models, at, "renamed.tflite", |b| b[3_085_867] = 0xaa);
+    let unread = damaged_copy(&models, at, "unread.tflite", changed(&UNREAD));
     for runtime in RUNTIMES {
-        let err = Detector::load(&renamed_path, &options(runtime))
-            .err()
-            .unwrap_or_else(|| panic!("{runtime}: the renamed model loaded"))
-            .to_string();
+        let err = refusal(&renamed, runtime);
         assert!(
             err.contains("renamed.tflite") && err.contains("not UTF-8"),
             "{runtime}: {err}"
         );
         assert_eq!(err.lines().count(), 1, "{err}");
+        let err = refusal(&overwritten, runtime);
+        assert!(
+            err.contains("overwritten.tflite") && err.contains("not a TFLite model"),
+            "{runtime}: {err}"
+        );
+        for (path, name) in [
+            (&throws, "damaged.tflite"),
+            (&resized, "resized.tflite"),
+            (&requantized, "requantized.tflite"),
+        ] {
+            let err = refusal(path, runtime);
+            assert!(err.contains(name), "{runtime}: {err}");
+        }
     }
-    // The eighth: 18 bytes changed; TensorFlow Lite loads it, LiteRT died of SIGSEGV reading it
-    // (a memcpy in LiteRtCreateModelFromFile). A probe process reads it first now.
-    let mut unread = std::fs::read(models.join(MODEL)).unwrap();
-    let changed: [(usize, u8); 18] = [
-        (268, 0),
-        (862311, 183),
-        (893923, 51),
-        (1531250, 235),
-        (1531251, 3),
-        (1531252, 255),
-        (1531253, 240),
-        (1531254, 209),
-        (1531255, 50),
-        (1531256, 242),
-        (1531257, 19),
-        (1557822, 159),
-        (2289785, 196),
-        (2547966, 54),
-        (3310762, 64),
-        (3417290, 218),
-        (3417291, 196),
-        (3658011, 47),
-    ];
-    for (at, byte) in changed {
-        unread[at] = byte;
-    }
-    let unread_path = dir.path().join("unread.tflite");
-    std::fs::write(&unread_path, &unread).unwrap();
-    let err = Detector::load(&unread_path, &options(Runtime::Litert))
-        .err()
-        .expect("LiteRT loaded the model it crashes on")
-        .to_string();
+    let err = refusal(&unread, Runtime::Litert);
     assert!(
         err.contains("unread.tflite") && err.contains("LiteRT crashed reading it"),
         "{err}"
     );
     assert_eq!(err.lines().count(), 1, "{err}");
-    for (path, name) in [
-        (&resized_path, "resized.tflite"),
-        (&requantized_path, "requantized.tflite"),
-    ] {
-        for runtime in RUNTIMES {
-            let err = Detector::load(path, &options(runtime))
-                .err()
-                .unwrap_or_else(|| panic!("{runtime}: {name} loaded"))
-                .to_string();
-            assert!(err.contains(name), "{runtime}: {err}");
-        }
-    }
-    for runtime in RUNTIMES {
-        let err = Detector::load(&segv, &options(runtime))
-            .err()
-            .unwrap_or_else(|| panic!("{runtime}: the overwritten model loaded"))
-            .to_string();
-        assert!(
-            err.contains("overwritten.tflite") && err.contains("not a TFLite model"),
-            "{runtime}: {err}"
-        );
-    }
-    for runtime in RUNTIMES {
-        let err = Detector::load(&damaged, &options(runtime))
-            .err()
-            .unwrap_or_else(|| panic!("{runtime}: the damaged model loaded"))
-            .to_string();
-        assert!(err.contains("damaged.tflite"), "{runtime}: {err}");
-    }
 }
 
 /// Position of field `field` of the flatbuffer table at `table`, if present.

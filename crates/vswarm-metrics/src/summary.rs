@@ -210,16 +210,20 @@ mod tests {
         assert!(whole.polarization.mean < 1.0);
     }
 
-    /// Known answers, found missing by cargo-mutants (docs/testing.md): what one step records.
-    #[test]
-    fn each_step_records_the_overlap_percent_and_the_stand_off_one_step_later() {
-        use std::f64::consts::PI;
+    /// A series for robots of radius 0.1 m in the 9 x 6 m arena.
+    fn robots_in_the_arena() -> MetricSeries {
         let space = Space::Bounded {
             width: 9.0,
             height: 6.0,
         };
-        let mut series =
-            MetricSeries::new(space, 0.1, ClusterConfig::robot(9.0), StandOffRule::ROBOTS);
+        MetricSeries::new(space, 0.1, ClusterConfig::robot(9.0), StandOffRule::ROBOTS)
+    }
+
+    /// Known answers, found missing by cargo-mutants (docs/testing.md): what one step records.
+    #[test]
+    fn each_step_records_the_overlap_percent_and_the_stand_off_one_step_later() {
+        use std::f64::consts::PI;
+        let mut series = robots_in_the_arena();
         assert!(series.is_empty());
         // Two discs of radius 0.1 touching (0.15 apart), stopped and facing each other, and a
         // third far off.
@@ -236,12 +240,7 @@ mod tests {
 
     #[test]
     fn robots_overlap_as_the_percent_avoiding_a_robot() {
-        let space = Space::Bounded {
-            width: 9.0,
-            height: 6.0,
-        };
-        let mut series =
-            MetricSeries::new(space, 0.1, ClusterConfig::robot(9.0), StandOffRule::ROBOTS);
+        let mut series = robots_in_the_arena();
         let positions = [[1.0, 1.0], [3.0, 1.0], [5.0, 1.0], [7.0, 1.0]];
         let sample = StandOffSample {
             time: 0.0,
