@@ -12,10 +12,12 @@
 
 mod drive;
 mod ir;
+mod neighbours;
 mod pose;
 mod world;
 
 pub use drive::{MAX_SKIDS, MotorState, WheelState};
 pub use ir::{IrHit, IrModel, IrReading, IrTarget};
+pub use neighbours::NeighbourGrid;
 pub use pose::Pose2;
 pub use world::{RobotId, TOUCH_DISTANCE_M, Touching, World};

@@ -1,10 +1,12 @@
 //! The rapier world: walls, robot bodies, substeps and sensing.
 
 use rapier2d_f64::prelude::*;
+use rayon::prelude::*;
 use vswarm_spec::{Arena, RobotModel};
 
 use crate::drive::{self, FrictionWarmStart, MotorState, WheelState};
 use crate::ir::{IrHit, IrModel, IrReading, IrTarget};
+use crate::neighbours::NeighbourGrid;
 use crate::pose::Pose2;
 
 /// Index of a robot in the world, stable for the robot's lifetime.
@@ -266,27 +268,35 @@ impl World {
         touching
     }
 
-    /// Whether anything (a wall face or another robot) is close enough to `id` for an IR ray to
-    /// reach it: sensors sit within the footprint's radius of the robot's origin.
-    fn anything_in_ir_range(&self, id: RobotId, pose: &Pose2) -> bool {
+    /// How far from a robot's origin another robot's origin can be for an IR ray to reach it:
+    /// sensors sit within the footprint's radius of the origin, and so does what they hit.
+    fn ir_robot_reach(&self) -> f64 {
+        self.ir.spec().range_m + 2.0 * self.bounding_radius
+    }
+
+    /// Whether a wall face is close enough to a robot at `pose` for an IR ray to reach it.
+    fn wall_in_ir_range(&self, pose: &Pose2) -> bool {
         let reach = self.ir.spec().range_m + self.bounding_radius;
         let [w, d] = self.floor;
-        let wall_near = self.wall_gaps.iter().any(|g| {
+        self.wall_gaps.iter().any(|g| {
             let to_face = (pose.x + g)
                 .min(w + g - pose.x)
                 .min(pose.y + g)
                 .min(d + g - pose.y);
             to_face <= reach
-        });
-        let robot_reach = reach + self.bounding_radius;
-        wall_near
-            || self.robots.iter().enumerate().any(|(other, robot)| {
-                other != id
-                    && robot.as_ref().is_some_and(|r| {
-                        let t = self.physics.bodies[r.body].translation();
-                        (t.x - pose.x).powi(2) + (t.y - pose.y).powi(2) <= robot_reach * robot_reach
-                    })
-            })
+        })
+    }
+
+    /// Whether another robot is close enough to `id` for an IR ray to reach it.
+    fn robot_in_ir_range(&self, id: RobotId, pose: &Pose2) -> bool {
+        let reach = self.ir_robot_reach();
+        self.robots.iter().enumerate().any(|(other, robot)| {
+            other != id
+                && robot.as_ref().is_some_and(|r| {
+                    let t = self.physics.bodies[r.body].translation();
+                    (t.x - pose.x).powi(2) + (t.y - pose.y).powi(2) <= reach * reach
+                })
+        })
     }
 
     /// Makes the IR sensors blind to other robots (`false`): an ablation in which robots avoid
@@ -297,10 +307,44 @@ impl World {
 
     /// Casts the three rays of each of a robot's IR sensors and returns the noise-free readings.
     pub fn ir_readings(&self, id: RobotId) -> Vec<IrReading> {
-        let robot = self.robot(id);
         let pose = self.pose(id);
+        let robot_near = self.robot_in_ir_range(id, &pose);
+        self.cast_ir(id, &pose, robot_near)
+    }
+
+    /// [`ir_readings`](Self::ir_readings) of every robot, indexed by id (empty for ids no longer
+    /// in the arena): neighbours found through a grid, the rays cast in parallel. The same
+    /// readings as one call per robot, whatever the thread count.
+    pub fn ir_readings_all(&self) -> Vec<Vec<IrReading>> {
+        let poses: Vec<Option<Pose2>> = (0..self.robots.len())
+            .map(|id| self.has_robot(id).then(|| self.pose(id)))
+            .collect();
+        let points: Vec<[f64; 2]> = poses
+            .iter()
+            .map(|p| p.map_or([f64::NAN, f64::NAN], |p| [p.x, p.y]))
+            .collect();
+        let reach = self.ir_robot_reach();
+        let grid = NeighbourGrid::new(&points, reach);
+        poses
+            .par_iter()
+            .enumerate()
+            .map(|(id, pose)| {
+                let Some(pose) = pose else {
+                    return Vec::new();
+                };
+                let mut robot_near = false;
+                grid.for_each_within(points[id], reach, |other, _| robot_near |= other != id);
+                self.cast_ir(id, pose, robot_near)
+            })
+            .collect()
+    }
+
+    /// The readings of robot `id` at `pose`; `robot_near` says whether another robot is within
+    /// the rays' reach.
+    fn cast_ir(&self, id: RobotId, pose: &Pose2, robot_near: bool) -> Vec<IrReading> {
+        let robot = self.robot(id);
         let sensors = self.ir.spec().sensors.len();
-        if !self.anything_in_ir_range(id, &pose) {
+        if !(robot_near || self.wall_in_ir_range(pose)) {
             return vec![IrReading::default(); sensors];
         }
         let walls_only = |_: ColliderHandle, c: &Collider| c.user_data == WALL_USER_DATA;

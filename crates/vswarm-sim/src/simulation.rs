@@ -517,15 +517,15 @@ impl Simulation {
     }
 
     fn sense_ir(&mut self) {
-        for id in 0..self.robots.len() {
-            if !self.world.has_robot(id) {
-                continue;
-            }
-            let readings = self.world.ir_readings(id);
-            let model = self.world.ir_model();
-            let Some(robot) = self.robots[id].as_mut() else {
+        let all = self.world.ir_readings_all();
+        let model = self.world.ir_model();
+        for (robot, readings) in self.robots.iter_mut().zip(all) {
+            let Some(robot) = robot.as_mut() else {
                 continue;
             };
+            if readings.is_empty() {
+                continue;
+            }
             for (k, reading) in readings.iter().enumerate() {
                 let noise: f64 = robot.rng.sample(StandardNormal);
                 robot.prox[k] = model.measured(reading.value, noise);
