@@ -24,7 +24,7 @@ mod vision;
 pub use brains::{BrainInput, BrainOutput, Delivery, RemoteBrains};
 pub use config::{SimConfig, StartConfig, VisionSource};
 pub use observer::{FrameSample, NoObserver, Observer, PoseSample, RobotStatus, VisionSample};
-pub use oracle::{Oracle, OracleBox};
+pub use oracle::{Oracle, OracleBox, Scene};
 pub use rates::{Rates, RatesError};
 pub use simulation::{AvoidanceCause, RunSummary, SetupError, Simulation};
 pub use start::place_robots;

@@ -7,7 +7,7 @@ use rand::Rng;
 use rand_distr::{Distribution, Normal, Poisson};
 use vswarm_camera::{FrameCamera, Vec3};
 use vswarm_controller::Detection;
-use vswarm_physics::Pose2;
+use vswarm_physics::{NeighbourGrid, Pose2};
 use vswarm_spec::{
     CameraMount, DetectorErrorSpec, DetectorReachSpec, FittedPerception, Projection, RobotModel,
 };
@@ -29,6 +29,53 @@ pub struct OracleBox {
     /// Share of the robot's columns in the frame that this box shows (nearer robots hide the
     /// rest).
     pub visible_fraction: f64,
+}
+
+/// A viewer's camera pose with its trigonometry worked out once for all the robots it looks at.
+#[derive(Clone, Copy, Debug)]
+struct Eye {
+    origin: [f64; 2],
+    sin: f64,
+    cos: f64,
+    pitch_sin: f64,
+    pitch_cos: f64,
+}
+
+/// A target robot's pose with its heading's sine and cosine.
+#[derive(Clone, Copy, Debug)]
+struct Body {
+    pose: Pose2,
+    sin: f64,
+    cos: f64,
+}
+
+impl Body {
+    fn new(pose: &Pose2) -> Self {
+        let (sin, cos) = pose.theta.sin_cos();
+        Self {
+            pose: *pose,
+            sin,
+            cos,
+        }
+    }
+
+    /// [`Pose2::transform_point`] with the trigonometry already done.
+    fn transform_point(&self, local: [f64; 2]) -> [f64; 2] {
+        let (s, c, p) = (self.sin, self.cos, &self.pose);
+        [
+            p.x + c * local[0] - s * local[1],
+            p.y + s * local[0] + c * local[1],
+        ]
+    }
+}
+
+/// The robots of one instant, prepared by [`Oracle::scene`] for [`Oracle::perceived_truth`].
+pub struct Scene<'a> {
+    robots: &'a [(usize, Pose2)],
+    bodies: Vec<Body>,
+    grid: NeighbourGrid,
+    /// Query radius: the perception range with a margin.
+    radius: f64,
 }
 
 /// Projects robots into a robot's camera.
@@ -81,19 +128,31 @@ impl Oracle {
         &self.camera
     }
 
-    /// A world point in `viewer`'s camera frame (x right, y down, z forward), m.
-    fn camera_point(&self, viewer: &Pose2, point: [f64; 3]) -> Vec3 {
+    /// The camera pose of a robot at `viewer`.
+    fn eye(&self, viewer: &Pose2) -> Eye {
         let m = &self.mount;
-        let origin = viewer.transform_point([m.x_m, m.y_m]);
+        let (sin, cos) = viewer.theta.sin_cos();
+        let (pitch_sin, pitch_cos) = m.pitch_deg.to_radians().sin_cos();
+        Eye {
+            origin: viewer.transform_point([m.x_m, m.y_m]),
+            sin,
+            cos,
+            pitch_sin,
+            pitch_cos,
+        }
+    }
+
+    /// A world point in the camera frame of `eye` (x right, y down, z forward), m.
+    fn camera_point(&self, eye: &Eye, point: [f64; 3]) -> Vec3 {
         let (dx, dy, dz) = (
-            point[0] - origin[0],
-            point[1] - origin[1],
-            point[2] - m.height_m,
+            point[0] - eye.origin[0],
+            point[1] - eye.origin[1],
+            point[2] - self.mount.height_m,
         );
-        let (s, c) = viewer.theta.sin_cos();
+        let (s, c) = (eye.sin, eye.cos);
         let forward = c * dx + s * dy;
         let left = -s * dx + c * dy;
-        let (sp, cp) = m.pitch_deg.to_radians().sin_cos();
+        let (sp, cp) = (eye.pitch_sin, eye.pitch_cos);
         let depth = forward * cp + dz * sp;
         let up = -forward * sp + dz * cp;
         Vec3::new(-left, -up, depth)
@@ -102,7 +161,7 @@ impl Oracle {
     /// Whether `target` lies certainly outside the camera's horizontal view, judged from its
     /// bounding circle. Exact for a level camera whose columns are azimuths (pinhole,
     /// cylindrical); other cameras cull nothing.
-    fn certainly_out_of_view(&self, viewer: &Pose2, target: &Pose2) -> bool {
+    fn certainly_out_of_view(&self, eye: &Eye, target: &Body) -> bool {
         let columns_are_azimuths = matches!(
             self.camera.projection,
             Projection::Pinhole { .. } | Projection::Cylindrical { .. }
@@ -110,7 +169,7 @@ impl Oracle {
         if self.mount.pitch_deg != 0.0 || !columns_are_azimuths {
             return false;
         }
-        let p = self.camera_point(viewer, [target.x, target.y, self.mount.height_m]);
+        let p = self.camera_point(eye, [target.pose.x, target.pose.y, self.mount.height_m]);
         let range = p.x.hypot(p.z);
         if range <= self.radius {
             return false;
@@ -122,27 +181,27 @@ impl Oracle {
     }
 
     /// The unoccluded, image-clipped box of `target` seen from `viewer`, if any of it is in view.
-    fn raw_box(&self, viewer: &Pose2, target: &Pose2) -> Option<[f64; 4]> {
-        if self.certainly_out_of_view(viewer, target) {
+    fn raw_box(&self, eye: &Eye, target: &Body) -> Option<[f64; 4]> {
+        if self.certainly_out_of_view(eye, target) {
             return None;
         }
         if let (Projection::Cylindrical { fx, fy, cx, cy }, 0.0) =
             (self.camera.projection, self.mount.pitch_deg)
         {
-            return self.cylindrical_box(viewer, target, [fx, fy, cx, cy]);
+            return self.cylindrical_box(eye, target, [fx, fy, cx, cy]);
         }
         // Columns of a cylindrical frame repeat every turn: keep every corner on the turn of the
         // robot's centre so that a robot behind the camera does not span the whole frame.
         let centre_u = self
             .camera
-            .project(self.camera_point(viewer, [target.x, target.y, self.mount.height_m]))
+            .project(self.camera_point(eye, [target.pose.x, target.pose.y, self.mount.height_m]))
             .map(|p| p[0]);
         let (mut u0, mut v0, mut u1, mut v1) = (f64::MAX, f64::MAX, f64::MIN, f64::MIN);
         let mut imaged = false;
         for corner in &self.footprint {
             let p = target.transform_point(*corner);
             for z in [0.0, self.height] {
-                let point = self.camera_point(viewer, [p[0], p[1], z]);
+                let point = self.camera_point(eye, [p[0], p[1], z]);
                 let (mut u, v) = match self.camera.project(point) {
                     Some([u, v]) => {
                         imaged = true;
@@ -176,11 +235,11 @@ impl Oracle {
     /// once for both heights.
     fn cylindrical_box(
         &self,
-        viewer: &Pose2,
-        target: &Pose2,
+        eye: &Eye,
+        target: &Body,
         [fx, fy, cx, cy]: [f64; 4],
     ) -> Option<[f64; 4]> {
-        let centre = self.camera_point(viewer, [target.x, target.y, self.mount.height_m]);
+        let centre = self.camera_point(eye, [target.pose.x, target.pose.y, self.mount.height_m]);
         let centre_azimuth = centre.x.atan2(centre.z);
         // Corners are compared by the tangent of their azimuth relative to the centre's, which is
         // monotone while every corner lies less than a quarter turn from the centre (always so when
@@ -189,10 +248,10 @@ impl Oracle {
         let (mut near_sq, mut far_sq) = (f64::MAX, 0.0f64);
         for corner in &self.footprint {
             let p = target.transform_point(*corner);
-            let q = self.camera_point(viewer, [p[0], p[1], self.mount.height_m]);
+            let q = self.camera_point(eye, [p[0], p[1], self.mount.height_m]);
             let along = centre.x * q.x + centre.z * q.z;
             if along <= 0.0 {
-                return self.cylindrical_box_by_corner_azimuths(viewer, target, [fx, fy, cx, cy]);
+                return self.cylindrical_box_by_corner_azimuths(eye, target, [fx, fy, cx, cy]);
             }
             let tangent = (centre.z * q.x - centre.x * q.z) / along;
             t0 = t0.min(tangent);
@@ -210,16 +269,16 @@ impl Oracle {
     /// inside or next to the target's footprint.
     fn cylindrical_box_by_corner_azimuths(
         &self,
-        viewer: &Pose2,
-        target: &Pose2,
+        eye: &Eye,
+        target: &Body,
         intrinsics: [f64; 4],
     ) -> Option<[f64; 4]> {
-        let centre = self.camera_point(viewer, [target.x, target.y, self.mount.height_m]);
+        let centre = self.camera_point(eye, [target.pose.x, target.pose.y, self.mount.height_m]);
         let centre_azimuth = centre.x.atan2(centre.z);
         let (mut a0, mut a1, mut near, mut far) = (f64::MAX, f64::MIN, f64::MAX, 0.0f64);
         for corner in &self.footprint {
             let p = target.transform_point(*corner);
-            let q = self.camera_point(viewer, [p[0], p[1], self.mount.height_m]);
+            let q = self.camera_point(eye, [p[0], p[1], self.mount.height_m]);
             let range = q.x.hypot(q.z);
             let mut azimuth = q.x.atan2(q.z) - centre_azimuth;
             azimuth -= std::f64::consts::TAU * (azimuth / std::f64::consts::TAU).round();
@@ -263,15 +322,77 @@ impl Oracle {
 
     /// Ground-truth boxes of every other robot seen by `viewer`, nearest first.
     pub fn truth(&self, viewer: usize, robots: &[(usize, Pose2)]) -> Vec<OracleBox> {
-        let Some(&(_, eye)) = robots.iter().find(|(id, _)| *id == viewer) else {
+        let Some(k) = robots.iter().position(|(id, _)| *id == viewer) else {
             return Vec::new();
         };
-        let mut candidates: Vec<(f64, usize, [f64; 4])> = robots
-            .iter()
-            .filter(|(id, _)| *id != viewer)
-            .filter_map(|(id, pose)| {
-                let distance = (pose.x - eye.x).hypot(pose.y - eye.y);
-                self.raw_box(&eye, pose).map(|b| (distance, *id, b))
+        let bodies: Vec<Body> = robots.iter().map(|(_, pose)| Body::new(pose)).collect();
+        self.truth_among(k, robots, &bodies, 0..robots.len())
+    }
+
+    /// How far from a viewer (axle to axle, m) a robot can be and still change what this oracle
+    /// reports: the detector's reach; with a fitted perception, which has no reach, the range
+    /// beyond which a robot images narrower than the one pixel a box needs (unbounded for frames
+    /// whose columns are not azimuths).
+    pub fn perception_range(&self) -> f64 {
+        if self.fitted.is_none() {
+            return self.reach.max_range_m;
+        }
+        match self.camera.projection {
+            Projection::Cylindrical { fx, .. } if self.mount.pitch_deg == 0.0 && fx > 0.5 => {
+                // A box spans at most fx times its bounding circle's angular width.
+                self.radius / (0.5 / fx).sin() + self.mount.x_m.hypot(self.mount.y_m)
+            }
+            _ => f64::INFINITY,
+        }
+    }
+
+    /// The robots of one instant, prepared for looking at them from each of them in turn.
+    pub fn scene<'a>(&self, robots: &'a [(usize, Pose2)]) -> Scene<'a> {
+        let points: Vec<[f64; 2]> = robots.iter().map(|(_, p)| [p.x, p.y]).collect();
+        let range = self.perception_range();
+        // Cells of the query's size; a margin keeps robots exactly at the range in.
+        let radius = range * (1.0 + 1e-9) + 1e-9;
+        let cell = if radius.is_finite() { radius } else { 1e6 };
+        Scene {
+            robots,
+            bodies: robots.iter().map(|(_, pose)| Body::new(pose)).collect(),
+            grid: NeighbourGrid::new(&points, cell.max(1e-3)),
+            radius,
+        }
+    }
+
+    /// What [`truth`](Self::truth) gives for the `k`-th robot of `scene`, left out the robots
+    /// beyond [`perception_range`](Self::perception_range), which cannot change the detections.
+    pub fn perceived_truth(&self, scene: &Scene, k: usize) -> Vec<OracleBox> {
+        let Some(&(_, eye)) = scene.robots.get(k) else {
+            return Vec::new();
+        };
+        let near = if scene.radius.is_finite() {
+            scene.grid.within([eye.x, eye.y], scene.radius)
+        } else {
+            (0..scene.robots.len()).collect()
+        };
+        self.truth_among(k, scene.robots, &scene.bodies, near)
+    }
+
+    /// Ground-truth boxes of the `candidates` (indices into `robots`) seen by the `k`-th robot,
+    /// nearest first.
+    fn truth_among(
+        &self,
+        k: usize,
+        robots: &[(usize, Pose2)],
+        bodies: &[Body],
+        candidates: impl IntoIterator<Item = usize>,
+    ) -> Vec<OracleBox> {
+        let (viewer, at) = robots[k];
+        let eye = self.eye(&at);
+        let mut candidates: Vec<(f64, usize, [f64; 4])> = candidates
+            .into_iter()
+            .filter(|&j| robots[j].0 != viewer)
+            .filter_map(|j| {
+                let (id, pose) = robots[j];
+                let distance = (pose.x - at.x).hypot(pose.y - at.y);
+                self.raw_box(&eye, &bodies[j]).map(|b| (distance, id, b))
             })
             .collect();
         candidates.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
@@ -496,9 +617,9 @@ mod tests {
                 rng.random_range(-3.0..3.0),
                 rng.random_range(-3.2..3.2),
             );
-            let fast = oracle.cylindrical_box(&viewer, &target, [fx, fy, cx, cy]);
-            let exact =
-                oracle.cylindrical_box_by_corner_azimuths(&viewer, &target, [fx, fy, cx, cy]);
+            let (eye, target) = (oracle.eye(&viewer), Body::new(&target));
+            let fast = oracle.cylindrical_box(&eye, &target, [fx, fy, cx, cy]);
+            let exact = oracle.cylindrical_box_by_corner_azimuths(&eye, &target, [fx, fy, cx, cy]);
             match (fast, exact) {
                 (Some(a), Some(b)) => {
                     for k in 0..4 {

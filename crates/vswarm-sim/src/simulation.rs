@@ -8,6 +8,7 @@ use image::RgbImage;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use vswarm_controller::{
     Controller, ControllerConfig, Detection, Mode, PROX_COUNT, Prox, StepOutput,
@@ -572,12 +573,21 @@ impl Simulation {
             }
             return;
         }
-        for &(id, _) in &poses {
-            let truth = self.oracle.truth(id, &poses);
-            let Some(robot) = self.robots[id].as_mut() else {
-                continue;
+        let scene = self.oracle.scene(&poses);
+        let oracle = &self.oracle;
+        let mut present: Vec<(usize, &mut SimRobot)> = self
+            .robots
+            .iter_mut()
+            .enumerate()
+            .filter_map(|(id, robot)| Some((id, robot.as_mut()?)))
+            .collect();
+        // Each robot looks with its own random stream: the same draws whatever the thread count.
+        present.par_iter_mut().for_each(|(id, robot)| {
+            let Ok(k) = poses.binary_search_by_key(id, |&(id, _)| id) else {
+                return;
             };
-            let detections = self.oracle.detections(&truth, &mut robot.rng);
+            let truth = oracle.perceived_truth(&scene, k);
+            let detections = oracle.detections(&truth, &mut robot.rng);
             robot.pending.push_back(Pending {
                 deliver_tick,
                 capture_time: time,
@@ -588,7 +598,7 @@ impl Simulation {
                     .map(|b| [b.xmin, b.ymin, b.xmax, b.ymax])
                     .collect(),
             });
-        }
+        });
     }
 
     fn run_controllers(&mut self, tick: u64, time: f64, observer: &mut dyn Observer) {
