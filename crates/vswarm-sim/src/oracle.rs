@@ -98,14 +98,25 @@ pub struct Oracle {
     fitted: Option<Arc<FittedPerception>>,
     /// Horizontal angles of the frame's left and right edges, rad.
     half_angles: (f64, f64),
+    /// Sine and cosine of the right and left edges' angles, when neither is over a quarter turn.
+    edges: Option<[f64; 4]>,
 }
 
 impl Oracle {
     pub fn new(model: &RobotModel) -> Self {
         let c = &model.camera;
         let camera = FrameCamera::new(c.unwarped, c.width_px, c.height_px);
+        let half_angles = camera.horizontal_half_angles();
+        let (left, right) = half_angles;
+        let quarter = std::f64::consts::FRAC_PI_2;
+        let edges = (left <= quarter && right <= quarter).then(|| {
+            let (right_sin, right_cos) = right.sin_cos();
+            let (left_sin, left_cos) = left.sin_cos();
+            [right_sin, right_cos, left_sin, left_cos]
+        });
         Self {
-            half_angles: camera.horizontal_half_angles(),
+            half_angles,
+            edges,
             camera,
             mount: c.mount,
             footprint: model.body.footprint.clone(),
@@ -170,6 +181,15 @@ impl Oracle {
             return false;
         }
         let p = self.camera_point(eye, [target.pose.x, target.pose.y, self.mount.height_m]);
+        match self.view_by_edges(p) {
+            Some(in_view) => !in_view,
+            None => self.out_of_view_by_angles(p),
+        }
+    }
+
+    /// [`certainly_out_of_view`](Self::certainly_out_of_view) for a bounding circle centred at
+    /// camera point `p`, told by its azimuth and angular size.
+    fn out_of_view_by_angles(&self, p: Vec3) -> bool {
         let range = p.x.hypot(p.z);
         if range <= self.radius {
             return false;
@@ -178,6 +198,24 @@ impl Oracle {
         let half_width = (self.radius / range).asin();
         let (left, right) = self.half_angles;
         azimuth + half_width < -left || azimuth - half_width > right
+    }
+
+    /// Whether a bounding circle centred at camera point `p` is wholly inside the horizontal view
+    /// (`Some(true)`) or wholly outside it (`Some(false)`), told by its distances to the view's
+    /// edge planes, without trigonometry; `None` near an edge or for views wider than a half
+    /// turn. The margin keeps every verdict the one the angles give.
+    fn view_by_edges(&self, p: Vec3) -> Option<bool> {
+        let [right_sin, right_cos, left_sin, left_cos] = self.edges?;
+        let to_right = p.z * right_sin - p.x * right_cos;
+        let to_left = p.z * left_sin + p.x * left_cos;
+        let margin = self.radius * (1.0 + 1e-6) + 1e-9;
+        if to_right > margin && to_left > margin {
+            Some(true)
+        } else if to_right < -margin || to_left < -margin {
+            Some(false)
+        } else {
+            None
+        }
     }
 
     /// The unoccluded, image-clipped box of `target` seen from `viewer`, if any of it is in view.
@@ -334,9 +372,15 @@ impl Oracle {
     /// beyond which a robot images narrower than the one pixel a box needs (unbounded for frames
     /// whose columns are not azimuths).
     pub fn perception_range(&self) -> f64 {
-        if self.fitted.is_none() {
-            return self.reach.max_range_m;
+        match self.fitted {
+            None => self.reach.max_range_m,
+            Some(_) => self.visibility_range(),
         }
+    }
+
+    /// The range (axle to axle, m) beyond which no robot yields a truth box: where it images
+    /// narrower than one pixel; unbounded for frames whose columns are not azimuths.
+    fn visibility_range(&self) -> f64 {
         match self.camera.projection {
             Projection::Cylindrical { fx, .. } if self.mount.pitch_deg == 0.0 && fx > 0.5 => {
                 // A box spans at most fx times its bounding circle's angular width.
@@ -391,8 +435,8 @@ impl Oracle {
             .filter(|&j| robots[j].0 != viewer)
             .filter_map(|j| {
                 let (id, pose) = robots[j];
-                let distance = (pose.x - at.x).hypot(pose.y - at.y);
-                self.raw_box(&eye, &bodies[j]).map(|b| (distance, id, b))
+                let b = self.raw_box(&eye, &bodies[j])?;
+                Some(((pose.x - at.x).hypot(pose.y - at.y), id, b))
             })
             .collect();
         candidates.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
@@ -631,6 +675,100 @@ mod tests {
             }
         }
         assert!(compared > 500, "only {compared} boxes in view");
+    }
+
+    #[test]
+    fn the_edge_test_agrees_with_the_angles_wherever_it_decides() {
+        let mut models = vec![model()];
+        let mut narrow = model();
+        narrow.camera.unwarped = Projection::Pinhole {
+            fx: 150.0,
+            fy: 150.0,
+            cx: 140.0,
+            cy: 100.0,
+        };
+        models.push(narrow);
+        for model in models {
+            let oracle = Oracle::new(&model);
+            assert!(oracle.edges.is_some());
+            let mut rng = ChaCha8Rng::seed_from_u64(11);
+            let (mut inside, mut outside) = (0, 0);
+            for _ in 0..20_000 {
+                let scale = if rng.random::<bool>() { 0.3 } else { 6.0 };
+                let p = Vec3::new(
+                    rng.random_range(-scale..scale),
+                    0.0,
+                    rng.random_range(-scale..scale),
+                );
+                match oracle.view_by_edges(p) {
+                    Some(true) => {
+                        inside += 1;
+                        assert!(!oracle.out_of_view_by_angles(p), "{p:?}");
+                    }
+                    Some(false) => {
+                        outside += 1;
+                        assert!(oracle.out_of_view_by_angles(p), "{p:?}");
+                    }
+                    None => {}
+                }
+            }
+            assert!(
+                inside > 1000 && outside > 1000,
+                "{inside} in, {outside} out"
+            );
+        }
+    }
+
+    /// A deterministic crowd: `n` robots scattered over a `side` m square, random headings.
+    fn crowd(n: usize, side: f64, seed: u64) -> Vec<(usize, Pose2)> {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        (0..n)
+            .map(|id| {
+                let pose = Pose2::new(
+                    rng.random_range(0.0..side),
+                    rng.random_range(0.0..side),
+                    rng.random_range(-3.2..3.2),
+                );
+                (id, pose)
+            })
+            .collect()
+    }
+
+    #[test]
+    fn the_perceived_truth_reaches_what_the_whole_truth_reaches() {
+        let oracle = Oracle::new(&model());
+        for (n, side) in [(300, 12.0), (60, 30.0)] {
+            let robots = crowd(n, side, n as u64);
+            let scene = oracle.scene(&robots);
+            let mut reached = 0;
+            for k in 0..robots.len() {
+                let all = oracle.truth(robots[k].0, &robots);
+                let near = oracle.perceived_truth(&scene, k);
+                assert_eq!(oracle.reached(&near), oracle.reached(&all), "viewer {k}");
+                assert!(near.len() <= all.len());
+                reached += oracle.reached(&all).len();
+            }
+            assert!(reached > n, "only {reached} boxes within reach");
+        }
+    }
+
+    #[test]
+    fn no_truth_box_lies_beyond_the_visibility_range() {
+        let oracle = Oracle::new(&model());
+        let range = oracle.visibility_range();
+        assert!(range.is_finite() && range > 5.0, "{range}");
+        let robots = crowd(80, 2.2 * range, 3);
+        let mut farthest: f64 = 0.0;
+        for &(id, _) in &robots {
+            for b in oracle.truth(id, &robots) {
+                farthest = farthest.max(b.distance_m);
+            }
+        }
+        assert!(farthest <= range, "a box at {farthest} m, range {range} m");
+        assert!(
+            farthest > 0.6 * range,
+            "the farthest box at {farthest} m of {range} m"
+        );
     }
 
     #[test]
