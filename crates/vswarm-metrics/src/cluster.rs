@@ -1,6 +1,7 @@
 //! The largest polarised cluster: Ward linkage on a dissimilarity of heading and distance.
 
 use kodama::{Method, linkage};
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::space::Space;
@@ -93,66 +94,128 @@ pub fn largest_cluster(
     space: &Space,
     config: &ClusterConfig,
 ) -> usize {
-    let n = positions.len();
+    largest_cluster_of(&pair_distances(positions, space), headings, space, config)
+}
+
+/// [`largest_cluster`] from the pairs' distances ([`pair_distances`]).
+pub(crate) fn largest_cluster_of(
+    distances: &[f64],
+    headings: &[f64],
+    space: &Space,
+    config: &ClusterConfig,
+) -> usize {
+    let n = headings.len();
     if n < 2 {
         return n;
     }
-    let matrix = dissimilarity_matrix(positions, headings, space, config.dissimilarity);
-    let mut condensed = ward_input(&matrix, n, config.input);
+    let dissimilarity = dissimilarities(distances, headings, space, config.dissimilarity);
+    let mut condensed = match config.input {
+        WardInput::Precomputed => dissimilarity,
+        WardInput::RowsAsObservations => rows_as_observations(&dissimilarity, n),
+    };
     largest_ward_cluster(&mut condensed, n, config.threshold)
 }
 
-/// The condensed (upper-triangle, row by row) distances Ward's method is given for the `n x n`
-/// dissimilarity `matrix`.
-fn ward_input(matrix: &[f64], n: usize, input: WardInput) -> Vec<f64> {
+/// Swarms from this size on have their pairs worked on in parallel.
+const PARALLEL_FROM: usize = 128;
+
+/// The distances of all pairs `i < j`, row by row (a condensed matrix). Rows are computed in
+/// parallel for large swarms; every entry is the same whatever the thread count.
+pub(crate) fn pair_distances(positions: &[[f64; 2]], space: &Space) -> Vec<f64> {
+    let mut distances = Vec::new();
+    fill_condensed(&mut distances, positions.len(), |i, j| {
+        space.distance(positions[i], positions[j])
+    });
+    distances
+}
+
+/// Sets `out` to the condensed matrix of `entry(i, j)` over the pairs `i < j` of `n`, reusing
+/// its allocation; rows in parallel for large `n`.
+pub(crate) fn fill_condensed(
+    out: &mut Vec<f64>,
+    n: usize,
+    entry: impl Fn(usize, usize) -> f64 + Sync,
+) {
+    out.clear();
+    out.resize(n * n.saturating_sub(1) / 2, 0.0);
+    let fill = |(i, row): (usize, &mut [f64])| {
+        for (k, value) in row.iter_mut().enumerate() {
+            *value = entry(i, i + 1 + k);
+        }
+    };
+    let mut rows: Vec<(usize, &mut [f64])> = Vec::with_capacity(n);
+    let mut rest = out.as_mut_slice();
+    for i in 0..n {
+        let (row, tail) = rest.split_at_mut(n - 1 - i);
+        rows.push((i, row));
+        rest = tail;
+    }
+    if n < PARALLEL_FROM {
+        rows.into_iter().for_each(fill);
+    } else {
+        rows.into_par_iter().for_each(fill);
+    }
+}
+
+/// The condensed Euclidean distances between the rows of the full matrix of the condensed
+/// `dissimilarity` (zero diagonal).
+fn rows_as_observations(dissimilarity: &[f64], n: usize) -> Vec<f64> {
+    let mut matrix = vec![0.0; n * n];
+    let mut k = 0;
+    for i in 0..n {
+        for j in i + 1..n {
+            matrix[i * n + j] = dissimilarity[k];
+            matrix[j * n + i] = dissimilarity[k];
+            k += 1;
+        }
+    }
     let mut condensed = Vec::with_capacity(n * (n - 1) / 2);
     for i in 0..n {
         for j in i + 1..n {
-            condensed.push(match input {
-                WardInput::Precomputed => matrix[i * n + j],
-                WardInput::RowsAsObservations => (0..n)
+            condensed.push(
+                (0..n)
                     .map(|k| (matrix[i * n + k] - matrix[j * n + k]).powi(2))
                     .sum::<f64>()
                     .sqrt(),
-            });
+            );
         }
     }
     condensed
 }
 
-fn dissimilarity_matrix(
-    positions: &[[f64; 2]],
+/// The condensed dissimilarities of the pairs whose distances are `distances`.
+fn dissimilarities(
+    distances: &[f64],
     headings: &[f64],
     space: &Space,
     kind: Dissimilarity,
 ) -> Vec<f64> {
-    let n = positions.len();
+    let n = headings.len();
     let units: Vec<[f64; 2]> = headings.iter().map(|h| [h.cos(), h.sin()]).collect();
     let scale = match kind {
         Dissimilarity::Simulation(scale) => scale.of(space),
         Dissimilarity::Robot { r_max } => r_max,
     };
-    let mut m = vec![0.0; n * n];
-    for i in 0..n {
-        for j in i + 1..n {
-            let d = space.distance(positions[i], positions[j]);
-            let (a, b) = (units[i], units[j]);
-            let value = match kind {
-                Dissimilarity::Simulation(_) => {
-                    let pair_polarization = (a[0] + b[0]).hypot(a[1] + b[1]) / 2.0;
-                    ((1.0 - pair_polarization) + d / scale) / 2.0
-                }
-                Dissimilarity::Robot { .. } => {
-                    let dot = a[0] * b[0] + a[1] * b[1];
-                    let closeness = (1.0 - d / scale).max(0.0);
-                    1.0 - (closeness * (dot + 1.0) / 2.0).max(0.0).sqrt()
-                }
-            };
-            m[i * n + j] = value;
-            m[j * n + i] = value;
+    let value = |i: usize, j: usize, d: f64| {
+        let (a, b) = (units[i], units[j]);
+        match kind {
+            Dissimilarity::Simulation(_) => {
+                let pair_polarization = (a[0] + b[0]).hypot(a[1] + b[1]) / 2.0;
+                ((1.0 - pair_polarization) + d / scale) / 2.0
+            }
+            Dissimilarity::Robot { .. } => {
+                let dot = a[0] * b[0] + a[1] * b[1];
+                let closeness = (1.0 - d / scale).max(0.0);
+                1.0 - (closeness * (dot + 1.0) / 2.0).max(0.0).sqrt()
+            }
         }
-    }
-    m
+    };
+    let starts: Vec<usize> = (0..n).map(|i| i * (2 * n - i - 1) / 2).collect();
+    let mut out = Vec::new();
+    fill_condensed(&mut out, n, |i, j| {
+        value(i, j, distances[starts[i] + j - i - 1])
+    });
+    out
 }
 
 /// Largest flat cluster of a Ward dendrogram cut at `threshold` (scipy's `fcluster` with the
@@ -175,6 +238,38 @@ fn largest_ward_cluster(condensed: &mut [f64], n: usize, threshold: f64) -> usiz
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The full matrix of the dissimilarities (zero diagonal).
+    fn dissimilarity_matrix(
+        positions: &[[f64; 2]],
+        headings: &[f64],
+        space: &Space,
+        kind: Dissimilarity,
+    ) -> Vec<f64> {
+        let n = positions.len();
+        let condensed = dissimilarities(&pair_distances(positions, space), headings, space, kind);
+        let mut m = vec![0.0; n * n];
+        let mut k = 0;
+        for i in 0..n {
+            for j in i + 1..n {
+                m[i * n + j] = condensed[k];
+                m[j * n + i] = condensed[k];
+                k += 1;
+            }
+        }
+        m
+    }
+
+    /// What Ward's method is given for the full matrix `m`.
+    fn ward_input(m: &[f64], n: usize, input: WardInput) -> Vec<f64> {
+        let upper: Vec<f64> = (0..n)
+            .flat_map(|i| (i + 1..n).map(move |j| m[i * n + j]))
+            .collect();
+        match input {
+            WardInput::Precomputed => upper,
+            WardInput::RowsAsObservations => rows_as_observations(&upper, n),
+        }
+    }
     use std::f64::consts::PI;
 
     const TORUS: Space = Space::Torus {

@@ -2,10 +2,10 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::cluster::{ClusterConfig, largest_cluster};
+use crate::cluster::{ClusterConfig, largest_cluster_of, pair_distances};
 use crate::space::Space;
 use crate::stand_off::{StandOffRule, StandOffSample, stand_off_percent};
-use crate::swarm::{circularity, mean_distance, overlap_fraction, polarization};
+use crate::swarm::{circularity, mean_of_pairs, overlap_fraction, polarization};
 
 /// Mean and (population) standard deviation of a metric over a window.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -136,12 +136,16 @@ impl MetricSeries {
         kept.clear();
         kept.extend_from_slice(positions);
         self.polarization.push(polarization(headings));
-        self.mean_distance
-            .push(mean_distance(positions, &self.space));
+        let distances = pair_distances(positions, &self.space);
+        self.mean_distance.push(mean_of_pairs(&distances));
         self.overlap_percent.push(overlap);
         self.circularity.push(circularity(positions, &self.space));
-        self.largest_cluster
-            .push(largest_cluster(positions, headings, &self.space, &self.cluster) as f64);
+        self.largest_cluster.push(largest_cluster_of(
+            &distances,
+            headings,
+            &self.space,
+            &self.cluster,
+        ) as f64);
     }
 
     /// The summary over the steps from `transient` to the end.

@@ -3,6 +3,7 @@
 use parry2d_f64::math::Vector2;
 use parry2d_f64::transformation::convex_hull;
 
+use crate::cluster::pair_distances;
 use crate::space::Space;
 
 /// Polarization `|sum_i n_i| / N` of unit heading vectors; 0 for an empty swarm.
@@ -18,17 +19,15 @@ pub fn polarization(headings: &[f64]) -> f64 {
 
 /// Mean distance over all pairs; 0 with fewer than two agents.
 pub fn mean_distance(positions: &[[f64; 2]], space: &Space) -> f64 {
-    let n = positions.len();
-    if n < 2 {
+    mean_of_pairs(&pair_distances(positions, space))
+}
+
+/// The mean of the pairs' distances (a condensed matrix), summed in order; 0 for no pairs.
+pub(crate) fn mean_of_pairs(distances: &[f64]) -> f64 {
+    if distances.is_empty() {
         return 0.0;
     }
-    let mut sum = 0.0;
-    for i in 0..n {
-        for j in i + 1..n {
-            sum += space.distance(positions[i], positions[j]);
-        }
-    }
-    sum / (n * (n - 1) / 2) as f64
+    distances.iter().fold(0.0, |sum, d| sum + d) / distances.len() as f64
 }
 
 /// Fraction of agents that overlap at least one other (centre distance below `2 radius`).
