@@ -416,6 +416,31 @@ fn two_hundred_robots_start_in_the_large_arena_with_the_defaults() {
     );
 }
 
+/// The parallel parts of a run (IR, oracle vision, metrics) give the same results whatever the
+/// thread count: 400 robots, crowded enough that the grid and the parallel metrics are at work.
+#[test]
+fn a_large_swarm_gives_the_same_json_with_one_thread_and_with_two() {
+    let dir = tempfile::tempdir().unwrap();
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let arena = root.join("arenas/vswarm_60x40.toml");
+    let report = |threads: &str| {
+        let o = Command::new(env!("CARGO_BIN_EXE_vswarm-twin"))
+            .args(["run", "--arena", arena.to_str().unwrap(), "--robots", "400"])
+            .args(["--duration", "3", "--no-record", "--json"])
+            .env("RAYON_NUM_THREADS", threads)
+            .current_dir(dir.path())
+            .output()
+            .unwrap();
+        let mut report = json(&o);
+        report.as_object_mut().unwrap().remove("wall_s");
+        report
+    };
+    let (one, two) = (report("1"), report("2"));
+    assert_eq!(one["robots"].as_u64(), Some(400));
+    assert!(one["largest_cluster"]["mean"].as_f64().unwrap() > 1.0);
+    assert_eq!(one, two);
+}
+
 /// The official Python reader, when installed (CI installs it; elsewhere the test says why it skips).
 #[test]
 fn official_python_mcap_reader_reads_the_recording() {

@@ -92,7 +92,7 @@ impl NeighbourGrid {
         radius: f64,
         mut visit: impl FnMut(usize, f64),
     ) {
-        if !(radius >= 0.0) || self.entries.is_empty() {
+        if radius.is_nan() || radius < 0.0 || self.entries.is_empty() {
             return;
         }
         let range = |c: f64, o: f64, n: usize| {
@@ -187,5 +187,14 @@ mod tests {
                 .is_empty()
         );
         assert!(grid.within([1.0, 1.0], f64::NAN).is_empty());
+    }
+
+    #[test]
+    fn far_flung_points_coarsen_the_grid_instead_of_filling_memory() {
+        let points = [[0.0, 0.0], [1e12, -1e12], [0.5, 0.0]];
+        let grid = NeighbourGrid::new(&points, 0.1);
+        assert!(grid.columns * grid.rows <= 4 * points.len() + 1024);
+        assert_eq!(grid.within([0.0, 0.0], 1.0), vec![0, 2]);
+        assert_eq!(grid.within([1e12, -1e12], 1.0), vec![1]);
     }
 }
