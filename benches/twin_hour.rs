@@ -6,17 +6,19 @@
 //!    the same invocation; and the same two served live (`--live`, no client connected) against
 //!    them. Each variant runs `--repeat N` times (default 3), interleaved, and the fastest and
 //!    median times are reported: this machine's timings vary by 10-20 % between runs.
-//! 2. Scaling with 10, 50 and 200 robots in the 18 x 12 m arena (two simulated minutes each,
-//!    without recording), as seconds of wall time per simulated hour.
+//! 2. The cost table: 10, 100, 1000 and 10,000 robots in the 60 x 40 m arena (oracle vision, IR
+//!    and physics, no recording), and the idealised model at 10, 100 and 1000 agents, each case
+//!    its own `vswarm-twin` process: wall time, robot-seconds per wall second, peak memory and the
+//!    fitted growth exponent.
 //!
 //! Run with `cargo bench --bench twin_hour`; `-- --quick` shortens the hour to ten minutes and
-//! `-- --hour-only` leaves out the scaling runs.
+//! `-- --hour-only` leaves out the cost table.
 
 use std::path::PathBuf;
 use std::time::Instant;
 
 use vswarm_record::{Compression, McapRecorder, RecordingOptions, RunMetadata};
-use vswarm_sim::{NoObserver, SimConfig, Simulation, StartConfig};
+use vswarm_sim::{NoObserver, SimConfig, Simulation};
 use vswarm_spec::{load_arena, load_robot_model};
 
 fn root() -> PathBuf {
@@ -157,22 +159,132 @@ fn main() {
         return;
     }
 
-    println!("twin_scaling: arenas/vswarm_18x12.toml, 120 simulated s, no recording");
-    for robots in [10, 50, 200] {
-        let config = SimConfig {
-            robots,
-            duration_s: 120.0,
-            start: StartConfig {
-                wall_distance_m: 4.0,
-                ..StartConfig::default()
-            },
-            ..SimConfig::default()
-        };
-        let (wall, _, _) = timed("arenas/vswarm_18x12.toml", &config, NOTHING);
+    cost_table(quick);
+}
+
+/// One row of the cost table: a command's wall time and the peak memory of its process.
+struct Cost {
+    wall_s: f64,
+    peak_mb: f64,
+}
+
+/// Runs `vswarm-twin` with `args` (its output discarded, its errors shown) and measures it, the
+/// peak memory from the kernel's accounting of that one child.
+fn measured(args: &[String]) -> Cost {
+    let start = Instant::now();
+    let child = std::process::Command::new(env!("CARGO_BIN_EXE_vswarm-twin"))
+        .args(args)
+        .current_dir(root())
+        .stdout(std::process::Stdio::null())
+        .spawn()
+        .expect("vswarm-twin runs");
+    let (mut status, pid) = (0, child.id() as libc::pid_t);
+    // SAFETY: wait4 reaps the child just spawned and fills the zeroed rusage it is given.
+    let usage = unsafe {
+        let mut usage: libc::rusage = std::mem::zeroed();
+        assert_eq!(libc::wait4(pid, &mut status, 0, &mut usage), pid, "wait4");
+        usage
+    };
+    let wall_s = start.elapsed().as_secs_f64();
+    assert!(
+        libc::WIFEXITED(status) && libc::WEXITSTATUS(status) == 0,
+        "{args:?} failed"
+    );
+    Cost {
+        wall_s,
+        peak_mb: usage.ru_maxrss as f64 / 1024.0,
+    }
+}
+
+/// Least-squares slope of log(cost) against log(size).
+fn growth_exponent(points: &[(f64, f64)]) -> f64 {
+    let logs: Vec<(f64, f64)> = points.iter().map(|(n, c)| (n.ln(), c.ln())).collect();
+    let k = logs.len() as f64;
+    let (mx, my) = (
+        logs.iter().map(|p| p.0).sum::<f64>() / k,
+        logs.iter().map(|p| p.1).sum::<f64>() / k,
+    );
+    let sxy: f64 = logs.iter().map(|(x, y)| (x - mx) * (y - my)).sum();
+    let sxx: f64 = logs.iter().map(|(x, _)| (x - mx).powi(2)).sum();
+    sxy / sxx
+}
+
+/// The cost of the twin and of the idealised model against swarm size, each case a separate
+/// process (so that its peak memory is its own), wall time including start-up.
+fn cost_table(quick: bool) {
+    println!(
+        "cost_table: arenas/vswarm_60x40.toml, oracle vision, IR, physics, no recording, 2 threads"
+    );
+    println!("  robots  simulated s    wall s  wall s per sim s  robot-s per wall s  peak MB");
+    let cases: &[(usize, f64)] = if quick {
+        &[(10, 60.0), (100, 20.0), (1000, 5.0)]
+    } else {
+        &[(10, 120.0), (100, 40.0), (1000, 20.0), (10_000, 1.0)]
+    };
+    let mut points = Vec::new();
+    for &(robots, duration) in cases {
+        let args: Vec<String> = [
+            "run",
+            "--arena",
+            "arenas/vswarm_60x40.toml",
+            "--robots",
+            &robots.to_string(),
+            "--duration",
+            &duration.to_string(),
+            "--no-record",
+            "--json",
+        ]
+        .iter()
+        .map(|a| a.to_string())
+        .collect();
+        let cost = measured(&args);
+        let per_second = cost.wall_s / duration;
+        points.push((robots as f64, per_second));
         println!(
-            "  {robots:>4} robots {wall:>7.2} s wall, {:>7.2} s per simulated hour, {:>6.0}x real time",
-            wall * 30.0,
-            120.0 / wall
+            "  {robots:>6}  {duration:>11.0}  {:>8.2}  {per_second:>16.4}  {:>18.0}  {:>7.0}",
+            cost.wall_s,
+            robots as f64 * duration / cost.wall_s,
+            cost.peak_mb
         );
     }
+    println!(
+        "  growth exponent of wall s per sim s in robots: {:.2}",
+        growth_exponent(&points)
+    );
+
+    println!("cost_table: idealised model (vswarm-twin abm, torus), metrics every step");
+    println!("  agents   steps    wall s  ms per step  steps per wall s  peak MB");
+    let cases: &[(usize, u64)] = if quick {
+        &[(10, 20_000), (100, 200), (1000, 4)]
+    } else {
+        &[(10, 100_000), (100, 1000), (1000, 10)]
+    };
+    let mut points = Vec::new();
+    for &(agents, steps) in cases {
+        let args: Vec<String> = [
+            "abm",
+            "--agents",
+            &agents.to_string(),
+            "--steps",
+            &steps.to_string(),
+            "--json",
+        ]
+        .iter()
+        .map(|a| a.to_string())
+        .collect();
+        let cost = measured(&args);
+        let per_step = cost.wall_s / steps as f64;
+        points.push((agents as f64, per_step));
+        println!(
+            "  {agents:>6}  {steps:>6}  {:>8.2}  {:>11.4}  {:>16.1}  {:>7.0}",
+            cost.wall_s,
+            1e3 * per_step,
+            1.0 / per_step,
+            cost.peak_mb
+        );
+    }
+    println!(
+        "  growth exponent of wall s per step in agents: {:.2}",
+        growth_exponent(&points)
+    );
 }

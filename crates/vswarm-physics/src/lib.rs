@@ -20,4 +20,4 @@ pub use drive::{MAX_SKIDS, MotorState, WheelState};
 pub use ir::{IrHit, IrModel, IrReading, IrTarget};
 pub use neighbours::NeighbourGrid;
 pub use pose::Pose2;
-pub use world::{RobotId, TOUCH_DISTANCE_M, Touching, World};
+pub use world::{PARALLEL_FROM, RobotId, TOUCH_DISTANCE_M, Touching, World};

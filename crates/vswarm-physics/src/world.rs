@@ -15,6 +15,10 @@ pub type RobotId = usize;
 /// Rapier solver iterations per substep.
 const SOLVER_ITERATIONS: usize = 2;
 
+/// Swarms from this size on have their sensors worked in parallel: below it, handing the work
+/// to the thread pool costs more than it saves.
+pub const PARALLEL_FROM: usize = 64;
+
 /// `user_data` of wall colliders; robot colliders carry their id + 1.
 const WALL_USER_DATA: u128 = 0;
 
@@ -325,18 +329,19 @@ impl World {
             .collect();
         let reach = self.ir_robot_reach();
         let grid = NeighbourGrid::new(&points, reach);
-        poses
-            .par_iter()
-            .enumerate()
-            .map(|(id, pose)| {
-                let Some(pose) = pose else {
-                    return Vec::new();
-                };
-                let mut robot_near = false;
-                grid.for_each_within(points[id], reach, |other, _| robot_near |= other != id);
-                self.cast_ir(id, pose, robot_near)
-            })
-            .collect()
+        let readings = |(id, pose): (usize, &Option<Pose2>)| {
+            let Some(pose) = pose else {
+                return Vec::new();
+            };
+            let mut robot_near = false;
+            grid.for_each_within(points[id], reach, |other, _| robot_near |= other != id);
+            self.cast_ir(id, pose, robot_near)
+        };
+        if poses.len() < PARALLEL_FROM {
+            poses.iter().enumerate().map(readings).collect()
+        } else {
+            poses.par_iter().enumerate().map(readings).collect()
+        }
     }
 
     /// The readings of robot `id` at `pose`; `robot_near` says whether another robot is within

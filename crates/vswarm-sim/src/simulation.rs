@@ -582,7 +582,7 @@ impl Simulation {
             .filter_map(|(id, robot)| Some((id, robot.as_mut()?)))
             .collect();
         // Each robot looks with its own random stream: the same draws whatever the thread count.
-        present.par_iter_mut().for_each(|(id, robot)| {
+        let look = |(id, robot): &mut (usize, &mut SimRobot)| {
             let Ok(k) = poses.binary_search_by_key(id, |&(id, _)| id) else {
                 return;
             };
@@ -598,7 +598,12 @@ impl Simulation {
                     .map(|b| [b.xmin, b.ymin, b.xmax, b.ymax])
                     .collect(),
             });
-        });
+        };
+        if present.len() < vswarm_physics::PARALLEL_FROM {
+            present.iter_mut().for_each(look);
+        } else {
+            present.par_iter_mut().for_each(look);
+        }
     }
 
     fn run_controllers(&mut self, tick: u64, time: f64, observer: &mut dyn Observer) {
