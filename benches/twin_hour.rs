@@ -170,6 +170,10 @@ struct Cost {
 
 /// Runs `vswarm-twin` with `args` (its output discarded, its errors shown) and measures it, the
 /// peak memory from the kernel's accounting of that one child.
+#[expect(
+    clippy::zombie_processes,
+    reason = "reaped by wait4, which also gives the child's own rusage"
+)]
 fn measured(args: &[String]) -> Cost {
     let start = Instant::now();
     let child = std::process::Command::new(env!("CARGO_BIN_EXE_vswarm-twin"))
