@@ -122,22 +122,15 @@ const PARALLEL_FROM: usize = 128;
 /// The distances of all pairs `i < j`, row by row (a condensed matrix). Rows are computed in
 /// parallel for large swarms; every entry is the same whatever the thread count.
 pub(crate) fn pair_distances(positions: &[[f64; 2]], space: &Space) -> Vec<f64> {
-    let mut distances = Vec::new();
-    fill_condensed(&mut distances, positions.len(), |i, j| {
+    condensed_of(positions.len(), |i, j| {
         space.distance(positions[i], positions[j])
-    });
-    distances
+    })
 }
 
-/// Sets `out` to the condensed matrix of `entry(i, j)` over the pairs `i < j` of `n`, reusing
-/// its allocation; rows in parallel for large `n`.
-pub(crate) fn fill_condensed(
-    out: &mut Vec<f64>,
-    n: usize,
-    entry: impl Fn(usize, usize) -> f64 + Sync,
-) {
-    out.clear();
-    out.resize(n * n.saturating_sub(1) / 2, 0.0);
+/// The condensed matrix of `entry(i, j)` over the pairs `i < j` of `n`, filled in place row by
+/// row (in parallel for large `n`).
+fn condensed_of(n: usize, entry: impl Fn(usize, usize) -> f64 + Sync) -> Vec<f64> {
+    let mut out = vec![0.0; n * n.saturating_sub(1) / 2];
     let fill = |(i, row): (usize, &mut [f64])| {
         for (k, value) in row.iter_mut().enumerate() {
             *value = entry(i, i + 1 + k);
@@ -155,20 +148,27 @@ pub(crate) fn fill_condensed(
     } else {
         rows.into_par_iter().for_each(fill);
     }
+    out
+}
+
+/// The full `n x n` matrix (zero diagonal) of a condensed one.
+fn square_of(condensed: &[f64], n: usize) -> Vec<f64> {
+    let mut matrix = vec![0.0; n * n];
+    let mut k = 0;
+    for i in 0..n {
+        for j in i + 1..n {
+            matrix[i * n + j] = condensed[k];
+            matrix[j * n + i] = condensed[k];
+            k += 1;
+        }
+    }
+    matrix
 }
 
 /// The condensed Euclidean distances between the rows of the full matrix of the condensed
 /// `dissimilarity` (zero diagonal).
 fn rows_as_observations(dissimilarity: &[f64], n: usize) -> Vec<f64> {
-    let mut matrix = vec![0.0; n * n];
-    let mut k = 0;
-    for i in 0..n {
-        for j in i + 1..n {
-            matrix[i * n + j] = dissimilarity[k];
-            matrix[j * n + i] = dissimilarity[k];
-            k += 1;
-        }
-    }
+    let matrix = square_of(dissimilarity, n);
     let mut condensed = Vec::with_capacity(n * (n - 1) / 2);
     for i in 0..n {
         for j in i + 1..n {
@@ -211,11 +211,7 @@ fn dissimilarities(
         }
     };
     let starts: Vec<usize> = (0..n).map(|i| i * (2 * n - i - 1) / 2).collect();
-    let mut out = Vec::new();
-    fill_condensed(&mut out, n, |i, j| {
-        value(i, j, distances[starts[i] + j - i - 1])
-    });
-    out
+    condensed_of(n, |i, j| value(i, j, distances[starts[i] + j - i - 1]))
 }
 
 /// Largest flat cluster of a Ward dendrogram cut at `threshold` (scipy's `fcluster` with the
@@ -246,18 +242,8 @@ mod tests {
         space: &Space,
         kind: Dissimilarity,
     ) -> Vec<f64> {
-        let n = positions.len();
         let condensed = dissimilarities(&pair_distances(positions, space), headings, space, kind);
-        let mut m = vec![0.0; n * n];
-        let mut k = 0;
-        for i in 0..n {
-            for j in i + 1..n {
-                m[i * n + j] = condensed[k];
-                m[j * n + i] = condensed[k];
-                k += 1;
-            }
-        }
-        m
+        square_of(&condensed, positions.len())
     }
 
     /// What Ward's method is given for the full matrix `m`.

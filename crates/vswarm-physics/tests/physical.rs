@@ -160,6 +160,38 @@ fn centre_sensor_facing_a_wall_follows_the_response_curve() {
     assert!(values[0] > 2000.0 && values[3] < 1.0, "{values:?}");
 }
 
+/// The whole swarm's readings (grid, in parallel from `PARALLEL_FROM` robots) are each robot's
+/// own, in a crowd where most robots see a neighbour and some see nothing, with a removed
+/// robot among them.
+#[test]
+fn every_robots_readings_at_once_are_each_robots_own() {
+    let model = robot_model();
+    let mut world = World::new(&arena("open_30x30"), &model, SUBSTEP_HZ);
+    let robots = 2 * vswarm_physics::PARALLEL_FROM;
+    for k in 0..robots {
+        // Rows 0.2 m apart, in reach of the sensors, every fifth row 1 m further off.
+        let (row, column) = (k / 16, k % 16);
+        let y = 5.0 + 0.2 * row as f64 + if row % 5 == 4 { 1.0 } else { 0.0 };
+        world.add_robot(
+            Pose2::new(5.0 + 0.2 * column as f64, y, 0.3 * k as f64),
+            1.0,
+        );
+    }
+    world.remove_robot(17);
+    let all = world.ir_readings_all();
+    assert_eq!(all.len(), robots);
+    assert!(all[17].is_empty());
+    let mut seeing = 0;
+    for id in world.robot_ids() {
+        assert_eq!(all[id], world.ir_readings(id), "robot {id}");
+        seeing += usize::from(all[id].iter().any(|r| r.value > 0.0));
+    }
+    assert!(
+        seeing > robots / 2 && seeing < robots - 1,
+        "{seeing} robots see something"
+    );
+}
+
 #[test]
 fn sensors_see_other_robots() {
     let model = robot_model();

@@ -411,8 +411,13 @@ impl Oracle {
         let Some(&(_, eye)) = scene.robots.get(k) else {
             return Vec::new();
         };
+        // In the grid's order: the boxes are sorted by distance and id afterwards.
         let near = if scene.radius.is_finite() {
-            scene.grid.within([eye.x, eye.y], scene.radius)
+            let mut near = Vec::new();
+            scene
+                .grid
+                .for_each_within([eye.x, eye.y], scene.radius, |j, _| near.push(j));
+            near
         } else {
             (0..scene.robots.len()).collect()
         };
