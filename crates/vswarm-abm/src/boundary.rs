@@ -22,7 +22,10 @@ impl Boundary {
         let mut d = [to[0] - from[0], to[1] - from[1]];
         if self == Boundary::Torus {
             for c in &mut d {
-                *c -= size * (*c / size).round();
+                // Below 0.4 sizes `c / size` rounds to zero: no division needed.
+                if c.abs() >= 0.4 * size {
+                    *c -= size * crate::rounding::round(*c / size);
+                }
             }
         }
         d

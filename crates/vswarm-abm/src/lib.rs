@@ -10,13 +10,18 @@
 mod boundary;
 mod config;
 mod embodiment;
+mod field;
 mod model;
 mod retina;
+mod rounding;
 mod run;
+mod sight;
 
 pub use boundary::Boundary;
 pub use config::{AbmConfig, ConfigError, UpdateOrder};
 pub use embodiment::{Embodiment, Motion, ROBOT_STEP_S, RobotKinematics, RobotTiming};
+pub use field::BitField;
 pub use model::{Abm, Agent};
-pub use retina::Retina;
+pub use retina::{Blob, Retina};
 pub use run::{metric_space, run_recorded, run_summary};
+pub use sight::Sight;

@@ -5,12 +5,18 @@ use std::f64::consts::TAU;
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
-use vswarm_controller::vision::{EdgeRule, VisualTerms};
+use vswarm_controller::vision::VisualTerms;
 
 use crate::config::{AbmConfig, ConfigError, UpdateOrder};
 use crate::embodiment::{Motion, RobotTiming};
+use crate::field::BitField;
 use crate::retina::Retina;
+use crate::sight::Sight;
+
+/// Swarms from this size on have their agents' views worked out in parallel.
+const PARALLEL_FROM: usize = 64;
 
 /// One disc agent: position (px), heading (rad, counter-clockwise from +x, in [0, 2 pi)) and speed
 /// (px/step, may be negative).
@@ -38,8 +44,9 @@ impl Agent {
 #[derive(Clone, Debug)]
 pub struct Abm {
     config: AbmConfig,
-    retina: Retina,
+    sight: Sight,
     agents: Vec<Agent>,
+    bits: BitField,
     field: Vec<bool>,
     decisions: Vec<(f64, f64)>,
     steps_done: u64,
@@ -86,7 +93,7 @@ impl Abm {
 
     /// A run starting from the given agents instead of the seeded placement.
     pub fn with_agents(config: AbmConfig, agents: Vec<Agent>) -> Self {
-        let retina = Retina::new(config.fov, config.visible_px);
+        let sight = Sight::new(Retina::new(config.fov, config.visible_px), config.radius);
         let clock = config.embodiment.timing.clone().map(|timing| RobotClock {
             timing,
             frames: 0,
@@ -102,9 +109,10 @@ impl Abm {
             ],
         });
         Self {
-            field: vec![false; retina.len()],
+            bits: BitField::new(sight.retina().len()),
+            field: Vec::new(),
             decisions: vec![(0.0, 0.0); agents.len()],
-            retina,
+            sight,
             agents,
             config,
             steps_done: 0,
@@ -129,7 +137,7 @@ impl Abm {
 
     /// The retina the agents see with.
     pub fn retina(&self) -> &Retina {
-        &self.retina
+        self.sight.retina()
     }
 
     /// Advances every agent by one step.
@@ -141,8 +149,14 @@ impl Abm {
         }
         match self.config.update_order {
             UpdateOrder::Simultaneous => {
-                for i in 0..self.agents.len() {
-                    self.decisions[i] = self.decide(i);
+                let terms = self.everyones_terms();
+                let p = &self.config.params;
+                for (decision, (agent, terms)) in self
+                    .decisions
+                    .iter_mut()
+                    .zip(self.agents.iter().zip(&terms))
+                {
+                    *decision = (p.dv(agent.speed, terms), p.dpsi(terms));
                 }
                 for i in 0..self.agents.len() {
                     let (dv, dpsi) = self.decisions[i];
@@ -162,35 +176,41 @@ impl Abm {
     /// The visual field agent `i` sees now.
     pub fn field_of(&mut self, i: usize) -> &[bool] {
         self.perceive(i);
+        self.bits.to_bools(&mut self.field);
         &self.field
     }
 
     fn perceive(&mut self, i: usize) {
-        let me = self.agents[i];
-        let range = self.retina.vision_range(self.config.radius);
-        self.field.fill(false);
-        for (j, other) in self.agents.iter().enumerate() {
-            if j == i {
-                continue;
-            }
-            let [dx, dy] = self.config.boundary.displacement(
-                self.config.arena_size,
-                me.position(),
-                other.position(),
-            );
-            let distance = dx.hypot(dy);
-            if distance > range {
-                continue;
-            }
-            let bearing = dy.atan2(dx) - me.heading;
-            self.retina
-                .draw_blob(&mut self.field, bearing, distance, self.config.radius);
-        }
+        let (boundary, size) = (self.config.boundary, self.config.arena_size);
+        self.sight
+            .look(i, &self.agents, boundary, size, &mut self.bits);
     }
 
     fn terms(&mut self, i: usize) -> VisualTerms {
         self.perceive(i);
-        VisualTerms::of(self.retina.axis(), &self.field, EdgeRule::Forward)
+        self.bits.terms(self.sight.retina().axis())
+    }
+
+    /// Every agent's terms at the current positions, in parallel for large swarms (each agent's
+    /// the same whatever the thread count).
+    fn everyones_terms(&mut self) -> Vec<VisualTerms> {
+        let n = self.agents.len();
+        if n < PARALLEL_FROM {
+            return (0..n).map(|i| self.terms(i)).collect();
+        }
+        let (sight, agents) = (&self.sight, &self.agents);
+        let (boundary, size) = (self.config.boundary, self.config.arena_size);
+        let len = sight.retina().len();
+        (0..n)
+            .into_par_iter()
+            .map_init(
+                || BitField::new(len),
+                |bits, i| {
+                    sight.look(i, agents, boundary, size, bits);
+                    bits.terms(sight.retina().axis())
+                },
+            )
+            .collect()
     }
 
     fn decide(&mut self, i: usize) -> (f64, f64) {
@@ -241,8 +261,7 @@ impl Abm {
             self.advance((next - now) / step_s);
             now = next;
             if capture <= next {
-                let terms: Vec<VisualTerms> =
-                    (0..self.agents.len()).map(|i| self.terms(i)).collect();
+                let terms = self.everyones_terms();
                 let clock = self.clock.as_mut().expect("timed");
                 clock.frames += 1;
                 clock

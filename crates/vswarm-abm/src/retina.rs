@@ -52,27 +52,67 @@ impl Retina {
     /// 2 samples vanish, which acts as a vision range). A blob is kept whole if either end lies in the
     /// field of view and dropped if both lie outside. Returns whether anything was drawn.
     pub fn draw_blob(&self, field: &mut [bool], bearing: f64, distance: f64, radius: f64) -> bool {
+        let Some(blob) = self.blob(bearing, distance, radius) else {
+            return false;
+        };
         let n = self.len();
-        let width = n as f64 * (radius / distance).atan() / PI;
-        let half = (width / 2.0).floor() as usize;
-        if half == 0 {
-            return false;
-        }
-        let half = half.min(n / 2);
-        let relative = (bearing + PI).rem_euclid(TAU);
-        let centre = ((relative / self.bin_width).round() as usize).min(n - 1);
-        let first = (centre + n - half) % n;
-        let last = (centre + half - 1) % n;
-        let angles = self.axis.angles();
-        let visible = |i: usize| angles[i].abs() <= self.half_fov;
-        if !(visible(first) || visible(last)) {
-            return false;
-        }
-        for k in 0..2 * half {
-            field[(first + k) % n] = true;
+        for k in 0..blob.samples {
+            field[(blob.first + k) % n] = true;
         }
         true
     }
+
+    /// The samples [`draw_blob`](Retina::draw_blob) sets, if any.
+    pub fn blob(&self, bearing: f64, distance: f64, radius: f64) -> Option<Blob> {
+        self.blob_around(self.centre_of(bearing), self.half_width(distance, radius))
+    }
+
+    /// Half the number of samples a disc of `radius` at `distance` covers, `floor(w / 2)`.
+    pub fn half_width(&self, distance: f64, radius: f64) -> usize {
+        let width = self.len() as f64 * (radius / distance).atan() / PI;
+        (width / 2.0).floor() as usize
+    }
+
+    /// The sample nearest the relative `bearing`.
+    pub fn centre_of(&self, bearing: f64) -> usize {
+        let relative = (bearing + PI).rem_euclid(TAU);
+        ((relative / self.bin_width).round() as usize).min(self.len() - 1)
+    }
+
+    /// The blob of `2 half` samples around sample `centre` (below [`len`](Retina::len)), if
+    /// `half > 0` and one of its ends is in the field of view.
+    pub fn blob_around(&self, centre: usize, half: usize) -> Option<Blob> {
+        debug_assert!(
+            centre < self.len(),
+            "centre sample {centre} beyond the retina"
+        );
+        if half == 0 {
+            return None;
+        }
+        let n = self.len();
+        let half = half.min(n / 2);
+        let wrap = |i: usize| if i >= n { i - n } else { i };
+        let first = wrap(centre + n - half);
+        let last = wrap(centre + half - 1);
+        let angles = self.axis.angles();
+        let visible = |i: usize| angles[i].abs() <= self.half_fov;
+        (visible(first) || visible(last)).then_some(Blob {
+            first,
+            samples: 2 * half,
+        })
+    }
+
+    /// The width of one sample, rad.
+    pub fn bin_width(&self) -> f64 {
+        self.bin_width
+    }
+}
+
+/// The samples one disc covers on a retina: `samples` from `first` on, wrapping past the last.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Blob {
+    pub first: usize,
+    pub samples: usize,
 }
 
 #[cfg(test)]

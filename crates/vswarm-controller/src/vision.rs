@@ -139,6 +139,28 @@ impl VisualTerms {
         }
         terms
     }
+
+    /// The terms from the field's set samples and its edge samples (where an edge counts under
+    /// the field's [`EdgeRule`]), each given in increasing order: equal, bit for bit, to [`of`]
+    /// on that field, at a cost of the set samples rather than the whole axis.
+    ///
+    /// [`of`]: VisualTerms::of
+    pub fn from_samples(
+        axis: &Axis,
+        set: impl IntoIterator<Item = usize>,
+        edges: impl IntoIterator<Item = usize>,
+    ) -> Self {
+        let mut terms = VisualTerms::default();
+        for i in set {
+            terms.mass_cos -= axis.weighted_cos[i];
+            terms.mass_sin -= axis.weighted_sin[i];
+        }
+        for i in edges {
+            terms.edges_cos += axis.cos_phi[i];
+            terms.edges_sin += axis.sin_phi[i];
+        }
+        terms
+    }
 }
 
 impl VisionParams {
@@ -183,6 +205,33 @@ mod tests {
             .collect();
         assert!((terms.mass_cos - naive_trapz(&y_cos, axis.angles())).abs() < 1e-12);
         assert!((terms.mass_sin - naive_trapz(&y_sin, axis.angles())).abs() < 1e-12);
+    }
+
+    #[test]
+    fn terms_from_the_set_and_edge_samples_equal_the_scan_bit_for_bit() {
+        use std::f64::consts::PI;
+        let mut state = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state
+        };
+        let bits =
+            |t: VisualTerms| [t.mass_cos, t.mass_sin, t.edges_cos, t.edges_sin].map(f64::to_bits);
+        for n in [1usize, 2, 5, 63, 64, 65, 320, 427] {
+            let axis = Axis::linspace(-PI, PI, n);
+            for density in [0u64, 1, 3, 7, 8] {
+                let field: Vec<bool> = (0..n).map(|_| next() % 8 < density).collect();
+                let set = (0..n).filter(|&i| field[i]);
+                let edges = (0..n).filter(|&i| field[i] != field[(i + 1) % n]);
+                assert_eq!(
+                    bits(VisualTerms::from_samples(&axis, set, edges)),
+                    bits(VisualTerms::of(&axis, &field, EdgeRule::Forward)),
+                    "n {n}, density {density}"
+                );
+            }
+        }
     }
 
     #[test]
