@@ -35,6 +35,21 @@ fn frame(c: &mut Criterion) {
     c.bench_function("raw frame + unwarp, the viewer alone", |b| {
         b.iter(|| render_view(&scene, &robots[..1], 0, &camera, &look, 1))
     });
+    // A thousand robots in the 60 x 40 m arena, 1.5 m apart in a block around the viewer.
+    let large = load_arena(&root.join("arenas/vswarm_60x40.toml")).unwrap();
+    let large_scene = Scene::new(&large, &model, &SceneOptions::default());
+    let crowd: Vec<[f64; 3]> = (0..1000)
+        .map(|i| {
+            [
+                10.0 + 1.5 * (i % 25) as f64,
+                5.0 + 0.75 * (i / 25) as f64,
+                0.37 * i as f64,
+            ]
+        })
+        .collect();
+    c.bench_function("raw frame + unwarp, 1000 robots in 60 x 40 m", |b| {
+        b.iter(|| render_view(&large_scene, &crowd, 512, &camera, &look, 1))
+    });
     let plan = RemapPlan::new(&maps, 320, 200);
     c.bench_function("unwarp only, planned once (baseline)", |b| {
         b.iter(|| plan.apply(&view.raw))

@@ -9,6 +9,7 @@ use std::sync::OnceLock;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
+use rayon::prelude::*;
 use vswarm_camera::{FrameCamera, RemapPlan, UnwarpMaps};
 use vswarm_spec::CameraMount;
 
@@ -26,8 +27,9 @@ pub struct RobotCamera {
     /// The maps' remap of raw frames, worked out once.
     plan: RemapPlan,
     /// Square tiles of the raw frame with the cones that hold their pixels' directions, in the
-    /// level frame (the robot's heading along +x, z up): a pose only turns them about z.
-    tiles: Vec<Tile>,
+    /// level frame (the robot's heading along +x, z up): a pose only turns them about z. Grouped
+    /// into blocks whose cones hold their tiles' cones.
+    blocks: Vec<Block>,
 }
 
 /// A pixel's index in the frame and its viewing direction in the level frame.
@@ -36,66 +38,150 @@ type TilePixel = (u32, [f32; 3]);
 /// Side of a raw-frame tile, px.
 const TILE_PX: usize = 8;
 
-/// A tile of the raw frame: its pixels' directions lie within `half_angle` of `axis` (level
-/// frame), so objects outside that cone need no ray test there.
-#[derive(Clone, Debug)]
-struct Tile {
+/// Side of a block of tiles, in tiles.
+const BLOCK_TILES: usize = 4;
+
+/// A cone of viewing directions: within `half` of `axis` (level frame), with that angle's cosine
+/// and sine.
+#[derive(Clone, Copy, Debug)]
+struct Cone {
     axis: [f64; 3],
+    half: f64,
     cos_half: f64,
     sin_half: f64,
+}
+
+impl Cone {
+    /// The cone around `axis` of half angle `half` plus a little slack for rounding.
+    fn new(axis: [f64; 3], half: f64) -> Self {
+        let half = (half + 1e-6).min(std::f64::consts::PI);
+        Self {
+            axis,
+            half,
+            cos_half: half.cos(),
+            sin_half: half.sin(),
+        }
+    }
+
+    /// The narrowest cone around the unit vectors' mean direction that holds the cones `parts`.
+    fn around(parts: &[Cone]) -> Self {
+        let sum = parts.iter().fold([0.0; 3], |a, c| {
+            [a[0] + c.axis[0], a[1] + c.axis[1], a[2] + c.axis[2]]
+        });
+        let n = (sum[0] * sum[0] + sum[1] * sum[1] + sum[2] * sum[2]).sqrt();
+        let axis = if n > 1e-9 {
+            [sum[0] / n, sum[1] / n, sum[2] / n]
+        } else {
+            parts[0].axis
+        };
+        let half = parts
+            .iter()
+            .map(|c| dot(axis, c.axis).clamp(-1.0, 1.0).acos() + c.half)
+            .fold(0.0, f64::max);
+        Cone::new(axis, half)
+    }
+
+    /// Whether an object seen as `s` may meet a ray of this cone, the cone's axis being `axis`
+    /// in the world.
+    fn may_meet(&self, s: &SeenSphere, axis: Vector) -> bool {
+        // Within the cone widened by the sphere's angular radius: cos(angle) >= cos(half + b).
+        let cos_sum = self.cos_half * s.cos_b - self.sin_half * s.sin_b;
+        let widened_past_half_turn = self.sin_half * s.cos_b + self.cos_half * s.sin_b < 0.0;
+        s.around_eye || widened_past_half_turn || s.towards.dot(axis) >= cos_sum
+    }
+}
+
+fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+/// A tile of the raw frame: its pixels' directions lie within its cone, so objects outside that
+/// cone need no ray test there.
+#[derive(Clone, Debug)]
+struct Tile {
+    cone: Cone,
     /// The tile's pixels inside the lens: index in the frame and unit viewing direction (single
     /// precision, a ten-thousandth of a pixel, so that a frame's directions stay in cache).
     pixels: Vec<TilePixel>,
 }
 
-fn tiles_of(directions: &[Option<[f64; 3]>], width: usize, height: usize) -> Vec<Tile> {
-    let mut tiles = Vec::new();
-    for top in (0..height).step_by(TILE_PX) {
-        for left in (0..width).step_by(TILE_PX) {
-            let (rows, columns) = (
-                top..(top + TILE_PX).min(height),
-                left..(left + TILE_PX).min(width),
-            );
-            let pixels: Vec<TilePixel> = rows
-                .flat_map(|v| columns.clone().map(move |u| v * width + u))
-                .filter_map(|i| directions[i].map(|d| (i, d)))
-                .map(|(i, d)| {
-                    let n = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
-                    (i as u32, d.map(|x| (x / n) as f32))
-                })
-                .collect();
-            let dirs: Vec<[f64; 3]> = pixels.iter().map(|(_, d)| d.map(f64::from)).collect();
-            if dirs.is_empty() {
-                continue;
+/// Tiles next to each other, so that a frame's objects are culled once for all of them.
+#[derive(Clone, Debug)]
+struct Block {
+    cone: Cone,
+    tiles: Vec<Tile>,
+}
+
+/// The tiles of the frame with lens directions `directions`, grouped into blocks.
+fn blocks_of(directions: &[Option<[f64; 3]>], width: usize, height: usize) -> Vec<Block> {
+    let block_px = TILE_PX * BLOCK_TILES;
+    let mut blocks = Vec::new();
+    for block_top in (0..height).step_by(block_px) {
+        for block_left in (0..width).step_by(block_px) {
+            let mut tiles = Vec::new();
+            for top in (block_top..(block_top + block_px).min(height)).step_by(TILE_PX) {
+                for left in (block_left..(block_left + block_px).min(width)).step_by(TILE_PX) {
+                    tiles.extend(tile_at(directions, width, height, top, left));
+                }
             }
-            let sum = dirs
-                .iter()
-                .fold([0.0; 3], |a, d| [a[0] + d[0], a[1] + d[1], a[2] + d[2]]);
-            let n = (sum[0] * sum[0] + sum[1] * sum[1] + sum[2] * sum[2]).sqrt();
-            let axis = if n > 1e-9 {
-                [sum[0] / n, sum[1] / n, sum[2] / n]
-            } else {
-                dirs[0]
-            };
-            let cos_half = dirs
-                .iter()
-                .map(|d| d[0] * axis[0] + d[1] * axis[1] + d[2] * axis[2])
-                .fold(1.0f64, f64::min)
-                .clamp(-1.0, 1.0);
-            // A little slack for rounding.
-            let half = (cos_half.acos() + 1e-6).min(std::f64::consts::PI);
-            tiles.push(Tile {
-                axis,
-                cos_half: half.cos(),
-                sin_half: half.sin(),
-                pixels,
-            });
+            if !tiles.is_empty() {
+                let cones: Vec<Cone> = tiles.iter().map(|t: &Tile| t.cone).collect();
+                blocks.push(Block {
+                    cone: Cone::around(&cones),
+                    tiles,
+                });
+            }
         }
     }
-    tiles
+    blocks
+}
+
+/// The tile whose top left pixel is (`left`, `top`), unless none of its pixels is in the lens.
+fn tile_at(
+    directions: &[Option<[f64; 3]>],
+    width: usize,
+    height: usize,
+    top: usize,
+    left: usize,
+) -> Option<Tile> {
+    let (rows, columns) = (
+        top..(top + TILE_PX).min(height),
+        left..(left + TILE_PX).min(width),
+    );
+    let pixels: Vec<TilePixel> = rows
+        .flat_map(|v| columns.clone().map(move |u| v * width + u))
+        .filter_map(|i| directions[i].map(|d| (i, d)))
+        .map(|(i, d)| {
+            let n = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+            (i as u32, d.map(|x| (x / n) as f32))
+        })
+        .collect();
+    let dirs: Vec<[f64; 3]> = pixels.iter().map(|(_, d)| d.map(f64::from)).collect();
+    if dirs.is_empty() {
+        return None;
+    }
+    let sum = dirs
+        .iter()
+        .fold([0.0; 3], |a, d| [a[0] + d[0], a[1] + d[1], a[2] + d[2]]);
+    let n = (sum[0] * sum[0] + sum[1] * sum[1] + sum[2] * sum[2]).sqrt();
+    let axis = if n > 1e-9 {
+        [sum[0] / n, sum[1] / n, sum[2] / n]
+    } else {
+        dirs[0]
+    };
+    let cos_half = dirs
+        .iter()
+        .map(|d| dot(*d, axis))
+        .fold(1.0f64, f64::min)
+        .clamp(-1.0, 1.0);
+    Some(Tile {
+        cone: Cone::new(axis, cos_half.acos()),
+        pixels,
+    })
 }
 
 /// An object's bounding sphere as seen from the camera: its direction and angular radius.
+#[derive(Clone, Copy)]
 struct SeenSphere {
     index: usize,
     /// Unit vector towards the centre (world frame); unused when `around_eye`.
@@ -126,19 +212,25 @@ fn seen_spheres(frame: &FrameObjects, origin: Vector) -> Vec<SeenSphere> {
         .collect()
 }
 
+impl Block {
+    /// The objects among `seen` that may meet this block's rays, the block's axis being `axis` in
+    /// the world, in `seen`'s order.
+    fn seen_here(&self, seen: &[SeenSphere], axis: Vector, out: &mut Vec<SeenSphere>) {
+        out.clear();
+        out.extend(seen.iter().filter(|s| self.cone.may_meet(s, axis)));
+    }
+}
+
 impl Tile {
     /// Indices of the objects among `seen` that may meet this tile's rays, the tile's axis being
-    /// `axis` in the world.
+    /// `axis` in the world, in `seen`'s order.
     fn candidates(&self, seen: &[SeenSphere], axis: Vector, out: &mut Vec<usize>) {
         out.clear();
-        for s in seen {
-            // Within the cone widened by the sphere's angular radius: cos(angle) >= cos(half + b).
-            let cos_sum = self.cos_half * s.cos_b - self.sin_half * s.sin_b;
-            let widened_past_half_turn = self.sin_half * s.cos_b + self.cos_half * s.sin_b < 0.0;
-            if s.around_eye || widened_past_half_turn || s.towards.dot(axis) >= cos_sum {
-                out.push(s.index);
-            }
-        }
+        out.extend(
+            seen.iter()
+                .filter(|s| self.cone.may_meet(s, axis))
+                .map(|s| s.index),
+        );
     }
 }
 
@@ -203,14 +295,14 @@ impl RobotCamera {
             })
             .collect();
         let plan = RemapPlan::new(&maps, raw.width as usize, raw.height as usize);
-        let tiles = tiles_of(&directions, raw.width as usize, raw.height as usize);
+        let blocks = blocks_of(&directions, raw.width as usize, raw.height as usize);
         Self {
             raw,
             unwarped,
             maps,
             mount,
             plan,
-            tiles,
+            blocks,
         }
     }
 
@@ -333,17 +425,23 @@ pub fn render_labelled_view(
     let (origin, heading) = camera.frame(robots[viewer]);
     let frame = scene.place(robots, Some(viewer));
     let seen = seen_spheres(&frame, origin);
-    let (mut candidates, mut along) = (Vec::new(), Vec::new());
-    for tile in &camera.tiles {
-        tile.candidates(&seen, heading.turn(tile.axis), &mut candidates);
-        if candidates.is_empty() {
+    let (mut block_seen, mut candidates, mut along) = (Vec::new(), Vec::new(), Vec::new());
+    for block in &camera.blocks {
+        block.seen_here(&seen, heading.turn(block.cone.axis), &mut block_seen);
+        if block_seen.is_empty() {
             continue;
         }
-        for &(_, d) in &tile.pixels {
-            let ray = Ray::new(origin, heading.turn_pixel(d));
-            scene.instances_along(&ray, &frame, &candidates, &mut along);
-            for &code in &along {
-                coverage.entry(code).or_default().1 += 1;
+        for tile in &block.tiles {
+            tile.candidates(&block_seen, heading.turn(tile.cone.axis), &mut candidates);
+            if candidates.is_empty() {
+                continue;
+            }
+            for &(_, d) in &tile.pixels {
+                let ray = Ray::new(origin, heading.turn_pixel(d));
+                scene.instances_along(&ray, &frame, &candidates, &mut along);
+                for &code in &along {
+                    coverage.entry(code).or_default().1 += 1;
+                }
             }
         }
     }
@@ -382,33 +480,43 @@ fn render_raw(
     let seen = seen_spheres(&frame, origin);
     let response = look.sensor_response();
     let light = look.light_unit();
-    let mut candidates = Vec::new();
+    let floor_shade = Look::shading_towards(light, look.ambient, [0.0, 0.0, 1.0]);
+    // Each block's pixels: index, noise-free sensor values and instance code.
+    let shade_block = |block: &Block| -> Vec<(u32, [f32; 3], u16)> {
+        let (mut block_seen, mut candidates) = (Vec::new(), Vec::new());
+        block.seen_here(&seen, heading.turn(block.cone.axis), &mut block_seen);
+        // Flat surfaces repeat their colour and shade from pixel to pixel: respond once.
+        let mut last = LastResponse::default();
+        let mut shaded = Vec::with_capacity(block.tiles.iter().map(|t| t.pixels.len()).sum());
+        for tile in &block.tiles {
+            tile.candidates(&block_seen, heading.turn(tile.cone.axis), &mut candidates);
+            for &(i, d) in &tile.pixels {
+                let ray = Ray::new(origin, heading.turn_pixel(d));
+                if let Some((colour, tint)) = scene.open_floor(&ray, &candidates) {
+                    let shade = tint * floor_shade;
+                    shaded.push((i, response.values(&mut last, colour, shade), 0));
+                    continue;
+                }
+                let (colour, shade, code) = match scene.cast_among(&ray, &frame, &candidates) {
+                    Some(hit) => {
+                        let shade = Look::shading_towards(light, look.ambient, hit.normal);
+                        (hit.colour, hit.tint * shade, hit.instance.code())
+                    }
+                    None => ([0.0; 3], 0.0, 0),
+                };
+                shaded.push((i, response.values(&mut last, colour, shade), code));
+            }
+        }
+        shaded
+    };
+    let shaded: Vec<Vec<(u32, [f32; 3], u16)>> =
+        camera.blocks.par_iter().map(shade_block).collect();
     // Noise-free sensor values, channel by channel; black outside the lens.
     let mut values = vec![0f32; w * h * 3];
-    // Flat surfaces repeat their colour and shade from pixel to pixel: respond once.
-    let mut last = LastResponse::default();
-    let floor_shade = Look::shading_towards(light, look.ambient, [0.0, 0.0, 1.0]);
-    for tile in &camera.tiles {
-        tile.candidates(&seen, heading.turn(tile.axis), &mut candidates);
-        for &(i, d) in &tile.pixels {
-            let i = i as usize;
-            let ray = Ray::new(origin, heading.turn_pixel(d));
-            if let Some((colour, tint)) = scene.open_floor(&ray, &candidates) {
-                let shade = tint * floor_shade;
-                values[3 * i..3 * i + 3]
-                    .copy_from_slice(&response.values(&mut last, colour, shade));
-                continue;
-            }
-            let (colour, shade) = match scene.cast_among(&ray, &frame, &candidates) {
-                Some(hit) => {
-                    raw_instances[i] = hit.instance.code();
-                    let shade = Look::shading_towards(light, look.ambient, hit.normal);
-                    (hit.colour, hit.tint * shade)
-                }
-                None => ([0.0; 3], 0.0),
-            };
-            values[3 * i..3 * i + 3].copy_from_slice(&response.values(&mut last, colour, shade));
-        }
+    for (i, value, code) in shaded.into_iter().flatten() {
+        let i = i as usize;
+        values[3 * i..3 * i + 3].copy_from_slice(&value);
+        raw_instances[i] = code;
     }
     add_noise(&values, &mut pixels, look.noise_sigma, noise_seed);
     let raw = RgbImage::from_raw(w as u32, h as u32, pixels).expect("buffer fits the frame");
@@ -445,7 +553,12 @@ mod tests {
         let (_, instances) = render_raw(&scene, &robots, 0, &camera, &Look::default(), 0);
         let (origin, heading) = camera.frame(robots[0]);
         let (mut robot_pixels, mut feet_pixels) = (0, 0);
-        for &(i, d) in camera.tiles.iter().flat_map(|t| &t.pixels) {
+        for &(i, d) in camera
+            .blocks
+            .iter()
+            .flat_map(|b| &b.tiles)
+            .flat_map(|t| &t.pixels)
+        {
             let dir = heading.turn_pixel(d);
             let every = scene
                 .cast(&Ray::new(origin, dir), &robots, Some(0))
@@ -457,5 +570,64 @@ mod tests {
         assert!(robot_pixels > 500, "{robot_pixels} robot pixels");
         // People beyond the outer wall, culled to their part above its top, still show.
         assert!(feet_pixels > 50, "{feet_pixels} feet pixels");
+    }
+
+    /// A crowd of 300 robots in the 60 x 40 m arena, culled by blocks and then by tiles, and
+    /// shaded block by block on one thread or two.
+    #[test]
+    fn a_crowd_culled_by_blocks_loses_no_hit_and_renders_the_same_on_any_thread_count() {
+        let root = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."));
+        let arena = load_arena(&root.join("arenas/vswarm_60x40.toml")).unwrap();
+        let model = load_robot_model(&root.join("robot_models/thymio2.toml")).unwrap();
+        let k = load_calibration(&root.join("robot_models/calibration/robot5.toml")).unwrap();
+        let raw = FrameCamera::new(k.fisheye, 320, 200);
+        let unwarped = FrameCamera::new(k.unwarped, 320, 200);
+        let maps = UnwarpMaps::from_models(&raw, &unwarped);
+        let camera = RobotCamera::new(raw, unwarped, maps, model.camera.mount);
+        let scene = Scene::new(&arena, &model, &SceneOptions::default());
+        let robots: Vec<FloorPose> = (0..300)
+            .map(|i| {
+                [
+                    25.0 + 0.6 * (i % 20) as f64,
+                    15.0 + 0.5 * (i / 20) as f64,
+                    0.37 * i as f64,
+                ]
+            })
+            .collect();
+        let viewer = 150;
+        let (_, instances) = render_raw(&scene, &robots, viewer, &camera, &Look::default(), 0);
+        let (origin, heading) = camera.frame(robots[viewer]);
+        let mut robot_pixels = 0;
+        let pixels = camera
+            .blocks
+            .iter()
+            .flat_map(|b| &b.tiles)
+            .flat_map(|t| &t.pixels);
+        for &(i, d) in pixels.step_by(5) {
+            let every = scene
+                .cast(
+                    &Ray::new(origin, heading.turn_pixel(d)),
+                    &robots,
+                    Some(viewer),
+                )
+                .map_or(0, |hit| hit.instance.code());
+            assert_eq!(instances[i as usize], every, "pixel {i}");
+            robot_pixels += usize::from(every != 0 && every < 0x8000);
+        }
+        assert!(robot_pixels > 500, "{robot_pixels} robot pixels");
+        let on = |threads: usize| {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            let view =
+                pool.install(|| render_view(&scene, &robots, viewer, &camera, &Look::default(), 3));
+            (
+                view.raw.into_raw(),
+                view.unwarped.into_raw(),
+                view.instances,
+            )
+        };
+        assert!(on(1) == on(2), "one thread and two differ");
     }
 }

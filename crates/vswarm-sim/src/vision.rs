@@ -2,6 +2,7 @@
 //! whose ground truth (render+gt) or real detector output (render+detector) is handed on.
 
 use image::RgbImage;
+use rayon::prelude::*;
 use vswarm_controller::Detection;
 use vswarm_detector::DetectorPool;
 use vswarm_physics::Pose2;
@@ -40,25 +41,15 @@ impl RenderRig {
         tick: u64,
     ) -> Result<Vec<RenderedFrame>, String> {
         let floor: Vec<FloorPose> = poses.iter().map(|(_, p)| [p.x, p.y, p.theta]).collect();
-        let views: Vec<_> = std::thread::scope(|scope| {
-            let handles: Vec<_> = poses
-                .iter()
-                .enumerate()
-                .map(|(slot, &(id, _))| {
-                    let floor = &floor;
-                    scope.spawn(move || {
-                        let camera = &self.cameras[id % self.cameras.len()];
-                        let noise_seed =
-                            seed ^ (tick << 16) ^ (id as u64).wrapping_mul(0x9e37_79b9);
-                        render_view(&self.scene, floor, slot, camera, &self.look, noise_seed)
-                    })
-                })
-                .collect();
-            handles
-                .into_iter()
-                .map(|h| h.join().expect("rendering does not panic"))
-                .collect()
-        });
+        let views: Vec<_> = poses
+            .par_iter()
+            .enumerate()
+            .map(|(slot, &(id, _))| {
+                let camera = &self.cameras[id % self.cameras.len()];
+                let noise_seed = seed ^ (tick << 16) ^ (id as u64).wrapping_mul(0x9e37_79b9);
+                render_view(&self.scene, &floor, slot, camera, &self.look, noise_seed)
+            })
+            .collect();
         let detections = match &self.detector {
             Some(pool) => {
                 let frames: Vec<&RgbImage> = views.iter().map(|v| &v.unwarped).collect();
