@@ -3,6 +3,7 @@
 //! pixels outside the image read as black (`BORDER_CONSTANT`).
 
 use image::RgbImage;
+use rayon::prelude::*;
 use wide::{i16x8, i32x4, u8x16};
 
 use crate::UnwarpMaps;
@@ -156,18 +157,18 @@ impl RemapPlan {
         let src = raw.as_raw();
         let row = 3 * self.source_width;
         let mut out = vec![0u8; self.width * self.height * 3];
-        let rows = out
-            .chunks_exact_mut(3 * self.width)
-            .zip(self.taps.chunks_exact(self.width))
-            .zip(&self.blended_columns);
-        for ((out_row, taps), &(first, end)) in rows {
-            remap_row(
-                src,
-                row,
-                &mut out_row[3 * first..3 * end],
-                &taps[first..end],
-            );
-        }
+        // Rows in parallel: each is written from the source alone.
+        out.par_chunks_exact_mut(3 * self.width)
+            .zip(self.taps.par_chunks_exact(self.width))
+            .zip(&self.blended_columns)
+            .for_each(|((out_row, taps), &(first, end))| {
+                remap_row(
+                    src,
+                    row,
+                    &mut out_row[3 * first..3 * end],
+                    &taps[first..end],
+                );
+            });
         RgbImage::from_raw(self.width as u32, self.height as u32, out)
             .expect("buffer fits the maps")
     }

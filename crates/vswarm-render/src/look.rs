@@ -1,5 +1,7 @@
 //! How the scene is lit and exposed, and how noisy the sensor is.
 
+use rayon::prelude::*;
+
 /// Lighting, exposure and sensor noise of a rendering.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Look {
@@ -110,8 +112,7 @@ pub fn gaussian_blur(image: &mut image::RgbImage, sigma: f64) {
     let kernel = byte_kernel(sigma);
     let (w, h) = (image.width() as usize, image.height() as usize);
     let reach = kernel.len() / 2;
-    let mut sum = vec![0u16; 3 * w];
-    // Along columns, whole rows at a time, rows past the edges repeating the edge's.
+    // Along columns, whole rows at a time (in parallel), rows past the edges repeating the edge's.
     let mut across = vec![0u8; 3 * w * h];
     {
         let source: &[u8] = image.as_raw();
@@ -119,32 +120,40 @@ pub fn gaussian_blur(image: &mut image::RgbImage, sigma: f64) {
             let y = y.clamp(0, h as isize - 1) as usize;
             &source[3 * w * y..3 * w * (y + 1)]
         };
-        for (y, out) in across.chunks_exact_mut(3 * w).enumerate() {
-            let y = y as isize;
-            convolve(&kernel, |j| row_of(y + j), &mut sum, out);
-        }
+        across
+            .par_chunks_exact_mut(3 * w)
+            .enumerate()
+            .for_each_init(
+                || vec![0u16; 3 * w],
+                |sum, (y, out)| {
+                    let y = y as isize;
+                    convolve(&kernel, |j| row_of(y + j), sum, out);
+                },
+            );
     }
     // Along rows, the row padded with its edge pixels.
-    let mut padded = vec![0u8; 3 * (w + 2 * reach)];
-    let rows = image
+    image
         .as_mut()
-        .chunks_exact_mut(3 * w)
-        .zip(across.chunks_exact(3 * w));
-    for (row, from) in rows {
-        let (left, rest) = padded.split_at_mut(3 * reach);
-        let (middle, right) = rest.split_at_mut(3 * w);
-        middle.copy_from_slice(from);
-        for (edge, px) in [(left, &from[..3]), (right, &from[3 * w - 3..])] {
-            for chunk in edge.chunks_exact_mut(3) {
-                chunk.copy_from_slice(px);
-            }
-        }
-        let at = |j: isize| {
-            let offset = 3 * (reach as isize + j) as usize;
-            &padded[offset..offset + 3 * w]
-        };
-        convolve(&kernel, at, &mut sum, row);
-    }
+        .par_chunks_exact_mut(3 * w)
+        .zip(across.par_chunks_exact(3 * w))
+        .for_each_init(
+            || (vec![0u16; 3 * w], vec![0u8; 3 * (w + 2 * reach)]),
+            |(sum, padded), (row, from)| {
+                let (left, rest) = padded.split_at_mut(3 * reach);
+                let (middle, right) = rest.split_at_mut(3 * w);
+                middle.copy_from_slice(from);
+                for (edge, px) in [(left, &from[..3]), (right, &from[3 * w - 3..])] {
+                    for chunk in edge.chunks_exact_mut(3) {
+                        chunk.copy_from_slice(px);
+                    }
+                }
+                let at = |j: isize| {
+                    let offset = 3 * (reach as isize + j) as usize;
+                    &padded[offset..offset + 3 * w]
+                };
+                convolve(&kernel, at, sum, row);
+            },
+        );
 }
 
 /// `out` = the symmetric byte `kernel` applied to the lines `line(j)` at offsets `j` from the
