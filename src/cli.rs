@@ -834,6 +834,11 @@ pub struct AbmArgs {
     #[arg(long)]
     pub transient: Option<u64>,
 
+    /// Record the metrics after every K-th step only (the summary is over those samples): for
+    /// large swarms, whose cluster metric costs far more than a step (N^3 for 1000 agents).
+    #[arg(long, value_name = "K", default_value = "1", value_parser = parse_count, allow_negative_numbers = true)]
+    pub metrics_every: u64,
+
     /// Parameter file: a JSON object with any of the onboard keys GAM, V0, ALP0, ALP1, BET0, BET1,
     /// KAP (speeds in px/step here; V0 defaults to 1).
     #[arg(long, value_name = "JSON")]

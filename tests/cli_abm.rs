@@ -107,6 +107,12 @@ fn bad_input_is_refused_with_one_line_and_no_file() {
     refused(&["--params", "huge.json"], "huge.json", d);
     refused(&["--transient", "20000"], "--transient", d);
     refused(&["--init-radius", "600"], "--init-radius 600", d);
+    refused(&["--metrics-every", "0"], "'0' for '--metrics-every", d);
+    refused(
+        &["--steps", "100", "--metrics-every", "120"],
+        "--metrics-every 120",
+        d,
+    );
     let o = vswarm(&["abm", "--out", "no/such/dir/run.csv"], d);
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("does not exist"));

@@ -5,7 +5,7 @@ use std::io::Write;
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::Serialize;
 use vswarm_abm::{
-    Abm, AbmConfig, Boundary, Embodiment, RobotKinematics, RobotTiming, UpdateOrder, run_recorded,
+    Abm, AbmConfig, Boundary, Embodiment, RobotKinematics, RobotTiming, UpdateOrder, run_sampled,
 };
 use vswarm_metrics::{ClusterConfig, Dissimilarity, DistanceScale, SwarmSummary, WardInput};
 use vswarm_output::AtomicFile;
@@ -23,6 +23,8 @@ struct AbmReport {
     steps: u64,
     seed: u64,
     transient: u64,
+    /// Metrics recorded after every this many steps.
+    metrics_every: u64,
     agents: usize,
     boundary: Boundary,
     fov: f64,
@@ -36,6 +38,14 @@ pub fn run(args: &AbmArgs) -> Result<(), CliError> {
     if transient >= args.steps {
         return Err(CliError::bad_input(format!(
             "--transient {transient}: must be smaller than --steps {}",
+            args.steps
+        )));
+    }
+    let every = args.metrics_every;
+    if args.steps / every <= transient / every {
+        return Err(CliError::bad_input(format!(
+            "--metrics-every {every}: no step after the transient ({transient}) up to --steps {} \
+             is a multiple of it, so no metric would be recorded",
             args.steps
         )));
     }
@@ -62,7 +72,7 @@ pub fn run(args: &AbmArgs) -> Result<(), CliError> {
 
     let progress = progress_bar(args.steps);
     let mut csv_result = Ok(());
-    let series = run_recorded(&config, args.steps, cluster, |step, abm| {
+    let series = run_sampled(&config, args.steps, every, cluster, |step, abm| {
         if let (Some(w), Ok(())) = (csv.as_mut(), &csv_result) {
             csv_result = write_csv_step(w, step, abm);
         }
@@ -81,7 +91,9 @@ pub fn run(args: &AbmArgs) -> Result<(), CliError> {
     }
 
     let report = AbmReport {
-        summary: series.summary_after(transient as usize),
+        // Samples of steps up to the transient are dropped.
+        summary: series.summary_after((transient / every) as usize),
+        metrics_every: every,
         steps: args.steps,
         seed: args.seed,
         transient,

@@ -23,5 +23,5 @@ pub use embodiment::{Embodiment, Motion, ROBOT_STEP_S, RobotKinematics, RobotTim
 pub use field::BitField;
 pub use model::{Abm, Agent};
 pub use retina::{Blob, Retina};
-pub use run::{metric_space, run_recorded, run_summary};
+pub use run::{metric_space, run_recorded, run_sampled, run_summary};
 pub use sight::Sight;

@@ -21,6 +21,18 @@ pub fn run_recorded(
     config: &AbmConfig,
     steps: u64,
     cluster: ClusterConfig,
+    observe: impl FnMut(u64, &Abm),
+) -> Result<MetricSeries, ConfigError> {
+    run_sampled(config, steps, 1, cluster, observe)
+}
+
+/// [`run_recorded`] with the metrics recorded only after the steps that are multiples of
+/// `every` (at least 1): sample `k` of the series is then step `(k + 1) * every`.
+pub fn run_sampled(
+    config: &AbmConfig,
+    steps: u64,
+    every: u64,
+    cluster: ClusterConfig,
     mut observe: impl FnMut(u64, &Abm),
 ) -> Result<MetricSeries, ConfigError> {
     let mut abm = Abm::new(config.clone())?;
@@ -28,16 +40,24 @@ pub fn run_recorded(
     let mut series = MetricSeries::new(metric_space(config), config.radius, cluster, stand_off);
     let mut positions = Vec::with_capacity(config.agents);
     let mut headings = Vec::with_capacity(config.agents);
+    let every = every.max(1);
     observe(0, &abm);
     for step in 1..=steps {
         abm.step();
-        positions.clear();
-        headings.clear();
-        for a in abm.agents() {
-            positions.push(a.position());
-            headings.push(a.heading);
+        if step % every == 0 {
+            positions.clear();
+            headings.clear();
+            for a in abm.agents() {
+                positions.push(a.position());
+                headings.push(a.heading);
+            }
+            series.record(&positions, &headings);
+        } else if (step + 1) % every == 0 {
+            // The step before a sample: its speeds are measured over one step.
+            positions.clear();
+            positions.extend(abm.agents().iter().map(|a| a.position()));
+            series.set_previous(step as f64, &positions);
         }
-        series.record(&positions, &headings);
         observe(step, &abm);
     }
     Ok(series)
@@ -52,4 +72,27 @@ pub fn run_summary(
 ) -> Result<SwarmSummary, ConfigError> {
     let series = run_recorded(config, steps, cluster, |_, _| {})?;
     Ok(series.summary_after(transient as usize))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sampled_metrics_are_every_kth_step_of_the_recorded_ones() {
+        let config = AbmConfig {
+            agents: 6,
+            ..AbmConfig::default()
+        };
+        let cluster = ClusterConfig::simulation();
+        let full = run_recorded(&config, 120, cluster, |_, _| {}).unwrap();
+        let mut observed = 0;
+        let sampled = run_sampled(&config, 120, 7, cluster, |_, _| observed += 1).unwrap();
+        assert_eq!(observed, 121, "every step is still observed");
+        assert_eq!(sampled.len(), 120 / 7);
+        // Sample k is step 7 (k + 1), the full series' entry 7 (k + 1) - 1.
+        let steps = (0..sampled.len()).map(|k| 7 * (k + 1) - 1);
+        assert_eq!(sampled.summary_after(0), full.summary_of(steps));
+        assert_ne!(sampled.summary_after(0), full.summary_after(0));
+    }
 }

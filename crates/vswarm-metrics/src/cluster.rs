@@ -165,22 +165,43 @@ fn square_of(condensed: &[f64], n: usize) -> Vec<f64> {
     matrix
 }
 
+/// Rows of the square matrix worked on together by [`rows_as_observations`]: each pass over a
+/// row `k` serves this many rows `i`.
+const ROWS_TOGETHER: usize = 8;
+
 /// The condensed Euclidean distances between the rows of the full matrix of the condensed
 /// `dissimilarity` (zero diagonal).
+///
+/// Entry `(i, j)` is `sqrt(sum_k (m_ik - m_jk)^2)` summed in increasing `k`; as the matrix is
+/// symmetric, `m_jk = m_kj`, so the sums of one row `i` over all `j` advance together along the
+/// contiguous row `k`, a loop the compiler vectorises without reordering any sum. Groups of
+/// [`ROWS_TOGETHER`] rows run in parallel; every entry is the same whatever the thread count.
 fn rows_as_observations(dissimilarity: &[f64], n: usize) -> Vec<f64> {
     let matrix = square_of(dissimilarity, n);
-    let mut condensed = Vec::with_capacity(n * (n - 1) / 2);
-    for i in 0..n {
-        for j in i + 1..n {
-            condensed.push(
-                (0..n)
-                    .map(|k| (matrix[i * n + k] - matrix[j * n + k]).powi(2))
-                    .sum::<f64>()
-                    .sqrt(),
-            );
+    let group = |first: usize| -> Vec<f64> {
+        let rows = first..(first + ROWS_TOGETHER).min(n);
+        let mut sums = vec![0.0f64; rows.len() * n];
+        for k in 0..n {
+            let row_k = &matrix[k * n..(k + 1) * n];
+            for (i, sums) in rows.clone().zip(sums.chunks_exact_mut(n)) {
+                let m_ik = matrix[i * n + k];
+                for (sum, &m_kj) in sums[i + 1..].iter_mut().zip(&row_k[i + 1..]) {
+                    let d = m_ik - m_kj;
+                    *sum += d * d;
+                }
+            }
         }
-    }
-    condensed
+        rows.zip(sums.chunks_exact(n))
+            .flat_map(|(i, sums)| sums[i + 1..].iter().map(|s| s.sqrt()))
+            .collect()
+    };
+    let firsts: Vec<usize> = (0..n).step_by(ROWS_TOGETHER).collect();
+    let groups: Vec<Vec<f64>> = if n < PARALLEL_FROM {
+        firsts.into_iter().map(group).collect()
+    } else {
+        firsts.into_par_iter().map(group).collect()
+    };
+    groups.concat()
 }
 
 /// The condensed dissimilarities of the pairs whose distances are `distances`.
@@ -400,6 +421,44 @@ mod tests {
             Dissimilarity::Robot { r_max: 20.0 },
             [0.38762756430420553, 0.3467185175618117, 0.24683143983270572],
         );
+    }
+
+    /// The rows' distances summed along each pair of rows, as the reference does.
+    fn rows_directly(dissimilarity: &[f64], n: usize) -> Vec<f64> {
+        let matrix = square_of(dissimilarity, n);
+        let mut condensed = Vec::new();
+        for i in 0..n {
+            for j in i + 1..n {
+                condensed.push(
+                    (0..n)
+                        .map(|k| (matrix[i * n + k] - matrix[j * n + k]).powi(2))
+                        .sum::<f64>()
+                        .sqrt(),
+                );
+            }
+        }
+        condensed
+    }
+
+    #[test]
+    fn rows_advanced_together_equal_the_direct_sums_bit_for_bit() {
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for n in [2usize, 3, 7, 8, 9, 17, 130, 200] {
+            let condensed: Vec<f64> = (0..n * (n - 1) / 2).map(|_| next()).collect();
+            let fast = rows_as_observations(&condensed, n);
+            let direct = rows_directly(&condensed, n);
+            assert_eq!(
+                fast.iter().map(|x| x.to_bits()).collect::<Vec<_>>(),
+                direct.iter().map(|x| x.to_bits()).collect::<Vec<_>>(),
+                "n {n}"
+            );
+        }
     }
 
     #[test]

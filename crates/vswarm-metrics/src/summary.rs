@@ -114,6 +114,16 @@ impl MetricSeries {
         self.record_with(&sample, overlap);
     }
 
+    /// Keeps `positions` at `time` as the snapshot the next [`record`](Self::record) (at
+    /// `time + 1`) measures speeds against: for series that record only some steps, so that the
+    /// stand-off speed stays the speed over one step.
+    pub fn set_previous(&mut self, time: f64, positions: &[[f64; 2]]) {
+        let (kept_time, kept) = self.previous.get_or_insert_with(|| (0.0, Vec::new()));
+        *kept_time = time;
+        kept.clear();
+        kept.extend_from_slice(positions);
+    }
+
     /// Records one snapshot of robots at `sample.time`; overlap is R_o^exp, the percent of robots
     /// in collision avoidance caused by another robot.
     pub fn record_robots(&mut self, sample: &StandOffSample, avoiding_robots: &[bool]) {
