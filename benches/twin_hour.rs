@@ -29,6 +29,8 @@ fn root() -> PathBuf {
 #[derive(Clone, Copy)]
 struct Output {
     record: Option<Compression>,
+    /// Encode and write the recording on its own thread (the default) or on the run's.
+    writer_thread: bool,
     live: bool,
     /// Close chunks every simulated second (the default), or by size only.
     chunk_every_second: bool,
@@ -36,6 +38,7 @@ struct Output {
 
 const NOTHING: Output = Output {
     record: None,
+    writer_thread: true,
     live: false,
     chunk_every_second: true,
 };
@@ -55,6 +58,7 @@ fn timed(arena: &str, config: &SimConfig, output: Output) -> (f64, u64, u64) {
                 RecordingOptions {
                     compression,
                     chunk_interval_s: output.chunk_every_second.then_some(1.0),
+                    writer_thread: output.writer_thread,
                     ..RecordingOptions::default()
                 },
             )
@@ -98,10 +102,12 @@ fn main() {
         .and_then(|n| n.parse().ok())
         .unwrap_or(3);
     println!(
-        "twin_hour: 10 robots, oracle vision, {duration} simulated s, one core, {repeat} repeats"
+        "twin_hour: 10 robots, oracle vision, {duration} simulated s, the run on one core \
+         (the recording's writer thread on the other), {repeat} repeats"
     );
     let recording = |record, live| Output {
         record,
+        writer_thread: true,
         live,
         chunk_every_second: true,
     };
@@ -109,6 +115,13 @@ fn main() {
         (
             "recording at 30 Hz, lz4",
             recording(Some(Compression::Lz4), false),
+        ),
+        (
+            "lz4 on the run's thread",
+            Output {
+                writer_thread: false,
+                ..recording(Some(Compression::Lz4), false)
+            },
         ),
         (
             "lz4, chunks by size only",
@@ -256,31 +269,64 @@ fn cost_table(quick: bool) {
         growth_exponent(&points)
     );
 
-    println!("cost_table: idealised model (vswarm-twin abm, torus), metrics every step");
-    println!("  agents   steps    wall s  ms per step  steps per wall s  peak MB");
-    let cases: &[(usize, u64)] = if quick {
-        &[(10, 20_000), (100, 200), (1000, 4)]
-    } else {
-        &[(10, 100_000), (100, 1000), (1000, 10)]
-    };
-    let mut points = Vec::new();
-    for &(agents, steps) in cases {
-        let args: Vec<String> = [
-            "abm",
-            "--agents",
-            &agents.to_string(),
-            "--steps",
-            &steps.to_string(),
-            "--json",
+    println!(
+        "cost_table: idealised model (vswarm-twin abm, torus), density of the default ten scaled \
+         (arena 900 sqrt(N/10) px, start disc 100 sqrt(N/10) px), 2 threads"
+    );
+    println!("  agents   steps  metrics every    wall s  ms per step  steps per wall s  peak MB");
+    let cases: &[(usize, u64, u64)] = if quick {
+        &[
+            (10, 20_000, 1),
+            (10, 20_000, 20_000),
+            (100, 1000, 1),
+            (100, 2000, 2000),
+            (1000, 10, 1),
+            (1000, 300, 300),
         ]
-        .iter()
-        .map(|a| a.to_string())
-        .collect();
+    } else {
+        &[
+            (10, 100_000, 1),
+            (10, 100_000, 100_000),
+            (100, 2000, 1),
+            (100, 10_000, 10_000),
+            (1000, 20, 1),
+            (1000, 1000, 1000),
+        ]
+    };
+    let (mut with_metrics, mut model_only) = (Vec::new(), Vec::new());
+    for &(agents, steps, every) in cases {
+        let scale = (agents as f64 / 10.0).sqrt();
+        let args: Vec<String> = [
+            "abm".to_string(),
+            "--agents".into(),
+            agents.to_string(),
+            "--steps".into(),
+            steps.to_string(),
+            "--arena-size".into(),
+            format!("{}", 900.0 * scale),
+            "--init-radius".into(),
+            format!("{}", 100.0 * scale),
+            "--metrics-every".into(),
+            every.to_string(),
+            "--transient".into(),
+            "0".into(),
+            "--json".into(),
+        ]
+        .to_vec();
         let cost = measured(&args);
         let per_step = cost.wall_s / steps as f64;
-        points.push((agents as f64, per_step));
+        if every == 1 {
+            with_metrics.push((agents as f64, per_step));
+        } else {
+            model_only.push((agents as f64, per_step));
+        }
+        let every = if every == steps {
+            "last step".to_string()
+        } else {
+            format!("{every} step")
+        };
         println!(
-            "  {agents:>6}  {steps:>6}  {:>8.2}  {:>11.4}  {:>16.1}  {:>7.0}",
+            "  {agents:>6}  {steps:>6}  {every:>13}  {:>8.2}  {:>11.4}  {:>16.1}  {:>7.0}",
             cost.wall_s,
             1e3 * per_step,
             1.0 / per_step,
@@ -288,7 +334,67 @@ fn cost_table(quick: bool) {
         );
     }
     println!(
-        "  growth exponent of wall s per step in agents: {:.2}",
-        growth_exponent(&points)
+        "  growth exponent of wall s per step in agents: {:.2} with the metrics every step, \
+         {:.2} with them at the last step only",
+        growth_exponent(&with_metrics),
+        growth_exponent(&model_only)
+    );
+    rendered_frame_among_a_thousand();
+}
+
+/// One rendered camera frame (raw fisheye, blur, noise, unwarp, boxes) of a robot among 1000 in
+/// the 60 x 40 m arena, against the same robot among its 9 nearest: median of 40 frames each.
+fn rendered_frame_among_a_thousand() {
+    use vswarm_camera::{FrameCamera, UnwarpMaps};
+    use vswarm_render::{Look, RobotCamera, Scene, SceneOptions, render_view};
+    use vswarm_spec::load_calibration;
+    let arena = load_arena(&root().join("arenas/vswarm_60x40.toml")).expect("arena");
+    let model = load_robot_model(&root().join("robot_models/thymio2.toml")).expect("model");
+    let k = load_calibration(&root().join("robot_models/calibration/robot1.toml"))
+        .expect("calibration");
+    let raw = FrameCamera::new(k.fisheye, 320, 200);
+    let unwarped = FrameCamera::new(k.unwarped, 320, 200);
+    let maps = UnwarpMaps::from_models(&raw, &unwarped);
+    let camera = RobotCamera::new(raw, unwarped, maps, model.camera.mount);
+    let scene = Scene::new(&arena, &model, &SceneOptions::default());
+    let crowd: Vec<[f64; 3]> = (0..1000)
+        .map(|i| {
+            [
+                10.0 + 1.5 * (i % 25) as f64,
+                5.0 + 0.75 * (i / 25) as f64,
+                0.37 * i as f64,
+            ]
+        })
+        .collect();
+    let viewer = 512;
+    let mut near: Vec<[f64; 3]> = crowd.clone();
+    let eye = crowd[viewer];
+    near.sort_by(|a, b| {
+        let d = |p: &[f64; 3]| (p[0] - eye[0]).hypot(p[1] - eye[1]);
+        d(a).total_cmp(&d(b))
+    });
+    near.truncate(10);
+    let median_ms = |robots: &[[f64; 3]], viewer: usize| {
+        let mut times: Vec<f64> = (0..40)
+            .map(|k| {
+                let start = Instant::now();
+                std::hint::black_box(render_view(
+                    &scene,
+                    robots,
+                    viewer,
+                    &camera,
+                    &Look::default(),
+                    k,
+                ));
+                1e3 * start.elapsed().as_secs_f64()
+            })
+            .collect();
+        times.sort_by(f64::total_cmp);
+        times[times.len() / 2]
+    };
+    let (among_all, among_ten) = (median_ms(&crowd, viewer), median_ms(&near, 0));
+    println!(
+        "rendered frame + unwarp, 320 x 200, 2 threads: {among_all:.2} ms among 1000 robots in \
+         60 x 40 m, {among_ten:.2} ms among the nearest 10 (median of 40)"
     );
 }

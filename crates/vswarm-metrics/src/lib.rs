@@ -7,12 +7,14 @@
 //! summarises a window after the transient. Both the idealised model and the physics twin feed it;
 //! this crate knows neither.
 
+mod background;
 mod cluster;
 mod space;
 mod stand_off;
 mod summary;
 mod swarm;
 
+pub use background::SeriesOnThread;
 pub use cluster::{ClusterConfig, Dissimilarity, DistanceScale, WardInput, largest_cluster};
 pub use space::Space;
 pub use stand_off::{StandOffRule, StandOffSample, stand_off_percent};

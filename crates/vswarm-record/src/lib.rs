@@ -17,6 +17,7 @@ mod messages;
 mod reader;
 mod salvage;
 mod scene;
+mod worker;
 mod writer;
 
 pub use events::FaultEventMessage;

@@ -3,7 +3,7 @@
 use std::collections::BTreeMap;
 use std::fmt;
 use std::path::{Path, PathBuf};
-use std::sync::Arc;
+use std::sync::{Arc, Mutex};
 
 use foxglove::messages::{
     CameraCalibration, CompressedImage, FrameTransforms, ImageAnnotations, Log, PosesInFrame,
@@ -28,6 +28,7 @@ use crate::messages::{
     STATUS_SCHEMA, SWARM_SCHEMA, StatusMessage, SwarmMessage, VISION_SCHEMA, VisionMessage,
 };
 use crate::scene;
+use crate::worker::{Job, LogWorker};
 use crate::{
     AVOIDANCE_TOPIC, EVENT_MARKERS_TOPIC, EVENTS_TOPIC, FAULT_EVENTS_TOPIC, FAULTS_TOPIC,
     POSES_TOPIC, RUN_METADATA, SCENE_TOPIC, SWARM_TOPIC, TF_TOPIC, log_topic, status_topic,
@@ -64,6 +65,9 @@ pub struct RecordingOptions {
     /// much); `None` closes chunks by size only (1 MiB uncompressed, about 10 simulated seconds
     /// of the default run).
     pub chunk_interval_s: Option<f64>,
+    /// Encode, compress and write on a thread of the recording's own (the default), or on the
+    /// run's thread: the file's bytes are the same either way.
+    pub writer_thread: bool,
 }
 
 /// The default chunk interval: one simulated second. Its cost on the default run is in
@@ -76,6 +80,7 @@ impl Default for RecordingOptions {
             compression: Compression::default(),
             replace_existing: false,
             chunk_interval_s: Some(CHUNK_INTERVAL_S),
+            writer_thread: true,
         }
     }
 }
@@ -96,10 +101,10 @@ struct RobotChannels {
     status: Arc<RawChannel>,
     log: Option<Arc<RawChannel>>,
     vision: Arc<RawChannel>,
-    raw_image: Channel<CompressedImage>,
-    unwarped_image: Channel<CompressedImage>,
-    annotations: Channel<ImageAnnotations>,
-    calibration: Channel<CameraCalibration>,
+    raw_image: Arc<Channel<CompressedImage>>,
+    unwarped_image: Arc<Channel<CompressedImage>>,
+    annotations: Arc<Channel<ImageAnnotations>>,
+    calibration: Arc<Channel<CameraCalibration>>,
     /// Time from which the next frame is recorded, s.
     next_frame: f64,
     calibration_logged: bool,
@@ -110,7 +115,11 @@ struct RobotChannels {
 pub struct McapRecorder {
     context: Arc<Context>,
     /// The recording and its final path; `None` when the run is only served live.
-    file: Option<(McapWriterHandle<PartialFile>, PathBuf)>,
+    file: Option<(Arc<McapWriterHandle<PartialFile>>, PathBuf)>,
+    /// The thread that logs the messages, when there is one; without, they are logged here.
+    worker: Option<LogWorker>,
+    /// The first error a job met.
+    job_error: Arc<Mutex<Option<String>>>,
     /// Simulated time at which the open chunk is closed, s, and the interval.
     next_chunk_close: f64,
     chunk_interval_s: f64,
@@ -118,13 +127,13 @@ pub struct McapRecorder {
     /// The whole scene as it stands, for clients that subscribe late.
     live_scene: Option<SceneUpdate>,
     swarm: Arc<RawChannel>,
-    tf: Channel<FrameTransforms>,
-    poses: Channel<PosesInFrame>,
-    scene: Channel<SceneUpdate>,
+    tf: Arc<Channel<FrameTransforms>>,
+    poses: Arc<Channel<PosesInFrame>>,
+    scene: Arc<Channel<SceneUpdate>>,
     avoidance: Arc<RawChannel>,
     faults: Option<Arc<RawChannel>>,
-    events: Channel<Log>,
-    event_markers: Channel<SceneUpdate>,
+    events: Arc<Channel<Log>>,
+    event_markers: Arc<Channel<SceneUpdate>>,
     fault_events: Arc<RawChannel>,
     robots: Vec<RobotChannels>,
     metadata: RunMetadata,
@@ -135,8 +144,6 @@ pub struct McapRecorder {
     frame_size: (f64, f64),
     /// Seconds between recorded camera frames of one robot; `None` records none.
     frame_interval: Option<f64>,
-    /// Reused for every JSON message.
-    json_buffer: Vec<u8>,
     /// The robots the scene shows.
     scene_robots: Vec<usize>,
 }
@@ -199,7 +206,10 @@ impl McapRecorder {
             .context(&context)
             .create(file)
             .map_err(|e| RecordError(format!("output {}: {e}", path.display())))?;
-        recorder.file = Some((writer, path.to_path_buf()));
+        recorder.file = Some((Arc::new(writer), path.to_path_buf()));
+        if options.writer_thread {
+            recorder.worker = LogWorker::start();
+        }
         if let Some(interval) = options.chunk_interval_s.filter(|&i| i > 0.0) {
             recorder.chunk_interval_s = interval;
             recorder.next_chunk_close = interval;
@@ -241,16 +251,20 @@ impl McapRecorder {
             avoidance,
             swarm,
             faults: None,
-            events: ChannelBuilder::new(EVENTS_TOPIC).context(&context).build(),
-            event_markers: ChannelBuilder::new(EVENT_MARKERS_TOPIC)
-                .context(&context)
-                .build(),
+            events: Arc::new(ChannelBuilder::new(EVENTS_TOPIC).context(&context).build()),
+            event_markers: Arc::new(
+                ChannelBuilder::new(EVENT_MARKERS_TOPIC)
+                    .context(&context)
+                    .build(),
+            ),
             fault_events,
-            tf: ChannelBuilder::new(TF_TOPIC).context(&context).build(),
-            poses: ChannelBuilder::new(POSES_TOPIC).context(&context).build(),
-            scene: ChannelBuilder::new(SCENE_TOPIC).context(&context).build(),
+            tf: Arc::new(ChannelBuilder::new(TF_TOPIC).context(&context).build()),
+            poses: Arc::new(ChannelBuilder::new(POSES_TOPIC).context(&context).build()),
+            scene: Arc::new(ChannelBuilder::new(SCENE_TOPIC).context(&context).build()),
             context,
             file: None,
+            worker: None,
+            job_error: Arc::default(),
             next_chunk_close: f64::INFINITY,
             chunk_interval_s: f64::INFINITY,
             live: None,
@@ -262,7 +276,6 @@ impl McapRecorder {
             samples: 0,
             frame_size: (1.0, 1.0),
             frame_interval: None,
-            json_buffer: Vec::new(),
             scene_robots: Vec::new(),
         }
     }
@@ -291,18 +304,26 @@ impl McapRecorder {
                     "vswarm.VisionCycle",
                     VISION_SCHEMA,
                 ),
-                raw_image: ChannelBuilder::new(frames::raw_image_topic(k))
-                    .context(&self.context)
-                    .build(),
-                unwarped_image: ChannelBuilder::new(frames::unwarped_image_topic(k))
-                    .context(&self.context)
-                    .build(),
-                annotations: ChannelBuilder::new(frames::annotations_topic(k))
-                    .context(&self.context)
-                    .build(),
-                calibration: ChannelBuilder::new(frames::calibration_topic(k))
-                    .context(&self.context)
-                    .build(),
+                raw_image: Arc::new(
+                    ChannelBuilder::new(frames::raw_image_topic(k))
+                        .context(&self.context)
+                        .build(),
+                ),
+                unwarped_image: Arc::new(
+                    ChannelBuilder::new(frames::unwarped_image_topic(k))
+                        .context(&self.context)
+                        .build(),
+                ),
+                annotations: Arc::new(
+                    ChannelBuilder::new(frames::annotations_topic(k))
+                        .context(&self.context)
+                        .build(),
+                ),
+                calibration: Arc::new(
+                    ChannelBuilder::new(frames::calibration_topic(k))
+                        .context(&self.context)
+                        .build(),
+                ),
                 next_frame: 0.0,
                 calibration_logged: false,
             };
@@ -311,24 +332,51 @@ impl McapRecorder {
         &self.robots[id]
     }
 
-    fn log_json<T: serde::Serialize>(&mut self, channel: &RawChannel, time: f64, msg: &T) {
-        let mut bytes = std::mem::take(&mut self.json_buffer);
-        bytes.clear();
-        match serde_json::to_writer(&mut bytes, msg) {
-            Ok(()) => {
-                channel.log_with_meta(
-                    &bytes,
-                    PartialMetadata {
-                        log_time: Some(nanos(time)),
-                    },
-                );
-                self.messages += 1;
-            }
-            Err(e) => {
-                self.error.get_or_insert(format!("encoding a message: {e}"));
-            }
+    /// Runs `job` on the writer thread, after every job submitted before it, or here when there
+    /// is none.
+    fn submit(&self, job: impl FnOnce() + Send + 'static) {
+        match &self.worker {
+            Some(worker) => worker.submit(Box::new(job) as Job),
+            None => job(),
         }
-        self.json_buffer = bytes;
+    }
+
+    /// A slot for the first error of a job.
+    fn errors(&self) -> Arc<Mutex<Option<String>>> {
+        self.job_error.clone()
+    }
+
+    /// Logs `msg` on a typed `channel` at `time` (ns).
+    fn log<T>(&mut self, channel: &Arc<Channel<T>>, time: u64, msg: T)
+    where
+        T: foxglove::Encode + Send + Sync + 'static,
+    {
+        let channel = channel.clone();
+        self.messages += 1;
+        self.submit(move || channel.log_with_time(&msg, time));
+    }
+
+    /// Logs `msg` as JSON on `channel` at `time` (s).
+    fn log_json<T>(&mut self, channel: &Arc<RawChannel>, time: f64, msg: T)
+    where
+        T: serde::Serialize + Send + 'static,
+    {
+        let (channel, errors) = (channel.clone(), self.errors());
+        self.messages += 1;
+        self.submit(move || {
+            JSON_BUFFER.with_borrow_mut(|bytes| {
+                bytes.clear();
+                match serde_json::to_writer(&mut *bytes, &msg) {
+                    Ok(()) => channel.log_with_meta(
+                        bytes,
+                        PartialMetadata {
+                            log_time: Some(nanos(time)),
+                        },
+                    ),
+                    Err(e) => note_error(&errors, format!("encoding a message: {e}")),
+                }
+            })
+        });
     }
 
     /// Messages written so far.
@@ -338,13 +386,14 @@ impl McapRecorder {
 
     /// Stops serving, closes the file and renames it into place; `None` without a file.
     pub fn finish(mut self) -> Result<Option<PathBuf>, RecordError> {
+        self.drain();
         if let Some(live) = self.live.take() {
             live.stop();
         }
         let Some((writer, path)) = self.file.take() else {
             return self.error.take().map_or(Ok(None), |e| Err(RecordError(e)));
         };
-        let closed = writer.close();
+        let closed = close(writer);
         let kept = |e: &dyn fmt::Display| {
             RecordError(format!(
                 "writing {}: {e}; what was written is kept in {}",
@@ -359,6 +408,19 @@ impl McapRecorder {
         file.finish().map(Some).map_err(RecordError)
     }
 
+    /// Waits for the writer thread to log everything submitted and ends it, keeping its first
+    /// error.
+    fn drain(&mut self) {
+        if let Some(mut worker) = self.worker.take()
+            && let Err(e) = worker.finish()
+        {
+            self.error.get_or_insert(e);
+        }
+        if let Some(e) = self.job_error.lock().map_or(None, |mut e| e.take()) {
+            self.error.get_or_insert(e);
+        }
+    }
+
     /// Closes the open chunk once a simulated second has passed, so that a killed run's
     /// partial file keeps all but its last second.
     fn close_chunk_if_due(&mut self, time: f64) {
@@ -367,10 +429,13 @@ impl McapRecorder {
         }
         let interval = self.chunk_interval_s;
         self.next_chunk_close = ((time / interval).floor() + 1.0) * interval;
-        if let Some((w, _)) = &self.file
-            && let Err(e) = w.flush()
-        {
-            self.error.get_or_insert(format!("closing a chunk: {e}"));
+        if let Some((w, _)) = &self.file {
+            let (w, errors) = (w.clone(), self.errors());
+            self.submit(move || {
+                if let Err(e) = w.flush() {
+                    note_error(&errors, format!("closing a chunk: {e}"));
+                }
+            });
         }
     }
 
@@ -386,13 +451,16 @@ impl McapRecorder {
             return;
         };
         for sink in live.take_scene_subscribers() {
-            self.scene.log_with_meta_to_sink(
-                scene,
-                PartialMetadata {
-                    log_time: Some(time),
-                },
-                Some(sink),
-            );
+            let (channel, scene) = (self.scene.clone(), scene.clone());
+            self.submit(move || {
+                channel.log_with_meta_to_sink(
+                    &scene,
+                    PartialMetadata {
+                        log_time: Some(time),
+                    },
+                    Some(sink),
+                )
+            });
         }
     }
 }
@@ -401,12 +469,33 @@ impl McapRecorder {
 /// for `recover` once it holds a pose sample, and removes it while it holds none.
 impl Drop for McapRecorder {
     fn drop(&mut self) {
+        self.drain();
         if let Some((writer, _)) = self.file.take()
-            && let Ok(file) = writer.close()
+            && let Ok(file) = close(writer)
             && self.samples == 0
         {
             file.discard();
         }
+    }
+}
+
+thread_local! {
+    /// Reused for every JSON message a thread encodes.
+    static JSON_BUFFER: std::cell::RefCell<Vec<u8>> = const { std::cell::RefCell::new(Vec::new()) };
+}
+
+/// Keeps `error` unless an earlier one is kept.
+fn note_error(slot: &Mutex<Option<String>>, error: String) {
+    if let Ok(mut slot) = slot.lock() {
+        slot.get_or_insert(error);
+    }
+}
+
+/// Closes the recording once no job holds its writer any more (after the writer thread ended).
+fn close(writer: Arc<McapWriterHandle<PartialFile>>) -> Result<PartialFile, String> {
+    match Arc::try_unwrap(writer) {
+        Ok(writer) => writer.close().map_err(|e| e.to_string()),
+        Err(_) => Err("the recording's writer is still in use".into()),
     }
 }
 
@@ -433,10 +522,13 @@ impl Observer for McapRecorder {
         }
         entries.insert("arena".into(), sim.arena().name.clone());
         entries.insert("robot_model".into(), sim.model().name.clone());
-        if let Some((w, _)) = &self.file
-            && let Err(e) = w.write_metadata(RUN_METADATA, entries)
-        {
-            self.error.get_or_insert(format!("writing metadata: {e}"));
+        if let Some((w, _)) = &self.file {
+            let (w, errors) = (w.clone(), self.errors());
+            self.submit(move || {
+                if let Err(e) = w.write_metadata(RUN_METADATA, entries) {
+                    note_error(&errors, format!("writing metadata: {e}"));
+                }
+            });
         }
         let camera = &sim.model().camera;
         self.frame_size = (camera.width_px as f64, camera.height_px as f64);
@@ -445,16 +537,16 @@ impl Observer for McapRecorder {
             self.robot(id);
         }
         let update = scene::scene(sim.arena(), sim.model(), &ids, 0);
-        self.scene.log_with_time(&update, 0u64);
-        self.events
-            .log_with_time(&events::monitor_line(&sim.config().faults), 0u64);
-        self.event_markers
-            .log_with_time(&SceneUpdate::default(), 0u64);
-        self.messages += 3;
-        self.scene_robots = ids;
         if self.live.is_some() {
-            self.live_scene = Some(update);
+            self.live_scene = Some(update.clone());
         }
+        let scene = self.scene.clone();
+        self.log(&scene, 0, update);
+        let events = self.events.clone();
+        self.log(&events, 0, events::monitor_line(&sim.config().faults));
+        let markers = self.event_markers.clone();
+        self.log(&markers, 0, SceneUpdate::default());
+        self.scene_robots = ids;
     }
 
     fn poses(&mut self, sample: &PoseSample) {
@@ -463,14 +555,12 @@ impl Observer for McapRecorder {
         if self.unheard() {
             return;
         }
-        self.tf.log_with_time(
-            &FrameTransforms {
-                transforms: scene::transforms(sample.robots, t),
-            },
-            t,
-        );
-        self.poses.log_with_time(&scene::poses(sample.robots, t), t);
-        self.messages += 2;
+        let (tf, poses) = (self.tf.clone(), self.poses.clone());
+        let transforms = FrameTransforms {
+            transforms: scene::transforms(sample.robots, t),
+        };
+        self.log(&tf, t, transforms);
+        self.log(&poses, t, scene::poses(sample.robots, t));
         self.samples += 1;
         let avoidance = AvoidanceMessage {
             time: sample.time,
@@ -482,7 +572,7 @@ impl Observer for McapRecorder {
                 .collect(),
         };
         let channel = self.avoidance.clone();
-        self.log_json(&channel, sample.time, &avoidance);
+        self.log_json(&channel, sample.time, avoidance);
         let headings: Vec<f64> = sample.robots.iter().map(|(_, p)| p.theta).collect();
         let swarm = SwarmMessage {
             time: sample.time,
@@ -490,7 +580,7 @@ impl Observer for McapRecorder {
             avoiding: sample.avoidance.iter().filter(|c| c.is_some()).count(),
         };
         let channel = self.swarm.clone();
-        self.log_json(&channel, sample.time, &swarm);
+        self.log_json(&channel, sample.time, swarm);
         self.close_chunk_if_due(sample.time);
     }
 
@@ -505,7 +595,7 @@ impl Observer for McapRecorder {
         );
         msg.avoidance_cause = s.avoidance_cause.map(|c| cause_name(c).into());
         let channel = self.robot(s.robot).status.clone();
-        self.log_json(&channel, s.time, &msg);
+        self.log_json(&channel, s.time, msg);
     }
 
     fn behaviour_fault(&mut self, event: &FaultEvent) {
@@ -517,13 +607,11 @@ impl Observer for McapRecorder {
             FaultEvent::Ended(f) => f.end_s.unwrap_or(f.start_s + f.duration_s),
         };
         let t = nanos(time);
-        let meta = PartialMetadata { log_time: Some(t) };
-        self.events.log_with_meta(&events::log_line(event, t), meta);
-        self.event_markers
-            .log_with_meta(&events::marker(event, t), meta);
+        let (events, markers) = (self.events.clone(), self.event_markers.clone());
+        self.log(&events, t, events::log_line(event, t));
+        self.log(&markers, t, events::marker(event, t));
         let channel = self.fault_events.clone();
-        self.log_json(&channel, time, &FaultEventMessage::of(event));
-        self.messages += 2;
+        self.log_json(&channel, time, FaultEventMessage::of(event));
     }
 
     fn robots_changed(&mut self, sim: &Simulation) {
@@ -539,8 +627,8 @@ impl Observer for McapRecorder {
             .collect();
         let t = nanos(sim.time());
         let update = scene::scene_change(sim.arena(), sim.model(), &ids, &gone, t);
-        self.scene.log_with_time(&update, t);
-        self.messages += 1;
+        let scene = self.scene.clone();
+        self.log(&scene, t, update);
         if self.live.is_some() {
             self.live_scene = Some(scene::scene(sim.arena(), sim.model(), &ids, t));
         }
@@ -565,7 +653,7 @@ impl Observer for McapRecorder {
             robot,
             reason: reason.into(),
         };
-        self.log_json(&channel, time, &msg);
+        self.log_json(&channel, time, msg);
     }
 
     fn log(&mut self, robot: usize, time: f64, line: &str) {
@@ -581,7 +669,7 @@ impl Observer for McapRecorder {
             time,
             line: line.into(),
         };
-        self.log_json(&channel, time, &msg);
+        self.log_json(&channel, time, msg);
     }
 
     fn vision(&mut self, v: &VisionSample) {
@@ -622,7 +710,7 @@ impl Observer for McapRecorder {
             dpsi: millionths(v.dpsi),
         };
         let channel = self.robot(v.robot).vision.clone();
-        self.log_json(&channel, v.time, &msg);
+        self.log_json(&channel, v.time, msg);
     }
 
     fn frame(&mut self, f: &FrameSample) {
@@ -652,18 +740,21 @@ impl Observer for McapRecorder {
         let notes = frames::annotations(&f.frame.detections, &f.frame.truth, size, t);
         let channels = self.robot(f.robot);
         let first = !channels.calibration_logged;
+        let (calibration, raw_image, unwarped_image, annotations) = (
+            channels.calibration.clone(),
+            channels.raw_image.clone(),
+            channels.unwarped_image.clone(),
+            channels.annotations.clone(),
+        );
         if first {
             let (w, h) = (f.frame.raw.width(), f.frame.raw.height());
-            channels
-                .calibration
-                .log_with_time(&frames::calibration(&lens, w, h, frame_id), t);
+            self.log(&calibration, t, frames::calibration(&lens, w, h, frame_id));
         }
-        channels.raw_image.log_with_time(&raw, t);
-        channels.unwarped_image.log_with_time(&unwarped, t);
-        channels.annotations.log_with_time(&notes, t);
+        self.log(&raw_image, t, raw);
+        self.log(&unwarped_image, t, unwarped);
+        self.log(&annotations, t, notes);
         let robot = &mut self.robots[f.robot];
         robot.next_frame = f.time + interval;
         robot.calibration_logged = true;
-        self.messages += 3 + u64::from(first);
     }
 }

@@ -15,7 +15,7 @@ use vswarm_controller::{
 };
 use vswarm_faults::{FaultMonitor, FaultReport};
 use vswarm_metrics::{
-    ClusterConfig, MetricSeries, Space, StandOffRule, StandOffSample, SwarmSummary,
+    ClusterConfig, MetricSeries, SeriesOnThread, Space, StandOffRule, StandOffSample, SwarmSummary,
 };
 use vswarm_physics::{IrReading, IrTarget, Pose2, World};
 use vswarm_spec::{Arena, RobotModel, Scenario, ScenarioEvent};
@@ -130,7 +130,8 @@ pub struct Simulation {
     end_substep: u64,
     next_record: u64,
     records_per_status: u64,
-    metrics: MetricSeries,
+    /// The metric series, recorded on a thread of its own as the run goes.
+    metrics: SeriesOnThread,
     wall_avoidance: Vec<bool>,
     /// Controllers running outside this process, when set.
     remote: Option<Box<dyn RemoteBrains>>,
@@ -256,12 +257,12 @@ impl Simulation {
             height: arena.floor.depth_m,
         };
         let r_max = arena.floor.width_m.hypot(arena.floor.depth_m);
-        let metrics = MetricSeries::new(
+        let metrics = SeriesOnThread::new(MetricSeries::new(
             space,
             model.bounding_radius(),
             ClusterConfig::robot(r_max),
             StandOffRule::ROBOTS,
-        );
+        ));
         Ok(Self {
             end_substep: (config.duration_s * rates.substep_hz as f64).round() as u64,
             config: SimConfig {
@@ -468,9 +469,9 @@ impl Simulation {
         &self.world
     }
 
-    /// The metrics recorded so far.
-    pub fn metrics(&self) -> &MetricSeries {
-        &self.metrics
+    /// Calls `read` with the metrics recorded so far.
+    pub fn with_metrics<R>(&self, read: impl FnOnce(&MetricSeries) -> R) -> R {
+        self.metrics.with_series(read)
     }
 
     /// The behavioural faults found so far in the robots' status samples (over the whole run).
@@ -795,16 +796,26 @@ impl Simulation {
     /// The metrics over the samples of the `window_s` seconds after `transient_s` (to the end of
     /// the run if `None`).
     pub fn summary_window(&self, transient_s: f64, window_s: Option<f64>) -> RunSummary {
-        let len = self.metrics.len();
+        self.metrics
+            .with_series(|series| self.summary_of(series, transient_s, window_s))
+    }
+
+    fn summary_of(
+        &self,
+        metrics: &MetricSeries,
+        transient_s: f64,
+        window_s: Option<f64>,
+    ) -> RunSummary {
+        let len = metrics.len();
         let first = ((transient_s * self.config.record_hz).ceil() as usize).min(len);
         let end = window_s.map_or(len, |w| {
             (first + (w * self.config.record_hz).round() as usize).min(len)
         });
         let kept: Vec<usize> = (first..end).filter(|&i| !self.wall_avoidance[i]).collect();
         RunSummary {
-            all: self.metrics.summary_of(first..end),
+            all: metrics.summary_of(first..end),
             without_wall_avoidance: (!kept.is_empty())
-                .then(|| self.metrics.summary_of(kept.iter().copied())),
+                .then(|| metrics.summary_of(kept.iter().copied())),
             samples: end - first,
             samples_without_wall_avoidance: kept.len(),
         }

@@ -1,0 +1,194 @@
+//! A [`MetricSeries`] filled on a thread of its own: the run hands over each sample and goes on,
+//! the thread records the samples one after the other in the order given, so the series is the
+//! one recorded on the run's thread, value for value.
+
+use std::sync::Mutex;
+use std::sync::mpsc::{SyncSender, sync_channel};
+use std::thread::JoinHandle;
+
+use crate::stand_off::StandOffSample;
+use crate::summary::MetricSeries;
+
+/// Robot positions gathered before a batch of samples goes to the thread: a ten-robot run hands
+/// over a batch every 13 simulated seconds, a thousand-robot run every 4 samples, so that waking
+/// the thread costs next to nothing.
+const BATCH_ROBOTS: usize = 4096;
+
+/// Batches that may wait for the thread; the run blocks beyond that.
+const QUEUE_BATCHES: usize = 16;
+
+/// One sample of robots, owned so that it can cross to the thread.
+struct OwnedSample {
+    time: f64,
+    positions: Vec<[f64; 2]>,
+    headings: Vec<f64>,
+    avoiding: Vec<bool>,
+    avoiding_robots: Vec<bool>,
+}
+
+impl OwnedSample {
+    fn record_into(&self, series: &mut MetricSeries) {
+        let sample = StandOffSample {
+            time: self.time,
+            positions: &self.positions,
+            headings: &self.headings,
+            avoiding: &self.avoiding,
+        };
+        series.record_robots(&sample, &self.avoiding_robots);
+    }
+}
+
+enum State {
+    /// Samples go to the thread, which hands the series back when the queue closes.
+    Recording {
+        batches: SyncSender<Vec<OwnedSample>>,
+        batch: Vec<OwnedSample>,
+        batch_robots: usize,
+        thread: JoinHandle<MetricSeries>,
+    },
+    /// The thread has ended (or never started): samples are recorded here.
+    Here(MetricSeries),
+}
+
+/// A robot run's metric series, recorded on its own thread.
+pub struct SeriesOnThread {
+    state: Mutex<Option<State>>,
+}
+
+impl SeriesOnThread {
+    /// Starts the thread that fills `series`; without a thread (the system refused one) the
+    /// series is filled on the caller's.
+    pub fn new(series: MetricSeries) -> Self {
+        let (batches, queue) = sync_channel::<Vec<OwnedSample>>(QUEUE_BATCHES);
+        let mut on_thread = series.clone();
+        let spawned = std::thread::Builder::new()
+            .name("vswarm-metrics".into())
+            .spawn(move || {
+                for sample in queue.into_iter().flatten() {
+                    sample.record_into(&mut on_thread);
+                }
+                on_thread
+            });
+        let state = match spawned {
+            Ok(thread) => State::Recording {
+                batches,
+                batch: Vec::new(),
+                batch_robots: 0,
+                thread,
+            },
+            Err(_) => State::Here(series),
+        };
+        Self {
+            state: Mutex::new(Some(state)),
+        }
+    }
+
+    /// Records one snapshot of robots, as [`MetricSeries::record_robots`] does.
+    pub fn record_robots(&self, sample: &StandOffSample, avoiding_robots: &[bool]) {
+        let owned = OwnedSample {
+            time: sample.time,
+            positions: sample.positions.to_vec(),
+            headings: sample.headings.to_vec(),
+            avoiding: sample.avoiding.to_vec(),
+            avoiding_robots: avoiding_robots.to_vec(),
+        };
+        let mut state = self.state.lock().unwrap_or_else(|e| e.into_inner());
+        match state.as_mut() {
+            Some(State::Recording {
+                batches,
+                batch,
+                batch_robots,
+                ..
+            }) => {
+                *batch_robots += owned.positions.len().max(1);
+                batch.push(owned);
+                if *batch_robots >= BATCH_ROBOTS {
+                    *batch_robots = 0;
+                    // An error means the thread is gone (a panic, reported when the series is read).
+                    let _ = batches.send(std::mem::take(batch));
+                }
+            }
+            Some(State::Here(series)) => owned.record_into(series),
+            None => {}
+        }
+    }
+
+    /// Calls `read` with the series of every sample recorded so far (waiting for the thread to
+    /// record them and ending it: later samples are recorded on the caller's thread).
+    ///
+    /// # Panics
+    /// If the thread panicked while recording (a bug in a metric), with its message.
+    pub fn with_series<R>(&self, read: impl FnOnce(&MetricSeries) -> R) -> R {
+        let mut state = self.state.lock().unwrap_or_else(|e| e.into_inner());
+        if matches!(state.as_ref(), Some(State::Recording { .. }))
+            && let Some(State::Recording {
+                batches,
+                batch,
+                thread,
+                ..
+            }) = state.take()
+        {
+            let _ = batches.send(batch);
+            drop(batches);
+            match thread.join() {
+                Ok(series) => *state = Some(State::Here(series)),
+                Err(panic) => std::panic::resume_unwind(panic),
+            }
+        }
+        match state.as_ref() {
+            Some(State::Here(series)) => read(series),
+            _ => unreachable!("the series is here once the thread has ended"),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{ClusterConfig, Space, StandOffRule};
+
+    #[test]
+    fn the_series_on_a_thread_is_the_series_recorded_here() {
+        let space = Space::Bounded {
+            width: 9.0,
+            height: 6.0,
+        };
+        let series = MetricSeries::new(
+            space,
+            0.055,
+            ClusterConfig::robot(9f64.hypot(6.0)),
+            StandOffRule::ROBOTS,
+        );
+        let mut here = series.clone();
+        let thread = SeriesOnThread::new(series);
+        for step in 0..300 {
+            let t = step as f64 / 30.0;
+            let positions: Vec<[f64; 2]> = (0..12)
+                .map(|i| {
+                    let i = i as f64;
+                    [1.0 + 0.5 * i + 0.01 * t * i, 2.0 + (t + i).sin()]
+                })
+                .collect();
+            let headings: Vec<f64> = (0..12).map(|i| 0.1 * i as f64 + 0.02 * t).collect();
+            let avoiding: Vec<bool> = (0..12).map(|i| (step + i) % 7 == 0).collect();
+            let sample = StandOffSample {
+                time: t,
+                positions: &positions,
+                headings: &headings,
+                avoiding: &avoiding,
+            };
+            here.record_robots(&sample, &avoiding);
+            thread.record_robots(&sample, &avoiding);
+            if step == 150 {
+                // Read halfway: the rest is recorded on this thread.
+                assert_eq!(thread.with_series(|s| s.len()), 151);
+            }
+        }
+        let (a, b) = (
+            here.summary_after(0),
+            thread.with_series(|s| s.summary_after(0)),
+        );
+        assert_eq!(format!("{a:?}"), format!("{b:?}"));
+        assert_eq!(thread.with_series(|s| s.len()), 300);
+    }
+}
