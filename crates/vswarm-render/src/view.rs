@@ -30,6 +30,8 @@ pub struct RobotCamera {
     /// level frame (the robot's heading along +x, z up): a pose only turns them about z. Grouped
     /// into blocks whose cones hold their tiles' cones.
     blocks: Vec<Block>,
+    /// The cone that holds every block's: objects outside it are in no pixel.
+    lens: Cone,
 }
 
 /// A pixel's index in the frame and its viewing direction in the level frame.
@@ -63,8 +65,12 @@ impl Cone {
         }
     }
 
-    /// The narrowest cone around the unit vectors' mean direction that holds the cones `parts`.
+    /// The narrowest cone around the unit vectors' mean direction that holds the cones `parts`
+    /// (every direction for none).
     fn around(parts: &[Cone]) -> Self {
+        if parts.is_empty() {
+            return Cone::new([0.0, 0.0, 1.0], std::f64::consts::PI);
+        }
         let sum = parts.iter().fold([0.0; 3], |a, c| {
             [a[0] + c.axis[0], a[1] + c.axis[1], a[2] + c.axis[2]]
         });
@@ -212,6 +218,20 @@ fn seen_spheres(frame: &FrameObjects, origin: Vector) -> Vec<SeenSphere> {
         .collect()
 }
 
+/// The bounding spheres of `frame`'s objects seen from `origin` that may meet a ray of the lens
+/// turned by `heading`, in `frame`'s order.
+fn seen_through_lens(
+    camera: &RobotCamera,
+    frame: &FrameObjects,
+    origin: Vector,
+    heading: Heading,
+) -> Vec<SeenSphere> {
+    let axis = heading.turn(camera.lens.axis);
+    let mut seen = seen_spheres(frame, origin);
+    seen.retain(|s| camera.lens.may_meet(s, axis));
+    seen
+}
+
 impl Block {
     /// The objects among `seen` that may meet this block's rays, the block's axis being `axis` in
     /// the world, in `seen`'s order.
@@ -296,6 +316,8 @@ impl RobotCamera {
             .collect();
         let plan = RemapPlan::new(&maps, raw.width as usize, raw.height as usize);
         let blocks = blocks_of(&directions, raw.width as usize, raw.height as usize);
+        let block_cones: Vec<Cone> = blocks.iter().map(|b| b.cone).collect();
+        let lens = Cone::around(&block_cones);
         Self {
             raw,
             unwarped,
@@ -303,6 +325,7 @@ impl RobotCamera {
             mount,
             plan,
             blocks,
+            lens,
         }
     }
 
@@ -424,7 +447,7 @@ pub fn render_labelled_view(
     }
     let (origin, heading) = camera.frame(robots[viewer]);
     let frame = scene.place(robots, Some(viewer));
-    let seen = seen_spheres(&frame, origin);
+    let seen = seen_through_lens(camera, &frame, origin, heading);
     let (mut block_seen, mut candidates, mut along) = (Vec::new(), Vec::new(), Vec::new());
     for block in &camera.blocks {
         block.seen_here(&seen, heading.turn(block.cone.axis), &mut block_seen);
@@ -477,7 +500,7 @@ fn render_raw(
     let mut pixels = vec![0u8; w * h * 3];
     let mut raw_instances = vec![0u16; w * h];
     let frame = scene.place_seen_from(robots, Some(viewer), origin);
-    let seen = seen_spheres(&frame, origin);
+    let seen = seen_through_lens(camera, &frame, origin, heading);
     let response = look.sensor_response();
     let light = look.light_unit();
     let floor_shade = Look::shading_towards(light, look.ambient, [0.0, 0.0, 1.0]);
