@@ -1,7 +1,8 @@
 //! The `vswarm-twin` command: a thin layer over the workspace's library crates.
 //!
-//! Each subcommand lives in `commands/`; parsing is in `cli.rs`. Errors print as one line on
-//! stderr; bad input exits with code 2, failures while running with code 1.
+//! Each subcommand lives in `commands/`; parsing is in `cli.rs`. A command line clap cannot parse
+//! gets clap's own message (allowed values, suggestions, usage); every other error prints as one
+//! line on stderr. Bad input exits with code 2, failures while running with code 1.
 
 mod cli;
 mod commands;
@@ -20,12 +21,9 @@ fn main() -> ExitCode {
         }
         Err(e) if e.kind() == ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand => e.exit(),
         Err(e) => {
-            let rendered = e.to_string();
-            let first = rendered
-                .lines()
-                .next()
-                .unwrap_or("error: invalid arguments");
-            eprintln!("{first} (see --help)");
+            // clap's whole message: the allowed values, a similar option's name, the missing
+            // argument, and the usage line.
+            eprint!("{}", e.render());
             return ExitCode::from(2);
         }
     };

@@ -40,13 +40,20 @@ pub fn assert_refused(prefix: &[&str], args: &[&str], needle: &str, dir: &Path, 
     );
 }
 
+/// The last line of clap's messages for a command line it cannot parse.
+pub const CLAP_FOOTER: &str = "For more information, try '--help'.";
+
 /// Checks that `o` (of the command described by `what`, run in `dir`) is a refusal: exit code 2,
-/// one line on stderr containing `needle`, nothing on stdout, and no file ending in `extension`
-/// nor any partial output left in `dir`.
+/// stderr containing `needle` on one line (or clap's own message, which names what is allowed and
+/// ends with [`CLAP_FOOTER`]), nothing on stdout, and no file ending in `extension` nor any partial
+/// output left in `dir`.
 pub fn assert_refused_output(o: &Output, what: &str, needle: &str, dir: &Path, extension: &str) {
     let stderr = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(2), "{what}: {stderr}");
-    assert_eq!(stderr.trim_end().lines().count(), 1, "{what}: {stderr}");
+    let from_clap = stderr.starts_with("error: ") && stderr.trim_end().ends_with(CLAP_FOOTER);
+    if !from_clap {
+        assert_eq!(stderr.trim_end().lines().count(), 1, "{what}: {stderr}");
+    }
     assert!(stderr.contains(needle), "{what}: {stderr}");
     assert!(o.stdout.is_empty(), "{what} printed output");
     let left: Vec<String> = std::fs::read_dir(dir)
