@@ -595,11 +595,11 @@ pub struct RunArgs {
     pub seed: u64,
 
     /// Speed-response gain alpha0 (paper convention, ALP0 = alpha0 * V0). Overrides --params.
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(long, value_parser = parse_finite, allow_negative_numbers = true)]
     pub alpha0: Option<f64>,
 
     /// Turning gain beta0 (BET0). Overrides --params.
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(long, value_parser = parse_finite, allow_negative_numbers = true)]
     pub beta0: Option<f64>,
 
     /// Onboard parameter file: a JSON object with any of GAM, V0, ALP0, ALP1, BET0, BET1, KAP (motor
@@ -811,11 +811,11 @@ pub struct AbmArgs {
     pub fov: f64,
 
     /// Speed-response gain alpha0 (paper convention; ALP0 = alpha0 * V0). Overrides --params.
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(long, value_parser = parse_finite, allow_negative_numbers = true)]
     pub alpha0: Option<f64>,
 
     /// Turning gain beta0 (BET0). Overrides --params.
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(long, value_parser = parse_finite, allow_negative_numbers = true)]
     pub beta0: Option<f64>,
 
     /// Number of agents, at least 1.
@@ -887,6 +887,13 @@ pub struct AbmArgs {
     /// (the diagonal between walls).
     #[arg(long, value_enum, default_value = "half-diagonal")]
     pub cluster_distance: ClusterDistanceArg,
+}
+
+fn parse_finite(text: &str) -> Result<f64, String> {
+    match text.parse::<f64>() {
+        Ok(x) if x.is_finite() => Ok(x),
+        _ => Err(format!("expected a finite number, got `{text}`")),
+    }
 }
 
 fn parse_positive(text: &str) -> Result<f64, String> {

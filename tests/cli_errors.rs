@@ -1,9 +1,10 @@
 //! Command lines clap cannot parse get clap's whole message: the allowed values, a similar
-//! option's name, the missing argument, the usage line; and exit code 2.
+//! option's name, the missing argument, the usage line; runs that could only give nonsense are
+//! refused in one line. Both exit with code 2.
 
 mod common;
 
-use common::{CLAP_FOOTER, vswarm};
+use common::{CLAP_FOOTER, assert_refused, vswarm};
 
 /// Runs `args` and returns stderr, checking the refusal: exit code 2, nothing on stdout, clap's
 /// message.
@@ -52,4 +53,29 @@ fn a_missing_argument_is_named() {
         stderr.contains("required arguments were not provided") && stderr.contains("--robot-bin"),
         "{stderr}"
     );
+}
+
+#[test]
+fn runs_that_could_only_give_nonsense_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let run = ["run", "--out", "run.mcap"];
+    for (args, needle) in [
+        (&["--alpha0", "nan"][..], "'nan' for '--alpha0"),
+        (&["--beta0", "inf"], "'inf' for '--beta0"),
+        (&["--beta0=-inf"], "'-inf' for '--beta0"),
+        (
+            &["--transient", "100", "--duration", "5"],
+            "--transient 100",
+        ),
+        (&["--transient", "5", "--duration", "5"], "--transient 5"),
+        (
+            &["--vision", "render+detector", "--models", "no/such/dir"],
+            "--models no/such/dir: no such directory",
+        ),
+    ] {
+        assert_refused(&run, args, needle, d, ".mcap");
+    }
+    let abm = ["abm", "--out", "abm.csv"];
+    assert_refused(&abm, &["--alpha0", "nan"], "'nan' for '--alpha0", d, ".csv");
 }

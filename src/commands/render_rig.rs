@@ -70,6 +70,15 @@ pub struct CameraFiles {
 
 /// The robots' camera files, ordered by robot number: the order [`robot_cameras`] uses them in.
 pub fn robot_camera_files(args: &RenderArgs) -> Result<Vec<CameraFiles>, CliError> {
+    if let Some(models) = &args.models
+        && !models.is_dir()
+    {
+        return Err(CliError::bad_input(format!(
+            "--models {}: no such directory (it holds calibration/robotN_unwarp_maps.npz and the \
+             detector model)",
+            models.display()
+        )));
+    }
     let dir = resolve(&args.calibrations);
     let maps_dir = args
         .models

@@ -92,6 +92,15 @@ pub fn run_with(
     on_failure: OnRobotFailure,
 ) -> Result<(), CliError> {
     let fail_fast = on_failure == OnRobotFailure::Stop;
+    if let Some(transient) = args.transient
+        && transient >= args.duration
+    {
+        return Err(CliError::bad_input(format!(
+            "--transient {transient}: must be shorter than --duration {}, or no time point is left \
+             for the metrics",
+            args.duration
+        )));
+    }
     let arena_path = resolve(&args.arena);
     let model_path = resolve(&args.robot_model);
     let arena = load_arena(&arena_path).map_err(|e| CliError::bad_input(e.to_string()))?;
