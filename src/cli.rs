@@ -751,8 +751,10 @@ pub struct AnalyzeArgs {
     pub exclude_wall_avoidance: bool,
 
     /// Seconds discarded from the start of the recording.
-    #[arg(long, default_value = "0", value_parser = parse_seconds_or_zero)]
-    pub transient: f64,
+    /// [default: the run's own, from the recording: the `--transient` it was given, else half of
+    /// the simulated time; 0 for a recording that says neither]
+    #[arg(long, value_parser = parse_seconds_or_zero)]
+    pub transient: Option<f64>,
 
     /// Input of Ward's method in the largest-cluster metric (robot dissimilarity, cut at 0.1653).
     #[arg(long, value_enum, default_value = "precomputed")]

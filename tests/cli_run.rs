@@ -19,9 +19,14 @@ fn run_without_options_records_ten_minutes_of_ten_robots() {
     );
     let rec = dir.path().join("run.mcap");
     assert!(rec.metadata().unwrap().len() > 1000);
+    // 600 s at 30 Hz, the second half of it as the run summarised; all of it from 0 s.
     let v = json(&vswarm(&["analyze", "run.mcap", "--json"], dir.path()));
-    // 600 s at 30 Hz.
-    assert_eq!(v["steps"], 18000);
+    assert_eq!(v["steps"], 9000);
+    let all = json(&vswarm(
+        &["analyze", "run.mcap", "--json", "--transient", "0"],
+        dir.path(),
+    ));
+    assert_eq!(all["steps"], 18000);
     for key in [
         "polarization",
         "mean_distance",
@@ -106,6 +111,33 @@ fn analyze_matches_the_run_summary_and_filters_wall_avoidance() {
         .unwrap();
     let p_filtered = filtered["polarization"]["mean"].as_f64().unwrap();
     assert!((p_run - p_filtered).abs() < 1e-9, "{p_run} vs {p_filtered}");
+}
+
+/// `analyze` summarises a recording as its run did: with the run's default transient (half the
+/// run) and with one given to the run, with no option of its own.
+#[test]
+fn analyze_prints_what_the_run_printed() {
+    let dir = tempfile::tempdir().unwrap();
+    for transient in [None, Some("12")] {
+        let mut args = vec!["run", "--duration", "40", "--force", "--json"];
+        if let Some(t) = transient {
+            args.extend(["--transient", t]);
+        }
+        let run = json(&vswarm(&args, dir.path()));
+        let analyzed = json(&vswarm(&["analyze", "run.mcap", "--json"], dir.path()));
+        assert_eq!(analyzed["steps"], run["steps"], "{transient:?}");
+        assert_eq!(analyzed["transient_s"], run["transient_s"], "{transient:?}");
+        for key in [
+            "polarization",
+            "mean_distance",
+            "overlap_percent",
+            "circularity",
+            "largest_cluster",
+            "stand_off_percent",
+        ] {
+            assert_eq!(analyzed[key], run[key], "{key}, transient {transient:?}");
+        }
+    }
 }
 
 /// Seed 1 at the paper's point: robots meet face to face within minutes and stay (docs/running.md); the

@@ -24,6 +24,9 @@ struct AnalyzeReport {
     seed: Option<u64>,
     /// Time points in the recording after the transient.
     available_steps: usize,
+    /// The transient discarded, s, and where it came from.
+    transient_s: f64,
+    transient_from: &'static str,
     exclude_wall_avoidance: bool,
     /// For a partial recording (a run that did not finish): the last time read, s.
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -65,6 +68,44 @@ fn faults_of(rec: &Recording, args: &AnalyzeArgs) -> Result<FaultsJson, CliError
         monitor.observe(sample);
     }
     Ok(FaultsJson::of(&monitor.report(), config.after_s))
+}
+
+/// The transient to discard, s, and where it came from: `--transient`, else the one the run
+/// summarised with (its end-of-run record), else the rule its start record gives (a number, or
+/// half of the run, here of the time recorded), else none.
+fn transient_of(rec: &Recording, args: &AnalyzeArgs) -> Result<(f64, &'static str), CliError> {
+    if let Some(t) = args.transient {
+        return Ok((t, "--transient"));
+    }
+    let number = |map: &std::collections::BTreeMap<String, String>, key: &str| {
+        map.get(key)
+            .map(|v| {
+                v.parse::<f64>()
+                    .ok()
+                    .filter(|t| t.is_finite() && *t >= 0.0)
+                    .ok_or_else(|| {
+                        CliError::bad_input(format!(
+                            "{}: metadata key `{key}` is `{v}`, not a number of seconds >= 0",
+                            args.recording.display()
+                        ))
+                    })
+            })
+            .transpose()
+    };
+    if let Some(t) = number(&rec.run_end, "transient_s")? {
+        return Ok((t, "the run's"));
+    }
+    match rec.metadata.get("transient").map(String::as_str) {
+        Some("half of the run") => {
+            let end = rec.poses.last().map_or(0.0, |f| f.time);
+            Ok((end / 2.0, "half of the recorded time, as the run would"))
+        }
+        Some(_) => Ok((
+            number(&rec.metadata, "transient")?.unwrap_or(0.0),
+            "the run's --transient",
+        )),
+        None => Ok((0.0, "none: the recording does not say the run's")),
+    }
 }
 
 pub fn run(args: &AnalyzeArgs) -> Result<(), CliError> {
@@ -141,10 +182,11 @@ pub fn run(args: &AnalyzeArgs) -> Result<(), CliError> {
         };
         series.record_robots(&sample, &robot_avoiding);
     }
+    let (transient, transient_from) = transient_of(&rec, args)?;
     let first = rec
         .poses
         .iter()
-        .position(|f| f.time >= args.transient)
+        .position(|f| f.time >= transient)
         .unwrap_or(rec.poses.len());
     let kept: Vec<usize> = (first..rec.poses.len())
         .filter(|&i| !(args.exclude_wall_avoidance && wall_avoiding[i]))
@@ -162,6 +204,8 @@ pub fn run(args: &AnalyzeArgs) -> Result<(), CliError> {
         steps: kept.len(),
         seed: rec.metadata.get("seed").and_then(|s| s.parse().ok()),
         available_steps: rec.poses.len() - first,
+        transient_s: transient,
+        transient_from,
         exclude_wall_avoidance: args.exclude_wall_avoidance,
         partial_until_s: rec.partial.as_ref().and_then(|p| p.last_time_s),
     };
@@ -171,10 +215,12 @@ pub fn run(args: &AnalyzeArgs) -> Result<(), CliError> {
     } else {
         writeln!(
             out,
-            "analyze {}: {} of {} time points{} (distances in m)",
+            "analyze {}: {} of {} time points after {} s ({}){} (distances in m)",
             args.recording.display(),
             report.steps,
             report.available_steps,
+            report.transient_s,
+            report.transient_from,
             if args.exclude_wall_avoidance {
                 ", without wall avoidance"
             } else {

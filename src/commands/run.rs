@@ -1,5 +1,6 @@
 //! `vswarm-twin run`: the physics twin with the onboard controller, recorded as MCAP.
 
+use std::collections::BTreeMap;
 use std::io::Write;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -167,6 +168,15 @@ pub fn run_with(
     metadata
         .entries
         .insert("arena_depth_m".into(), arena.floor.depth_m.to_string());
+    metadata
+        .entries
+        .insert("perception".into(), perception.to_string());
+    // The summary's transient: as given, or half the run (written again, as used, at the end).
+    metadata.entries.insert(
+        "transient".into(),
+        args.transient
+            .map_or("half of the run".into(), |t| t.to_string()),
+    );
     let recorder = if args.no_record {
         args.live
             .map(|_| McapRecorder::unrecorded(metadata).with_frame_rate(args.frame_record_hz))
@@ -237,11 +247,19 @@ pub fn run_with(
     });
     let wall_s = started.elapsed().as_secs_f64();
     progress.finish_and_clear();
+    let transient = args.transient.unwrap_or(sim.time() / 2.0);
     let recording = match recorder {
-        Some(r) => r
-            .finish()
-            .map_err(|e| CliError::failed(e.to_string()))?
-            .map(|path| path.display().to_string()),
+        Some(mut r) => {
+            r.end_of_run(BTreeMap::from([
+                ("transient_s".to_string(), transient.to_string()),
+                ("simulated_s".to_string(), sim.time().to_string()),
+                ("interrupted".to_string(), (!sim.finished()).to_string()),
+            ]));
+            r
+        }
+        .finish()
+        .map_err(|e| CliError::failed(e.to_string()))?
+        .map(|path| path.display().to_string()),
         None => None,
     };
     if let Some(failure) = sim.failure() {
@@ -255,7 +273,6 @@ pub fn run_with(
     }
     let interrupted = !sim.finished();
 
-    let transient = args.transient.unwrap_or(sim.time() / 2.0);
     let summary = sim.summary(transient);
     let report = RunReport {
         summary: summary.all,

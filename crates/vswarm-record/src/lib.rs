@@ -42,6 +42,9 @@ pub const SWARM_TOPIC: &str = "/swarm";
 pub const SCENE_TOPIC: &str = "/scene";
 /// Name of the MCAP metadata record describing the run.
 pub const RUN_METADATA: &str = "vswarm-run";
+/// Name of the MCAP metadata record written as the run ends: how it ended and the settings of its
+/// summary (`transient_s`), so that `analyze` summarises the recording as the run did.
+pub const RUN_END_METADATA: &str = "vswarm-run-end";
 
 /// Topic of robot `id`'s status messages.
 pub fn status_topic(id: usize) -> String {

@@ -14,7 +14,9 @@ use crate::events::FaultEventMessage;
 use crate::messages::{AvoidanceMessage, FaultMessage, LogMessage, StatusMessage, VisionMessage};
 use crate::salvage::{ScanEnd, scan};
 use crate::scene::heading_of;
-use crate::{AVOIDANCE_TOPIC, FAULT_EVENTS_TOPIC, FAULTS_TOPIC, RUN_METADATA, TF_TOPIC};
+use crate::{
+    AVOIDANCE_TOPIC, FAULT_EVENTS_TOPIC, FAULTS_TOPIC, RUN_END_METADATA, RUN_METADATA, TF_TOPIC,
+};
 
 /// The robots' ground-truth poses at one instant.
 #[derive(Clone, Debug, PartialEq)]
@@ -40,6 +42,9 @@ impl std::error::Error for ReadError {}
 pub struct Recording {
     /// The run metadata record.
     pub metadata: BTreeMap<String, String>,
+    /// The record written as the run ended (empty for a run that was killed, or recorded before
+    /// there was one).
+    pub run_end: BTreeMap<String, String>,
     /// Ground-truth poses, in time order.
     pub poses: Vec<PoseFrame>,
     /// The avoidance state at each pose sample, in time order.
@@ -88,6 +93,9 @@ impl Recording {
                 }
                 Record::Metadata(m) if m.name == RUN_METADATA => {
                     rec.metadata = m.metadata.clone();
+                }
+                Record::Metadata(m) if m.name == RUN_END_METADATA => {
+                    rec.run_end = m.metadata.clone();
                 }
                 Record::Message { header, data } => {
                     let topic = topics.get(&header.channel_id).ok_or_else(|| {

@@ -31,8 +31,8 @@ use crate::scene;
 use crate::worker::{Job, LogWorker};
 use crate::{
     AVOIDANCE_TOPIC, EVENT_MARKERS_TOPIC, EVENTS_TOPIC, FAULT_EVENTS_TOPIC, FAULTS_TOPIC,
-    POSES_TOPIC, RUN_METADATA, SCENE_TOPIC, SWARM_TOPIC, TF_TOPIC, log_topic, status_topic,
-    vision_topic,
+    POSES_TOPIC, RUN_END_METADATA, RUN_METADATA, SCENE_TOPIC, SWARM_TOPIC, TF_TOPIC, log_topic,
+    status_topic, vision_topic,
 };
 
 /// What the recording's metadata says about the run.
@@ -377,6 +377,19 @@ impl McapRecorder {
                 }
             })
         });
+    }
+
+    /// Writes the record that says how the run ended ([`RUN_END_METADATA`]): call it once, just
+    /// before [`finish`](Self::finish).
+    pub fn end_of_run(&mut self, entries: BTreeMap<String, String>) {
+        if let Some((w, _)) = &self.file {
+            let (w, errors) = (w.clone(), self.errors());
+            self.submit(move || {
+                if let Err(e) = w.write_metadata(RUN_END_METADATA, entries) {
+                    note_error(&errors, format!("writing the end-of-run metadata: {e}"));
+                }
+            });
+        }
     }
 
     /// Messages written so far.
