@@ -14,7 +14,9 @@ fn run_without_options_records_ten_minutes_of_ten_robots() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let text = String::from_utf8_lossy(&o.stdout);
     assert!(
-        text.contains("10 robots") && text.contains("600 of 600"),
+        text.contains("10 robots")
+            && text.contains("600 of 600")
+            && text.contains("metrics over the 9000 time points after 300 s"),
         "{text}"
     );
     let rec = dir.path().join("run.mcap");

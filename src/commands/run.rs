@@ -393,7 +393,7 @@ fn print_report(report: &RunReport, json: bool) -> Result<(), CliError> {
         (|| {
             writeln!(
                 out,
-                "run: {} robots, alpha0 {}, beta0 {}{}, {:.0} of {:.0} simulated s (seed {}){}, metrics after {:.0} s (distances in m)",
+                "run: {} robots, alpha0 {}, beta0 {}{}, {:.0} of {:.0} simulated s (seed {}){}, metrics over the {} time points after {:.0} s, mean +- standard deviation over time (distances in m)",
                 report.robots,
                 report.alpha0,
                 report.beta0,
@@ -410,6 +410,7 @@ fn print_report(report: &RunReport, json: bool) -> Result<(), CliError> {
                 } else {
                     ""
                 },
+                report.steps,
                 report.transient_s
             )?;
             write_table(&mut out, &report.summary, "robot avoidance R_o^exp (%)")?;
