@@ -3,12 +3,13 @@
 
 use std::path::{Path, PathBuf};
 
+use image::RgbImage;
 use indicatif::{ProgressBar, ProgressStyle};
 use vswarm_camera::{FrameCamera, UnwarpMaps};
-use vswarm_controller::DetectionConfig;
+use vswarm_controller::{Detection, DetectionConfig};
 use vswarm_detector::{Detector, DetectorOptions, DetectorPool};
 use vswarm_render::{Look, RobotCamera, Scene, SceneOptions};
-use vswarm_sim::RenderRig;
+use vswarm_sim::{FrameDetector, RenderRig};
 use vswarm_spec::models::{MODELS_ENV, models_dir};
 use vswarm_spec::{
     Arena, RobotCalibration, RobotModel, load_arena, load_calibration, load_robot_model,
@@ -58,6 +59,16 @@ pub fn load_detector_pool(args: &RenderArgs, model: &RobotModel) -> Result<Detec
         workers,
     )
     .map_err(|e| CliError::bad_input(e.to_string()))
+}
+
+/// The real detector as the simulation's [`FrameDetector`]: the command layer links the
+/// detector runtimes, the simulation only this interface.
+struct PoolDetector(DetectorPool);
+
+impl FrameDetector for PoolDetector {
+    fn detect_all(&self, frames: &[&RgbImage]) -> Result<Vec<Vec<Detection>>, String> {
+        self.0.detect_all(frames).map_err(|e| e.to_string())
+    }
 }
 
 /// One robot's camera files: its fitted calibration and, when the model directory has them, its
@@ -177,8 +188,8 @@ pub fn render_rig(
     seed: u64,
     with_detector: bool,
 ) -> Result<RenderRig, CliError> {
-    let detector = if with_detector {
-        Some(load_detector_pool(args, model)?)
+    let detector: Option<Box<dyn FrameDetector>> = if with_detector {
+        Some(Box::new(PoolDetector(load_detector_pool(args, model)?)))
     } else {
         None
     };

@@ -29,4 +29,4 @@ pub use rates::{Rates, RatesError};
 pub use simulation::{AvoidanceCause, RunSummary, SetupError, Simulation};
 pub use start::place_robots;
 pub use turning::IdealTurning;
-pub use vision::{RenderRig, RenderedFrame};
+pub use vision::{FrameDetector, RenderRig, RenderedFrame};

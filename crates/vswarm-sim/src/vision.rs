@@ -4,9 +4,15 @@
 use image::RgbImage;
 use rayon::prelude::*;
 use vswarm_controller::Detection;
-use vswarm_detector::DetectorPool;
 use vswarm_physics::Pose2;
 use vswarm_render::{FloorPose, Instance, Look, RobotCamera, Scene, TruthBox, render_view};
+
+/// What finds the robots in a batch of unwarped frames for `render+detector`: the real detector,
+/// built by the command layer (so that the simulation links no detector runtime).
+pub trait FrameDetector: Send + Sync {
+    /// Each frame's detections, in the frames' order.
+    fn detect_all(&self, frames: &[&RgbImage]) -> Result<Vec<Vec<Detection>>, String>;
+}
 
 /// The rendering side of a run: the scene, each robot's camera and, for `render+detector`, the
 /// detector. Built by the caller, who knows where calibrations and models live.
@@ -16,7 +22,7 @@ pub struct RenderRig {
     pub cameras: Vec<RobotCamera>,
     pub look: Look,
     /// The detector, for `render+detector`; `None` hands on the renderer's ground truth.
-    pub detector: Option<DetectorPool>,
+    pub detector: Option<Box<dyn FrameDetector>>,
 }
 
 /// One robot's rendered frame and what came of it.
@@ -51,9 +57,9 @@ impl RenderRig {
             })
             .collect();
         let detections = match &self.detector {
-            Some(pool) => {
+            Some(detector) => {
                 let frames: Vec<&RgbImage> = views.iter().map(|v| &v.unwarped).collect();
-                pool.detect_all(&frames).map_err(|e| e.to_string())?
+                detector.detect_all(&frames)?
             }
             None => views
                 .iter()
