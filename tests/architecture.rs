@@ -41,3 +41,128 @@ fn the_simulation_and_what_builds_on_it_link_no_detector() {
     // The check itself sees a detector where there is one.
     assert!(path_dependencies(&root, "vswarm-eval").contains("vswarm-detector"));
 }
+
+/// The sibling modules a file's top-level `use crate::...` and `use super::...` statements name
+/// (statements inside inline modules, such as tests, are indented and not read).
+fn imported_modules(text: &str, own_prefix: &[String]) -> BTreeSet<Vec<String>> {
+    let mut found = BTreeSet::new();
+    let mut rest = text;
+    while let Some(at) = rest.find("use ") {
+        let line_start = rest[..at].rfind('\n').map_or(0, |i| i + 1);
+        let before = &rest[line_start..at];
+        let statement_end = rest[at..].find(';').map_or(rest.len(), |i| at + i);
+        let statement: String = rest[at + 4..statement_end]
+            .chars()
+            .filter(|c| !c.is_whitespace())
+            .collect();
+        rest = &rest[statement_end.min(rest.len())..];
+        if !matches!(before, "" | "pub " | "pub(crate) ") {
+            continue;
+        }
+        let (base, path) = if let Some(path) = statement.strip_prefix("crate::") {
+            (Vec::new(), path)
+        } else if let Some(path) = statement.strip_prefix("super::") {
+            (
+                own_prefix[..own_prefix.len().saturating_sub(1)].to_vec(),
+                path,
+            )
+        } else {
+            continue;
+        };
+        let heads: Vec<&str> = match path.strip_prefix('{') {
+            Some(group) => group
+                .trim_end_matches('}')
+                .split(',')
+                .map(|item| item.split("::").next().unwrap_or(""))
+                .collect(),
+            None => vec![path.split("::").next().unwrap_or("")],
+        };
+        for head in heads {
+            if !head.is_empty() && head != "*" && head != "self" {
+                let mut module = base.clone();
+                module.push(head.to_string());
+                found.insert(module);
+            }
+        }
+    }
+    found
+}
+
+/// Each source file of the crate at `src` (but its root) as its module path, with its text.
+fn modules(src: &Path) -> Vec<(Vec<String>, String)> {
+    let mut out = Vec::new();
+    let mut dirs = vec![(src.to_path_buf(), Vec::<String>::new())];
+    while let Some((dir, prefix)) = dirs.pop() {
+        for entry in std::fs::read_dir(&dir).unwrap().flatten() {
+            let path = entry.path();
+            let name = entry.file_name().to_string_lossy().into_owned();
+            if path.is_dir() {
+                let mut p = prefix.clone();
+                p.push(name);
+                dirs.push((path, p));
+            } else if let Some(stem) = name.strip_suffix(".rs") {
+                if prefix.is_empty() && matches!(stem, "lib" | "main") || dir.ends_with("bin") {
+                    continue;
+                }
+                let mut module = prefix.clone();
+                if stem != "mod" {
+                    module.push(stem.to_string());
+                }
+                out.push((module, std::fs::read_to_string(&path).unwrap()));
+            }
+        }
+    }
+    out
+}
+
+#[test]
+fn no_two_files_of_a_crate_import_each_other() {
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    let mut sources: Vec<PathBuf> = vec![root.join("src")];
+    for entry in std::fs::read_dir(root.join("crates")).unwrap().flatten() {
+        sources.push(entry.path().join("src"));
+    }
+    let mut cycles = Vec::new();
+    for src in sources {
+        let files = modules(&src);
+        let edges: BTreeSet<(Vec<String>, Vec<String>)> = files
+            .iter()
+            .flat_map(|(module, text)| {
+                imported_modules(text, module)
+                    .into_iter()
+                    .filter(move |to| to != module)
+                    .map(move |to| (module.clone(), to))
+            })
+            .collect();
+        let krate = src
+            .parent()
+            .and_then(|p| p.file_name())
+            .map_or_else(String::new, |n| n.to_string_lossy().into_owned());
+        for (from, to) in &edges {
+            if from < to && edges.contains(&(to.clone(), from.clone())) {
+                cycles.push(format!(
+                    "{krate}: {} <-> {}",
+                    from.join("::"),
+                    to.join("::")
+                ));
+            }
+        }
+    }
+    cycles.sort();
+    // Left to break: the observer's `start` and `robots_changed` take the simulation, which calls
+    // the observer (issue 27); drop it from here when it is broken.
+    let known = ["vswarm-sim: observer <-> simulation"];
+    assert_eq!(cycles, known, "files that import each other");
+}
+
+#[test]
+fn imports_are_read_from_groups_and_super_but_not_from_inline_modules() {
+    let text = "use crate::{alpha::A, beta};\npub use super::gamma::G;\nuse std::fmt;\n\
+                mod tests {\n    use super::*;\n    use crate::delta::D;\n}\n";
+    let own = vec!["outer".to_string(), "me".to_string()];
+    let found: Vec<String> = imported_modules(text, &own)
+        .into_iter()
+        .map(|m| m.join("::"))
+        .collect();
+    assert_eq!(found, ["alpha", "beta", "outer::gamma"]);
+}

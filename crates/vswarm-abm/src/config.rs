@@ -1,12 +1,11 @@
 //! Settings of one idealised-model run, with their validation.
 
-use std::fmt;
-
 use serde::{Deserialize, Serialize};
 use vswarm_controller::VisionParams;
 
 use crate::boundary::Boundary;
 use crate::embodiment::Embodiment;
+use crate::error::ConfigError;
 
 /// The order in which agents are updated within a step.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
@@ -121,26 +120,6 @@ impl AbmConfig {
         })
     }
 }
-
-/// A setting outside its allowed range.
-#[derive(Clone, Debug, PartialEq)]
-pub struct ConfigError {
-    pub key: &'static str,
-    pub value: String,
-    pub allowed: &'static str,
-}
-
-impl fmt::Display for ConfigError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(
-            f,
-            "{} = {} is not allowed: expected {}",
-            self.key, self.value, self.allowed
-        )
-    }
-}
-
-impl std::error::Error for ConfigError {}
 
 #[cfg(test)]
 mod tests {

@@ -10,7 +10,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::config::ConfigError;
+use crate::error::ConfigError;
 
 /// Seconds a step stands for: 1 px (10 mm) at 90 motor units of 0.36 mm/s each.
 pub const ROBOT_STEP_S: f64 = 10.0 / (90.0 * 0.36);

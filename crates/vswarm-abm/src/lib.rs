@@ -7,9 +7,11 @@
 //! Lengths are in pixels and time in steps, as in the paper. The robots' timing and kinematics can
 //! be switched on one at a time ([`Embodiment`]) for the sim-to-real embodiment ladder.
 
+mod agent;
 mod boundary;
 mod config;
 mod embodiment;
+mod error;
 mod field;
 mod model;
 mod retina;
@@ -17,11 +19,13 @@ mod rounding;
 mod run;
 mod sight;
 
+pub use agent::Agent;
 pub use boundary::Boundary;
-pub use config::{AbmConfig, ConfigError, UpdateOrder};
+pub use config::{AbmConfig, UpdateOrder};
 pub use embodiment::{Embodiment, Motion, ROBOT_STEP_S, RobotKinematics, RobotTiming};
+pub use error::ConfigError;
 pub use field::BitField;
-pub use model::{Abm, Agent};
+pub use model::Abm;
 pub use retina::{Blob, Retina};
 pub use run::{metric_space, run_recorded, run_sampled, run_summary};
 pub use sight::Sight;

@@ -6,34 +6,18 @@ use std::f64::consts::TAU;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
-use serde::{Deserialize, Serialize};
 use vswarm_controller::vision::VisualTerms;
 
-use crate::config::{AbmConfig, ConfigError, UpdateOrder};
+use crate::agent::Agent;
+use crate::config::{AbmConfig, UpdateOrder};
 use crate::embodiment::{Motion, RobotTiming};
+use crate::error::ConfigError;
 use crate::field::BitField;
 use crate::retina::Retina;
 use crate::sight::Sight;
 
 /// Swarms from this size on have their agents' views worked out in parallel.
 const PARALLEL_FROM: usize = 64;
-
-/// One disc agent: position (px), heading (rad, counter-clockwise from +x, in [0, 2 pi)) and speed
-/// (px/step, may be negative).
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-pub struct Agent {
-    pub x: f64,
-    pub y: f64,
-    pub heading: f64,
-    pub speed: f64,
-}
-
-impl Agent {
-    /// The position as an array.
-    pub fn position(&self) -> [f64; 2] {
-        [self.x, self.y]
-    }
-}
 
 /// A run of the idealised model.
 ///

@@ -3,7 +3,8 @@
 use vswarm_metrics::{ClusterConfig, MetricSeries, Space, StandOffRule, SwarmSummary};
 
 use crate::boundary::Boundary;
-use crate::config::{AbmConfig, ConfigError};
+use crate::config::AbmConfig;
+use crate::error::ConfigError;
 use crate::model::Abm;
 
 /// The metric space of a run: the torus or the walled square.

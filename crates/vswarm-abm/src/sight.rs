@@ -8,9 +8,9 @@
 //! tabled distance, or of a rounding boundary of the centre, the pair takes the exact path instead,
 //! so every blob is the one the reference draws.
 
+use crate::agent::Agent;
 use crate::boundary::Boundary;
 use crate::field::BitField;
-use crate::model::Agent;
 use crate::retina::{Blob, Retina};
 
 /// Relative distance to a tabled width change within which a pair takes the exact path.

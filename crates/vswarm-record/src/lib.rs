@@ -10,6 +10,7 @@
 //! close every simulated second, so a run that is killed leaves a partial file whose complete
 //! chunks [`recover`] turns into a whole recording and [`Recording::read`] reads as it is.
 
+mod error;
 mod events;
 mod frames;
 mod live;
@@ -20,6 +21,7 @@ mod scene;
 mod worker;
 mod writer;
 
+pub use error::RecordError;
 pub use events::FaultEventMessage;
 pub use frames::{annotations_topic, calibration_topic, raw_image_topic, unwarped_image_topic};
 pub use live::LiveServer;
@@ -28,7 +30,7 @@ pub use messages::{
 };
 pub use reader::{PoseFrame, ReadError, Recording};
 pub use salvage::{Recovery, ScanEnd, recover, recover_bytes};
-pub use writer::{Compression, McapRecorder, RecordError, RecordingOptions, RunMetadata};
+pub use writer::{Compression, McapRecorder, RecordingOptions, RunMetadata};
 
 /// Topic of the robots' ground-truth transforms.
 pub const TF_TOPIC: &str = "/tf";

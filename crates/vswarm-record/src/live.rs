@@ -9,7 +9,7 @@ use foxglove::websocket::{ChannelView, Client, ServerListener};
 use foxglove::{Context, SinkId, WebSocketServer, WebSocketServerHandle};
 
 use crate::SCENE_TOPIC;
-use crate::writer::RecordError;
+use crate::error::RecordError;
 
 /// Scene subscribers not yet sent the scene.
 #[derive(Default)]

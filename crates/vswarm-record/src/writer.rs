@@ -20,6 +20,7 @@ use vswarm_sim::{
     AvoidanceCause, FrameSample, Observer, PoseSample, RobotStatus, Simulation, VisionSample,
 };
 
+use crate::error::RecordError;
 use crate::events::{self, FAULT_EVENT_SCHEMA, FaultEventMessage};
 use crate::frames;
 use crate::live::LiveServer;
@@ -84,18 +85,6 @@ impl Default for RecordingOptions {
         }
     }
 }
-
-/// A recording that could not be written.
-#[derive(Debug)]
-pub struct RecordError(pub String);
-
-impl fmt::Display for RecordError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(&self.0)
-    }
-}
-
-impl std::error::Error for RecordError {}
 
 struct RobotChannels {
     status: Arc<RawChannel>,

@@ -13,7 +13,7 @@ use vswarm_spec::load_calibration;
 
 use crate::hardware::{Actuation, Hardware};
 use crate::onboard::Onboard;
-use crate::sim_link::SimLink;
+use crate::sim_link::{Fault, SimLink};
 
 /// Which hardware the program drives.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
@@ -22,20 +22,6 @@ pub enum Backend {
     Sim,
     /// The real Thymio (Aseba over D-Bus) and the Pi camera; needs the `thymio` feature.
     Thymio,
-}
-
-/// A misbehaviour to show on purpose, for the twin's fault tests.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum Fault {
-    /// Abort the process at this simulated time.
-    CrashAt(f64),
-    /// Stop answering at this simulated time.
-    HangAt(f64),
-    /// Send bytes that are no message at this simulated time.
-    GarbageAt(f64),
-    /// Open a second connection to the twin at this simulated time, saying hello again under
-    /// the same id, while going on answering on the first.
-    ReconnectAt(f64),
 }
 
 fn parse_fault(text: &str) -> Result<Fault, String> {

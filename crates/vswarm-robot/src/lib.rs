@@ -15,9 +15,9 @@ mod sim_link;
 mod thymio;
 
 pub use camera_stream::{i420_frame_bytes, i420_to_rgb, read_i420_frame};
-pub use config::{Backend, Fault, RobotArgs, run_robot};
+pub use config::{Backend, RobotArgs, run_robot};
 pub use hardware::{Actuation, CameraFrame, Hardware, HardwareError, Sensed};
 pub use onboard::Onboard;
-pub use sim_link::SimLink;
+pub use sim_link::{Fault, SimLink};
 #[cfg(feature = "thymio")]
 pub use thymio::{AsebaLink, PiCamera, ThymioHardware};

@@ -9,8 +9,21 @@ use vswarm_protocol::{
     CameraInput, PROTOCOL_VERSION, Reply, RobotMessage, TwinMessage, read_message, write_message,
 };
 
-use crate::config::Fault;
 use crate::hardware::{Actuation, CameraFrame, Hardware, HardwareError, Sensed};
+
+/// A misbehaviour to show on purpose, for the twin's fault tests.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Fault {
+    /// Abort the process at this simulated time.
+    CrashAt(f64),
+    /// Stop answering at this simulated time.
+    HangAt(f64),
+    /// Send bytes that are no message at this simulated time.
+    GarbageAt(f64),
+    /// Open a second connection to the twin at this simulated time, saying hello again under
+    /// the same id, while going on answering on the first.
+    ReconnectAt(f64),
+}
 
 /// A connection to the twin that has passed the handshake.
 pub struct SimLink {

@@ -9,7 +9,7 @@ use vswarm_controller::Detection;
 use vswarm_render::iou;
 use vswarm_spec::{FalsePositiveCause, FittedPerception};
 
-use crate::oracle::OracleBox;
+use crate::truth_box::OracleBox;
 
 /// Draws of the offsets before a found box falls back to its true box: the fit only saw found
 /// boxes overlapping their robot by the IoU threshold, so draws below it are redrawn.

@@ -18,15 +18,17 @@ mod oracle;
 mod rates;
 mod simulation;
 mod start;
+mod truth_box;
 mod turning;
 mod vision;
 
 pub use brains::{BrainInput, BrainOutput, Delivery, RemoteBrains};
 pub use config::{SimConfig, StartConfig, VisionSource};
 pub use observer::{FrameSample, NoObserver, Observer, PoseSample, RobotStatus, VisionSample};
-pub use oracle::{Oracle, OracleBox, Scene};
+pub use oracle::{Oracle, Scene};
 pub use rates::{Rates, RatesError};
 pub use simulation::{AvoidanceCause, RunSummary, SetupError, Simulation};
 pub use start::place_robots;
+pub use truth_box::OracleBox;
 pub use turning::IdealTurning;
 pub use vision::{FrameDetector, RenderRig, RenderedFrame};

@@ -13,23 +13,7 @@ use vswarm_spec::{
 };
 
 use crate::fitted::draw_fitted;
-
-/// A ground-truth box of one robot as seen from another, in pixels of the unwarped frame.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct OracleBox {
-    pub robot: usize,
-    pub xmin: f64,
-    pub ymin: f64,
-    pub xmax: f64,
-    pub ymax: f64,
-    /// Distance from the camera to the robot's axle, m.
-    pub distance_m: f64,
-    /// Whether the robot's box touches the frame's edge.
-    pub truncated: bool,
-    /// Share of the robot's columns in the frame that this box shows (nearer robots hide the
-    /// rest).
-    pub visible_fraction: f64,
-}
+use crate::truth_box::OracleBox;
 
 /// A viewer's camera pose with its trigonometry worked out once for all the robots it looks at.
 #[derive(Clone, Copy, Debug)]
