@@ -2,7 +2,6 @@
 
 use std::io::Write;
 
-use indicatif::{ProgressBar, ProgressStyle};
 use serde::Serialize;
 use vswarm_abm::{
     Abm, AbmConfig, Boundary, Embodiment, RobotKinematics, RobotTiming, UpdateOrder, run_sampled,
@@ -10,6 +9,7 @@ use vswarm_abm::{
 use vswarm_metrics::{ClusterConfig, Dissimilarity, DistanceScale, SwarmSummary, WardInput};
 use vswarm_output::AtomicFile;
 
+use super::progress::progress_bar;
 use super::summary_table::write_table;
 use super::vision_params::{vision_params, write_json};
 use crate::cli::{AbmArgs, BoundaryArg, ClusterDistanceArg, ClusterInputArg, UpdateOrderArg};
@@ -70,7 +70,7 @@ pub fn run(args: &AbmArgs) -> Result<(), CliError> {
         write_csv_header(w)?;
     }
 
-    let progress = progress_bar(args.steps);
+    let progress = progress_bar(args.steps, "{pos}/{len} steps {per_sec} eta {eta}");
     let mut csv_result = Ok(());
     let series = run_sampled(&config, args.steps, every, cluster, |step, abm| {
         if let (Some(w), Ok(())) = (csv.as_mut(), &csv_result) {
@@ -143,16 +143,6 @@ fn config_from_args(args: &AbmArgs) -> Result<AbmConfig, CliError> {
         CliError::bad_input(format!("{flag} {}: expected {}", e.value, e.allowed))
     })?;
     Ok(config)
-}
-
-fn progress_bar(steps: u64) -> ProgressBar {
-    let bar = ProgressBar::new(steps);
-    if let Ok(style) =
-        ProgressStyle::with_template("{bar:40} {pos}/{len} steps {per_sec} eta {eta}")
-    {
-        bar.set_style(style);
-    }
-    bar
 }
 
 fn write_csv_header(w: &mut csv::Writer<AtomicFile>) -> Result<(), CliError> {

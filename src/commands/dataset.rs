@@ -3,15 +3,14 @@
 
 use std::io::Write;
 use std::path::Path;
-use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
 
-use indicatif::{ProgressBar, ProgressStyle};
+use indicatif::ProgressBar;
 use vswarm_dataset::eval::eval_dataset;
 use vswarm_dataset::{DatasetCamera, DatasetSpec, End, Progress, Split, Target, generate};
 use vswarm_spec::{load_arena, load_robot_model};
 
 use super::outputs::lock_output;
+use super::progress::{progress_bar, stop_on_signals};
 use super::project_files::resolve;
 use super::render_rig::{load_detector_pool, robot_camera_files, robot_cameras};
 use super::vision_params::write_json;
@@ -40,13 +39,10 @@ fn bar(hidden: bool, what: &str) -> Bar {
     if hidden {
         return Bar(None);
     }
-    let bar = ProgressBar::new(0);
-    if let Ok(style) = ProgressStyle::with_template(&format!(
-        "{{bar:40}} {{pos}}/{{len}} {what}, {{elapsed}} elapsed, eta {{eta}}"
-    )) {
-        bar.set_style(style);
-    }
-    Bar(Some(bar))
+    Bar(Some(progress_bar(
+        0,
+        &format!("{{pos}}/{{len}} {what}, {{elapsed}} elapsed, eta {{eta}}"),
+    )))
 }
 
 /// Whether `dir` exists and holds anything.
@@ -122,11 +118,7 @@ pub fn run(args: &DatasetArgs) -> Result<(), CliError> {
         }
     }
 
-    let stop = Arc::new(AtomicBool::new(false));
-    {
-        let stop = stop.clone();
-        let _ = ctrlc::set_handler(move || stop.store(true, Ordering::SeqCst));
-    }
+    let stop = stop_on_signals();
     let progress = bar(args.no_progress, "frames");
     let started = std::time::Instant::now();
     let target = Target {

@@ -9,6 +9,7 @@ mod detector_agreement;
 mod fault_report;
 mod fit_detector;
 mod outputs;
+mod progress;
 mod project_files;
 mod recover;
 mod render_rig;

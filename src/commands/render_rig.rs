@@ -4,7 +4,7 @@
 use std::path::{Path, PathBuf};
 
 use image::RgbImage;
-use indicatif::{ProgressBar, ProgressStyle};
+use indicatif::ProgressBar;
 use vswarm_camera::{FrameCamera, UnwarpMaps};
 use vswarm_controller::{Detection, DetectionConfig};
 use vswarm_detector::{Detector, DetectorOptions, DetectorPool};
@@ -15,6 +15,7 @@ use vswarm_spec::{
     Arena, RobotCalibration, RobotModel, load_arena, load_calibration, load_robot_model,
 };
 
+use super::progress::progress_bar;
 use super::project_files::resolve;
 use crate::cli::{MeasureFiles, RenderArgs};
 use crate::error::CliError;
@@ -232,11 +233,5 @@ pub fn measure_setup(
 
 /// A progress bar over `len` items called `unit`.
 pub fn measure_progress(len: u64, unit: &str) -> ProgressBar {
-    let progress = ProgressBar::new(len);
-    if let Ok(style) =
-        ProgressStyle::with_template(&format!("{{bar:40}} {{pos}}/{{len}} {unit}, eta {{eta}}"))
-    {
-        progress.set_style(style);
-    }
-    progress
+    progress_bar(len, &format!("{{pos}}/{{len}} {unit}, eta {{eta}}"))
 }

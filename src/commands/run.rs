@@ -2,10 +2,8 @@
 
 use std::collections::BTreeMap;
 use std::io::Write;
-use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::Ordering;
 
-use indicatif::{ProgressBar, ProgressStyle};
 use serde::Serialize;
 use vswarm_controller::VisionParams;
 use vswarm_metrics::SwarmSummary;
@@ -16,6 +14,7 @@ use vswarm_sim::{
 use vswarm_spec::{Perception, load_arena, load_robot_model, load_scenario};
 
 use super::fault_report::{FaultsJson, write_faults};
+use super::progress::{progress_bar, stop_on_signals};
 use super::project_files::resolve;
 use super::render_rig::{detector_options, render_rig};
 use super::summary_table::write_table;
@@ -216,16 +215,8 @@ pub fn run_with(
         _ => None,
     };
 
-    let stop = Arc::new(AtomicBool::new(false));
-    {
-        let stop = stop.clone();
-        // A second handler cannot be installed (tests run one command per process); ignore that.
-        let _ = ctrlc::set_handler(move || stop.store(true, Ordering::SeqCst));
-    }
-    let progress = ProgressBar::new(1000);
-    if let Ok(style) = ProgressStyle::with_template("{bar:40} {percent}% simulated, eta {eta}") {
-        progress.set_style(style);
-    }
+    let stop = stop_on_signals();
+    let progress = progress_bar(1000, "{percent}% simulated, eta {eta}");
     let mut ticks = 0u64;
     let started = std::time::Instant::now();
     let observer: &mut dyn Observer = match recorder.as_mut() {

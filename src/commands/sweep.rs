@@ -2,10 +2,9 @@
 //! or as a Slurm job array, their tables, plots and the beta0 report.
 
 use std::path::{Path, PathBuf};
-use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::AtomicBool;
 
-use indicatif::{ProgressBar, ProgressStyle};
+use indicatif::ProgressBar;
 use vswarm_sim::{SimConfig, Simulation, VisionSource};
 use vswarm_spec::{Arena, RobotModel, load_arena, load_robot_model};
 use vswarm_study::adaptive;
@@ -16,6 +15,7 @@ use vswarm_study::{
 };
 
 use super::outputs::lock_output;
+use super::progress::{progress_bar, stop_on_signals};
 use super::project_files::resolve;
 use super::render_rig::render_rig;
 use crate::cli::{
@@ -87,24 +87,14 @@ impl SweepProgress for Bar {
     }
 }
 
-fn progress_bar(hidden: bool) -> Bar {
+fn runs_bar(hidden: bool) -> Bar {
     if hidden {
         return Bar(None);
     }
-    let bar = ProgressBar::new(0);
-    if let Ok(style) =
-        ProgressStyle::with_template("{bar:40} {pos}/{len} runs, {elapsed} elapsed, eta {eta}")
-    {
-        bar.set_style(style);
-    }
-    Bar(Some(bar))
-}
-
-fn stop_on_ctrl_c() -> Arc<AtomicBool> {
-    let stop = Arc::new(AtomicBool::new(false));
-    let flag = stop.clone();
-    let _ = ctrlc::set_handler(move || flag.store(true, Ordering::SeqCst));
-    stop
+    Bar(Some(progress_bar(
+        0,
+        "{pos}/{len} runs, {elapsed} elapsed, eta {eta}",
+    )))
 }
 
 pub fn run(args: &SweepArgs) -> Result<(), CliError> {
@@ -194,8 +184,8 @@ pub fn run(args: &SweepArgs) -> Result<(), CliError> {
         }
     };
 
-    let stop = stop_on_ctrl_c();
-    let bar = progress_bar(args.no_progress);
+    let stop = stop_on_signals();
+    let bar = runs_bar(args.no_progress);
     let options = SweepOptions {
         threads: args.threads.map(|t| t as usize),
     };
