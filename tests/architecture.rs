@@ -148,11 +148,11 @@ fn no_two_files_of_a_crate_import_each_other() {
             }
         }
     }
-    cycles.sort();
-    // Left to break: the observer's `start` and `robots_changed` take the simulation, which calls
-    // the observer (issue 27); drop it from here when it is broken.
-    let known = ["vswarm-sim: observer <-> simulation"];
-    assert_eq!(cycles, known, "files that import each other");
+    assert!(
+        cycles.is_empty(),
+        "files that import each other:\n{}",
+        cycles.join("\n")
+    );
 }
 
 #[test]

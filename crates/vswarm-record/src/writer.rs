@@ -17,7 +17,7 @@ use vswarm_controller::PixelBox;
 use vswarm_faults::{FaultEvent, precision};
 use vswarm_output::PartialFile;
 use vswarm_sim::{
-    AvoidanceCause, FrameSample, Observer, PoseSample, RobotStatus, Simulation, VisionSample,
+    AvoidanceCause, FrameSample, Observer, PoseSample, RobotStatus, RunView, VisionSample,
 };
 
 use crate::error::RecordError;
@@ -509,11 +509,11 @@ fn cause_name(cause: AvoidanceCause) -> &'static str {
 }
 
 impl Observer for McapRecorder {
-    fn start(&mut self, sim: &Simulation) {
+    fn start(&mut self, run: &RunView) {
         let mut entries = self.metadata.entries.clone();
         entries.insert("program_version".into(), env!("CARGO_PKG_VERSION").into());
-        entries.insert("seed".into(), sim.config().seed.to_string());
-        match serde_json::to_string(sim.config()) {
+        entries.insert("seed".into(), run.config.seed.to_string());
+        match serde_json::to_string(run.config) {
             Ok(c) => {
                 entries.insert("sim_config".into(), c);
             }
@@ -522,8 +522,8 @@ impl Observer for McapRecorder {
                     .get_or_insert(format!("encoding the config: {e}"));
             }
         }
-        entries.insert("arena".into(), sim.arena().name.clone());
-        entries.insert("robot_model".into(), sim.model().name.clone());
+        entries.insert("arena".into(), run.arena.name.clone());
+        entries.insert("robot_model".into(), run.model.name.clone());
         if let Some((w, _)) = &self.file {
             let (w, errors) = (w.clone(), self.errors());
             self.submit(move || {
@@ -532,20 +532,20 @@ impl Observer for McapRecorder {
                 }
             });
         }
-        let camera = &sim.model().camera;
+        let camera = &run.model.camera;
         self.frame_size = (camera.width_px as f64, camera.height_px as f64);
-        let ids: Vec<usize> = sim.poses().iter().map(|(id, _)| *id).collect();
+        let ids: Vec<usize> = run.robots.iter().map(|(id, _)| *id).collect();
         for &id in &ids {
             self.robot(id);
         }
-        let update = scene::scene(sim.arena(), sim.model(), &ids, 0);
+        let update = scene::scene(run.arena, run.model, &ids, 0);
         if self.live.is_some() {
             self.live_scene = Some(update.clone());
         }
         let scene = self.scene.clone();
         self.log(&scene, 0, update);
         let events = self.events.clone();
-        self.log(&events, 0, events::monitor_line(&sim.config().faults));
+        self.log(&events, 0, events::monitor_line(&run.config.faults));
         let markers = self.event_markers.clone();
         self.log(&markers, 0, SceneUpdate::default());
         self.scene_robots = ids;
@@ -616,8 +616,8 @@ impl Observer for McapRecorder {
         self.log_json(&channel, time, FaultEventMessage::of(event));
     }
 
-    fn robots_changed(&mut self, sim: &Simulation) {
-        let ids: Vec<usize> = sim.poses().iter().map(|(id, _)| *id).collect();
+    fn robots_changed(&mut self, run: &RunView) {
+        let ids: Vec<usize> = run.robots.iter().map(|(id, _)| *id).collect();
         for &id in &ids {
             self.robot(id);
         }
@@ -627,12 +627,12 @@ impl Observer for McapRecorder {
             .copied()
             .filter(|id| !ids.contains(id))
             .collect();
-        let t = nanos(sim.time());
-        let update = scene::scene_change(sim.arena(), sim.model(), &ids, &gone, t);
+        let t = nanos(run.time);
+        let update = scene::scene_change(run.arena, run.model, &ids, &gone, t);
         let scene = self.scene.clone();
         self.log(&scene, t, update);
         if self.live.is_some() {
-            self.live_scene = Some(scene::scene(sim.arena(), sim.model(), &ids, t));
+            self.live_scene = Some(scene::scene(run.arena, run.model, &ids, t));
         }
         self.scene_robots = ids;
     }

@@ -4,7 +4,7 @@ use std::path::PathBuf;
 
 use vswarm_physics::Pose2;
 use vswarm_record::{McapRecorder, Recording, RunMetadata};
-use vswarm_sim::{Observer, PoseSample, RobotStatus, SimConfig, Simulation, VisionSample};
+use vswarm_sim::{Observer, PoseSample, RobotStatus, RunView, SimConfig, Simulation, VisionSample};
 use vswarm_spec::{load_arena, load_robot_model};
 
 /// Forwards everything to the recorder and keeps a copy.
@@ -16,8 +16,8 @@ struct Tee {
 }
 
 impl Observer for Tee {
-    fn start(&mut self, sim: &Simulation) {
-        self.recorder.start(sim);
+    fn start(&mut self, run: &RunView) {
+        self.recorder.start(run);
     }
     fn poses(&mut self, s: &PoseSample) {
         self.poses.push((s.time, s.robots.to_vec()));

@@ -24,10 +24,13 @@ mod vision;
 
 pub use brains::{BrainInput, BrainOutput, Delivery, RemoteBrains};
 pub use config::{SimConfig, StartConfig, VisionSource};
-pub use observer::{FrameSample, NoObserver, Observer, PoseSample, RobotStatus, VisionSample};
+pub use observer::{
+    AvoidanceCause, FrameSample, NoObserver, Observer, PoseSample, RobotStatus, RunView,
+    VisionSample,
+};
 pub use oracle::{Oracle, Scene};
 pub use rates::{Rates, RatesError};
-pub use simulation::{AvoidanceCause, RunSummary, SetupError, Simulation};
+pub use simulation::{RunSummary, SetupError, Simulation};
 pub use start::place_robots;
 pub use truth_box::OracleBox;
 pub use turning::IdealTurning;

@@ -4,8 +4,31 @@ use vswarm_controller::{Detection, Mode, Prox, motors::MotorTargets};
 use vswarm_faults::{FaultEvent, StatusSample, precision};
 use vswarm_physics::{Pose2, Touching, WheelState};
 
-use crate::simulation::{AvoidanceCause, Simulation};
+use serde::{Deserialize, Serialize};
+use vswarm_spec::{Arena, RobotModel};
+
+use crate::config::SimConfig;
 use crate::vision::RenderedFrame;
+
+/// What made a robot start avoiding.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum AvoidanceCause {
+    Robot,
+    Wall,
+}
+
+/// What an observer is shown of the run at its start and when robots enter or leave.
+#[derive(Clone, Copy, Debug)]
+pub struct RunView<'a> {
+    pub config: &'a SimConfig,
+    pub arena: &'a Arena,
+    pub model: &'a RobotModel,
+    /// (robot id, pose) of each robot present.
+    pub robots: &'a [(usize, Pose2)],
+    /// Simulated time, s.
+    pub time: f64,
+}
 
 /// Ground-truth poses of every robot in the arena at one instant (the twin's motion capture).
 #[derive(Clone, Copy, Debug)]
@@ -89,7 +112,7 @@ pub struct FrameSample<'a> {
 /// Receives a run's samples; every method has a do-nothing default.
 pub trait Observer {
     /// Called once before the first step.
-    fn start(&mut self, _sim: &Simulation) {}
+    fn start(&mut self, _run: &RunView) {}
     /// Called at the recording rate.
     fn poses(&mut self, _sample: &PoseSample) {}
     /// Called at the status rate for each robot (at a subset of the pose samples' times).
@@ -100,8 +123,8 @@ pub trait Observer {
     fn vision(&mut self, _sample: &VisionSample) {}
     /// Called at each camera frame of a rendered vision source, for each robot.
     fn frame(&mut self, _sample: &FrameSample) {}
-    /// Robots entered or left the arena (scenario events); `sim` holds the new set.
-    fn robots_changed(&mut self, _sim: &Simulation) {}
+    /// Robots entered or left the arena (scenario events); `run` holds the new set.
+    fn robots_changed(&mut self, _run: &RunView) {}
     /// Robot `robot`'s brain stopped answering at `time` (software in the loop), and why.
     fn fault(&mut self, _robot: usize, _time: f64, _reason: &str) {}
     /// A log line robot `robot`'s brain wrote (software in the loop).

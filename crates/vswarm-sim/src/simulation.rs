@@ -23,7 +23,7 @@ use vswarm_spec::{Arena, RobotModel, Scenario, ScenarioEvent};
 use crate::brains::{BrainInput, BrainOutput, Delivery, RemoteBrains};
 use crate::config::{SimConfig, VisionSource};
 use crate::observer::FrameSample;
-use crate::observer::{Observer, PoseSample, RobotStatus, VisionSample};
+use crate::observer::{AvoidanceCause, Observer, PoseSample, RobotStatus, RunView, VisionSample};
 use crate::oracle::Oracle;
 use crate::rates::Rates;
 use crate::start::place_robots;
@@ -32,14 +32,6 @@ use crate::vision::RenderRig;
 
 /// Random stream of the start placement and calibration spread; robots use their id's stream.
 const SETUP_STREAM: u64 = u64::MAX;
-
-/// What made a robot start avoiding.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum AvoidanceCause {
-    Robot,
-    Wall,
-}
 
 /// A run that cannot be set up, with the reason.
 #[derive(Clone, Debug, PartialEq)]
@@ -378,7 +370,8 @@ impl Simulation {
             }
         }
         if changed {
-            observer.robots_changed(self);
+            let robots = self.poses();
+            observer.robots_changed(&self.view(&robots));
         }
     }
 
@@ -418,6 +411,17 @@ impl Simulation {
     /// Why robot `id`'s brain stopped answering, if it did.
     pub fn dead_reason(&self, id: usize) -> Option<&str> {
         self.robots.get(id)?.as_ref()?.dead.as_deref()
+    }
+
+    /// What an observer is shown of the run now, `robots` being [`poses`](Self::poses).
+    fn view<'a>(&'a self, robots: &'a [(usize, Pose2)]) -> RunView<'a> {
+        RunView {
+            config: &self.config,
+            arena: &self.arena,
+            model: &self.model,
+            robots,
+            time: self.time(),
+        }
     }
 
     pub fn config(&self) -> &SimConfig {
@@ -482,7 +486,8 @@ impl Simulation {
     /// Runs to the end (or until `stop` answers true, checked every controller tick).
     pub fn run(&mut self, observer: &mut dyn Observer, mut stop: impl FnMut(&Self) -> bool) {
         if self.substep == 0 {
-            observer.start(self);
+            let robots = self.poses();
+            observer.start(&self.view(&robots));
         }
         while !self.finished() && self.failure.is_none() && !stop(self) {
             self.control_step(observer);
