@@ -75,11 +75,11 @@ pub fn run(args: &ViewArgs) -> Result<(), CliError> {
     let raw_path = args.out_dir.join("raw.png");
     let unwarped_path = args.out_dir.join("unwarped.png");
     for (image, path) in [(&view.raw, &raw_path), (&annotated, &unwarped_path)] {
-        let tmp = path.with_extension("png.partial");
+        let mut png = std::io::Cursor::new(Vec::new());
         image
-            .save_with_format(&tmp, image::ImageFormat::Png)
-            .and_then(|()| std::fs::rename(&tmp, path).map_err(image::ImageError::IoError))
+            .write_to(&mut png, image::ImageFormat::Png)
             .map_err(|e| CliError::failed(format!("{}: {e}", path.display())))?;
+        vswarm_output::write_atomically(path, png.get_ref()).map_err(CliError::failed)?;
     }
     println!("{} and {}", raw_path.display(), unwarped_path.display());
     for b in &view.boxes {
