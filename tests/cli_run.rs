@@ -7,6 +7,16 @@ use common::{assert_refused, json, vswarm};
 use std::path::Path;
 use std::process::Command;
 
+/// The summary's metrics, as `run`, `analyze` and `abm` print them in JSON.
+const METRICS: [&str; 6] = [
+    "polarization",
+    "mean_distance",
+    "overlap_percent",
+    "circularity",
+    "largest_cluster",
+    "stand_off_percent",
+];
+
 #[test]
 fn run_without_options_records_ten_minutes_of_ten_robots() {
     let dir = tempfile::tempdir().unwrap();
@@ -29,14 +39,7 @@ fn run_without_options_records_ten_minutes_of_ten_robots() {
         dir.path(),
     ));
     assert_eq!(all["steps"], 18000);
-    for key in [
-        "polarization",
-        "mean_distance",
-        "overlap_percent",
-        "circularity",
-        "largest_cluster",
-        "stand_off_percent",
-    ] {
+    for key in METRICS {
         assert!(v[key]["mean"].is_f64(), "{key}: {v}");
     }
 }
@@ -129,14 +132,7 @@ fn analyze_prints_what_the_run_printed() {
         let analyzed = json(&vswarm(&["analyze", "run.mcap", "--json"], dir.path()));
         assert_eq!(analyzed["steps"], run["steps"], "{transient:?}");
         assert_eq!(analyzed["transient_s"], run["transient_s"], "{transient:?}");
-        for key in [
-            "polarization",
-            "mean_distance",
-            "overlap_percent",
-            "circularity",
-            "largest_cluster",
-            "stand_off_percent",
-        ] {
+        for key in METRICS {
             assert_eq!(analyzed[key], run[key], "{key}, transient {transient:?}");
         }
     }
