@@ -27,6 +27,10 @@ pub enum Command {
     /// Rewrite what a killed run's recording (PATH.partial) holds, up to its last complete
     /// chunk, as a whole MCAP file with its summary and statistics.
     Recover(RecoverArgs),
+    /// Write a recording's samples as tables (CSV or Parquet) for pandas, polars or R: poses and
+    /// velocities, status (modes, avoidance causes, IR, motor targets, v/dv/dpsi), camera cycles
+    /// and detections, one row per robot per sample, with the run's metadata as run.json.
+    Export(crate::commands::export::ExportArgs),
     /// Fit each robot's camera models (Kannala-Brandt lens, cylindrical unwarped frame) to its
     /// onboard unwarp maps and write them to robot_models/calibration/.
     Calibrate(CalibrateArgs),

@@ -5,7 +5,7 @@
 
 mod common;
 
-use common::{assert_ok, kill_once_written, vswarm};
+use common::{assert_ok, kill_once_written, python_with, vswarm};
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -26,22 +26,6 @@ fn make(dir: &Path, spec: &str, out: &str, extra: &[&str]) -> PathBuf {
     args.extend(extra);
     assert_ok(&vswarm(&args, dir));
     dir.join(out)
-}
-
-/// Python with the independent readers, or `None` (a failure under CI).
-fn python_with(modules: &str) -> Option<()> {
-    let probe = Command::new("python3")
-        .args(["-c", &format!("import {modules}")])
-        .output();
-    if probe.is_ok_and(|o| o.status.success()) {
-        return Some(());
-    }
-    assert!(
-        std::env::var("CI").as_deref() != Ok("true"),
-        "CI must have the Python packages {modules} (.ci/run installs them)"
-    );
-    eprintln!("skipped: Python packages {modules} are not installed");
-    None
 }
 
 fn python(script: &str, dir: &Path) -> Value {

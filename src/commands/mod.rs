@@ -6,6 +6,7 @@ mod calibrate;
 mod conformance;
 mod dataset;
 mod detector_agreement;
+pub mod export;
 mod fault_report;
 mod fit_detector;
 mod outputs;
@@ -31,6 +32,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Command::Run(args) => run::run(&args),
         Command::Analyze(args) => analyze::run(&args),
         Command::Recover(args) => recover::run(&args),
+        Command::Export(args) => export::run(&args),
         Command::Calibrate(args) => calibrate::run(&args),
         Command::VisionEval(args) => vision_eval::run(&args),
         Command::DetectorAgreement(args) => detector_agreement::run(&args),

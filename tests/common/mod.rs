@@ -151,3 +151,20 @@ pub fn lock_table_lists(pid: u32) -> bool {
         .lines()
         .any(|l| l.split_whitespace().nth(4) == Some(pid.to_string().as_str()))
 }
+
+/// Python with the independent readers `modules` (comma-separated), or `None` with a skip
+/// message; under CI (`CI=true`) their absence is a failure.
+pub fn python_with(modules: &str) -> Option<()> {
+    let probe = Command::new("python3")
+        .args(["-c", &format!("import {modules}")])
+        .output();
+    if probe.is_ok_and(|o| o.status.success()) {
+        return Some(());
+    }
+    assert!(
+        std::env::var("CI").as_deref() != Ok("true"),
+        "CI must have the Python packages {modules} (.ci/run installs them)"
+    );
+    eprintln!("skipped: Python packages {modules} are not installed");
+    None
+}

@@ -3,6 +3,7 @@
 //! - [`AtomicFile`]: a file that appears only when complete (a table, a report, a label file).
 //! - [`PartialFile`]: a long recording, written in the open as `OUT.partial` so that a killed run
 //!   leaves what it wrote where its user can see and recover it, renamed to `OUT` when complete.
+//! - [`Table`]: named columns written whole as CSV or Parquet.
 //! - [`OutputLock`]: one writer per output directory; a second is refused, naming the holder, and a
 //!   lock left by a process that is gone is taken over.
 //!
@@ -13,10 +14,12 @@ mod atomic;
 mod holder;
 mod lock;
 mod partial;
+mod table;
 
 pub use atomic::{AtomicFile, refuse_existing, write_atomically};
 pub use lock::OutputLock;
 pub use partial::{PartialFile, partial_path};
+pub use table::{Column, Table, read_csv};
 
 /// Mode asked for at creation; the kernel takes the umask off.
 #[cfg(unix)]

@@ -9,6 +9,7 @@
 //! A recording is written as `OUT.partial` and renamed to `OUT` when the run ends. Its chunks
 //! close every simulated second, so a run that is killed leaves a partial file whose complete
 //! chunks [`recover`] turns into a whole recording and [`Recording::read`] reads as it is.
+//! [`tables`] flattens a recording into per-sample tables for export.
 
 mod error;
 mod events;
@@ -18,6 +19,7 @@ mod messages;
 mod reader;
 mod salvage;
 mod scene;
+mod tables;
 mod worker;
 mod writer;
 
@@ -30,6 +32,7 @@ pub use messages::{
 };
 pub use reader::{PoseFrame, ReadError, Recording};
 pub use salvage::{Recovery, ScanEnd, recover, recover_bytes};
+pub use tables::{TABLE_NAMES, tables};
 pub use writer::{Compression, McapRecorder, RecordingOptions, RunMetadata};
 
 /// Topic of the robots' ground-truth transforms.
