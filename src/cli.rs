@@ -4,6 +4,7 @@ use std::path::PathBuf;
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use vswarm_detector::DetectorArgs;
+use vswarm_spec::{Range, parse_whole_number, parse_whole_number_between};
 
 /// A physics-based digital twin of a purely vision-based swarm of Thymio II robots, with the
 /// idealised agent-based model of the paper beside it.
@@ -110,7 +111,7 @@ pub struct DatasetArgs {
     pub force: bool,
 
     /// Worker threads [default: one per core].
-    #[arg(long, value_parser = parse_count)]
+    #[arg(long, value_parser = parse_count, allow_hyphen_values = true)]
     pub threads: Option<u64>,
 
     /// No progress bar.
@@ -181,7 +182,7 @@ pub struct SweepArgs {
     pub out: Option<PathBuf>,
 
     /// Worker threads [default: one per core].
-    #[arg(long, value_parser = parse_count)]
+    #[arg(long, value_parser = parse_count, allow_hyphen_values = true)]
     pub threads: Option<u64>,
 
     /// Discard runs already stored in the output directory and start over.
@@ -191,12 +192,13 @@ pub struct SweepArgs {
     /// Add repetitions in batches (the study's `repetitions` each) until the 95 % interval of
     /// the fitted P optimum of the one swept parameter is narrower than WIDTH, or
     /// --max-repetitions is reached.
-    #[arg(long, value_name = "WIDTH", value_parser = parse_positive, conflicts_with_all = ["emit_slurm", "shard", "run"])]
+    #[arg(long, value_name = "WIDTH", value_parser = parse_positive, allow_hyphen_values = true,
+          conflicts_with_all = ["emit_slurm", "shard", "run"])]
     pub target_ci: Option<f64>,
 
     /// The most repetitions --target-ci may add up to; with --emit-slurm, the repetitions of
     /// the emitted array.
-    #[arg(long, value_name = "N", value_parser = parse_count)]
+    #[arg(long, value_name = "N", value_parser = parse_count, allow_hyphen_values = true)]
     pub max_repetitions: Option<u64>,
 
     /// Write a Slurm job array (sweep.sbatch, shards.tsv, manifest.json) into DIR instead of
@@ -205,11 +207,11 @@ pub struct SweepArgs {
     pub emit_slurm: Option<PathBuf>,
 
     /// Array tasks of the emitted job (at most one per run).
-    #[arg(long, default_value = "16", value_parser = parse_count)]
+    #[arg(long, default_value = "16", value_parser = parse_count, allow_hyphen_values = true)]
     pub shards: u64,
 
     /// Run only this shard of an emitted study (what each array task does).
-    #[arg(long, requires = "shard_dir")]
+    #[arg(long, requires = "shard_dir", value_parser = parse_whole, allow_hyphen_values = true)]
     pub shard: Option<u64>,
 
     /// The directory written by --emit-slurm, for --shard.
@@ -337,15 +339,15 @@ fn parse_labelled_dir(text: &str) -> Result<(String, PathBuf), String> {
 #[derive(Debug, Args)]
 pub struct ViewArgs {
     /// Seed of the scene.
-    #[arg(long, default_value = "0")]
+    #[arg(long, default_value = "0", value_parser = parse_whole, allow_hyphen_values = true)]
     pub seed: u64,
 
     /// Other robots placed mostly in view.
-    #[arg(long, default_value = "5", value_parser = parse_count, allow_negative_numbers = true)]
+    #[arg(long, default_value = "5", value_parser = parse_count, allow_hyphen_values = true)]
     pub robots: u64,
 
     /// Which real robot's camera looks (0-based, modulo the calibrations).
-    #[arg(long, default_value = "0")]
+    #[arg(long, default_value = "0", value_parser = parse_whole, allow_hyphen_values = true)]
     pub camera_robot: u64,
 
     /// Directory receiving raw.png and unwarped.png.
@@ -383,11 +385,11 @@ pub struct MeasureFiles {
 #[derive(Debug, Args)]
 pub struct VisionEvalArgs {
     /// Number of random scenes (one frame each), at least 1.
-    #[arg(long, default_value = "200", value_parser = parse_count, allow_negative_numbers = true)]
+    #[arg(long, default_value = "200", value_parser = parse_count, allow_hyphen_values = true)]
     pub scenes: u64,
 
     /// Seed of the scenes, the room's layout and the sensor noise.
-    #[arg(long, default_value = "0")]
+    #[arg(long, default_value = "0", value_parser = parse_whole, allow_hyphen_values = true)]
     pub seed: u64,
 
     #[command(flatten)]
@@ -404,11 +406,11 @@ pub struct VisionEvalArgs {
 #[derive(Debug, Args)]
 pub struct FitDetectorArgs {
     /// Number of random scenes (one frame each), at least 1.
-    #[arg(long, default_value = "5000", value_parser = parse_count, allow_negative_numbers = true)]
+    #[arg(long, default_value = "5000", value_parser = parse_count, allow_hyphen_values = true)]
     pub scenes: u64,
 
     /// Seed of the scenes, the room's layout and the sensor noise.
-    #[arg(long, default_value = "0")]
+    #[arg(long, default_value = "0", value_parser = parse_whole, allow_hyphen_values = true)]
     pub seed: u64,
 
     /// The fitted perception file to write (TOML).
@@ -429,11 +431,11 @@ pub struct PerceptionCheckArgs {
     pub fitted: PathBuf,
 
     /// Number of fresh random scenes (one frame each), at least 1.
-    #[arg(long, default_value = "1000", value_parser = parse_count, allow_negative_numbers = true)]
+    #[arg(long, default_value = "1000", value_parser = parse_count, allow_hyphen_values = true)]
     pub scenes: u64,
 
     /// Seed of the scenes and of the oracle's draws; use another than the fit's.
-    #[arg(long, default_value = "1")]
+    #[arg(long, default_value = "1", value_parser = parse_whole, allow_hyphen_values = true)]
     pub seed: u64,
 
     #[command(flatten)]
@@ -450,11 +452,11 @@ pub struct PerceptionCheckArgs {
 #[derive(Debug, Args)]
 pub struct DetectorAgreementArgs {
     /// Number of random scenes (one frame each), at least 1.
-    #[arg(long, default_value = "200", value_parser = parse_count, allow_negative_numbers = true)]
+    #[arg(long, default_value = "200", value_parser = parse_count, allow_hyphen_values = true)]
     pub frames: u64,
 
     /// Seed of the scenes, the room's layout and the sensor noise.
-    #[arg(long, default_value = "0")]
+    #[arg(long, default_value = "0", value_parser = parse_whole, allow_hyphen_values = true)]
     pub seed: u64,
 
     /// The runtime compared with the one --detector-runtime selects (on one thread).
@@ -535,7 +537,7 @@ pub struct RenderArgs {
 
     /// Detector interpreters that detect a camera tick's frames together [default: one per
     /// core]; results do not depend on it.
-    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u16).range(1..=256))]
+    #[arg(long, value_name = "N", value_parser = parse_workers, allow_hyphen_values = true)]
     pub detector_workers: Option<u16>,
 }
 
@@ -555,7 +557,7 @@ pub struct SilArgs {
     pub allow_robot_failures: bool,
 
     /// Seconds a robot may take to connect or to answer a tick.
-    #[arg(long, default_value = "10", value_parser = parse_seconds)]
+    #[arg(long, default_value = "10", value_parser = parse_seconds, allow_hyphen_values = true)]
     pub robot_timeout: f64,
 
     /// An extra argument for one robot's process, as ID=ARG (repeatable), e.g. 3=--fault=crash@5.
@@ -587,23 +589,23 @@ pub struct RunArgs {
     pub robot_model: PathBuf,
 
     /// Number of robots, at least 1.
-    #[arg(long, default_value = "10", value_parser = parse_count, allow_negative_numbers = true)]
+    #[arg(long, default_value = "10", value_parser = parse_count, allow_hyphen_values = true)]
     pub robots: u64,
 
     /// Simulated duration in seconds.
-    #[arg(long, default_value = "600", value_parser = parse_seconds, allow_negative_numbers = true)]
+    #[arg(long, default_value = "600", value_parser = parse_seconds, allow_hyphen_values = true)]
     pub duration: f64,
 
     /// Seed of the start placement, calibration spread and sensor noise.
-    #[arg(long, default_value = "0")]
+    #[arg(long, default_value = "0", value_parser = parse_whole, allow_hyphen_values = true)]
     pub seed: u64,
 
     /// Speed-response gain alpha0 (paper convention, ALP0 = alpha0 * V0). Overrides --params.
-    #[arg(long, value_parser = parse_finite, allow_negative_numbers = true)]
+    #[arg(long, value_parser = parse_gain, allow_hyphen_values = true)]
     pub alpha0: Option<f64>,
 
     /// Turning gain beta0 (BET0). Overrides --params.
-    #[arg(long, value_parser = parse_finite, allow_negative_numbers = true)]
+    #[arg(long, value_parser = parse_gain, allow_hyphen_values = true)]
     pub beta0: Option<f64>,
 
     /// Onboard parameter file: a JSON object with any of GAM, V0, ALP0, ALP1, BET0, BET1, KAP (motor
@@ -655,7 +657,7 @@ pub struct RunArgs {
 
     /// With --live, run at this many times real time, or `max` for as fast as it goes.
     #[arg(long, value_name = "X|max", default_value = "1", value_parser = parse_speed,
-          allow_negative_numbers = true)]
+          allow_hyphen_values = true)]
     pub speed: Speed,
 
     /// Chunk compression of the recording.
@@ -667,50 +669,50 @@ pub struct RunArgs {
     pub json: bool,
 
     /// Seconds discarded before the metric summary; default: the first half of the run.
-    #[arg(long, value_parser = parse_seconds_or_zero)]
+    #[arg(long, value_parser = parse_seconds_or_zero, allow_hyphen_values = true)]
     pub transient: Option<f64>,
 
     /// Capture-to-command latency of the vision loop, s (rounded to controller ticks).
-    #[arg(long, default_value = "0", value_parser = parse_seconds_or_zero)]
+    #[arg(long, default_value = "0", value_parser = parse_seconds_or_zero, allow_hyphen_values = true)]
     pub latency: f64,
 
     /// Physics substeps per second (at least 200).
-    #[arg(long, default_value = "200")]
+    #[arg(long, default_value = "200", value_parser = parse_hz, allow_hyphen_values = true)]
     pub substep_hz: f64,
 
     /// Controller ticks per second.
-    #[arg(long, default_value = "50")]
+    #[arg(long, default_value = "50", value_parser = parse_hz, allow_hyphen_values = true)]
     pub control_hz: f64,
 
     /// Camera frames per second (default: the robot model's).
-    #[arg(long)]
+    #[arg(long, value_parser = parse_hz, allow_hyphen_values = true)]
     pub camera_hz: Option<f64>,
 
     /// Pose samples per second in the recording and the metrics.
-    #[arg(long, default_value = "30")]
+    #[arg(long, default_value = "30", value_parser = parse_hz, allow_hyphen_values = true)]
     pub record_hz: f64,
 
     /// Start: distance from the chosen wall to the group's centre, m.
-    #[arg(long, default_value = "1.0")]
+    #[arg(long, default_value = "1.0", value_parser = parse_metres, allow_hyphen_values = true)]
     pub start_wall_distance: f64,
 
     /// Start: spacing of the robots' grid, m.
-    #[arg(long, default_value = "0.4")]
+    #[arg(long, default_value = "0.4", value_parser = parse_metres, allow_hyphen_values = true)]
     pub start_spacing: f64,
 
     /// Robot status samples per second in the recording (must divide --record-hz).
-    #[arg(long, default_value = "10")]
+    #[arg(long, default_value = "10", value_parser = parse_hz, allow_hyphen_values = true)]
     pub status_hz: f64,
 
     /// Camera frames recorded per robot and second with rendered vision (raw and unwarped JPEG,
     /// boxes); 0 records none.
-    #[arg(long, default_value = "1", value_parser = parse_seconds_or_zero)]
+    #[arg(long, default_value = "1", value_parser = parse_hz_or_zero, allow_hyphen_values = true)]
     pub frame_record_hz: f64,
 
     /// Seconds a condition of a robot's status (held in avoidance, stalled, pressed) must last
     /// to be reported as a fault.
     #[arg(long, value_name = "SECONDS", default_value = "5", value_parser = parse_seconds,
-          allow_negative_numbers = true)]
+          allow_hyphen_values = true)]
     pub fault_after: f64,
 
     /// A candidate fix of the back-stop deadlock in every robot's controller: onboard (none, the
@@ -757,7 +759,7 @@ pub struct AnalyzeArgs {
     /// Seconds discarded from the start of the recording.
     /// [default: the run's own, from the recording: the `--transient` it was given, else half of
     /// the simulated time; 0 for a recording that says neither]
-    #[arg(long, value_parser = parse_seconds_or_zero)]
+    #[arg(long, value_parser = parse_seconds_or_zero, allow_hyphen_values = true)]
     pub transient: Option<f64>,
 
     /// Input of Ward's method in the largest-cluster metric (robot dissimilarity, cut at 0.1653).
@@ -766,7 +768,7 @@ pub struct AnalyzeArgs {
 
     /// Seconds a condition of a robot's status must last to be reported as a fault (default:
     /// the run's own, from the recording's metadata).
-    #[arg(long, value_name = "SECONDS", value_parser = parse_seconds, allow_negative_numbers = true)]
+    #[arg(long, value_name = "SECONDS", value_parser = parse_seconds, allow_hyphen_values = true)]
     pub fault_after: Option<f64>,
 }
 
@@ -813,36 +815,36 @@ pub struct AbmArgs {
     pub boundary: BoundaryArg,
 
     /// Field of view as a fraction of the full circle, in (0, 1].
-    #[arg(long, default_value = "1.0", value_parser = parse_fov, allow_negative_numbers = true)]
+    #[arg(long, default_value = "1.0", value_parser = parse_fov, allow_hyphen_values = true)]
     pub fov: f64,
 
     /// Speed-response gain alpha0 (paper convention; ALP0 = alpha0 * V0). Overrides --params.
-    #[arg(long, value_parser = parse_finite, allow_negative_numbers = true)]
+    #[arg(long, value_parser = parse_gain, allow_hyphen_values = true)]
     pub alpha0: Option<f64>,
 
     /// Turning gain beta0 (BET0). Overrides --params.
-    #[arg(long, value_parser = parse_finite, allow_negative_numbers = true)]
+    #[arg(long, value_parser = parse_gain, allow_hyphen_values = true)]
     pub beta0: Option<f64>,
 
     /// Number of agents, at least 1.
-    #[arg(long, default_value = "10", value_parser = parse_count, allow_negative_numbers = true)]
+    #[arg(long, default_value = "10", value_parser = parse_count, allow_hyphen_values = true)]
     pub agents: u64,
 
     /// Number of time steps, at least 1.
-    #[arg(long, default_value = "20000", value_parser = parse_count, allow_negative_numbers = true)]
+    #[arg(long, default_value = "20000", value_parser = parse_count, allow_hyphen_values = true)]
     pub steps: u64,
 
     /// Seed of the initial placement.
-    #[arg(long, default_value = "0")]
+    #[arg(long, default_value = "0", value_parser = parse_whole, allow_hyphen_values = true)]
     pub seed: u64,
 
     /// Steps discarded before the metric summary; default: the first half of the run.
-    #[arg(long)]
+    #[arg(long, value_parser = parse_whole, allow_hyphen_values = true)]
     pub transient: Option<u64>,
 
     /// Record the metrics after every K-th step only (the summary is over those samples): for
     /// large swarms, whose cluster metric costs far more than a step (N^3 for 1000 agents).
-    #[arg(long, value_name = "K", default_value = "1", value_parser = parse_count, allow_negative_numbers = true)]
+    #[arg(long, value_name = "K", default_value = "1", value_parser = parse_count, allow_hyphen_values = true)]
     pub metrics_every: u64,
 
     /// Parameter file: a JSON object with any of the onboard keys GAM, V0, ALP0, ALP1, BET0, BET1,
@@ -859,15 +861,15 @@ pub struct AbmArgs {
     pub json: bool,
 
     /// Agent radius in px.
-    #[arg(long, default_value = "5.5")]
+    #[arg(long, default_value = "5.5", value_parser = parse_metres, allow_hyphen_values = true)]
     pub radius: f64,
 
     /// Side of the square arena in px.
-    #[arg(long, default_value = "900")]
+    #[arg(long, default_value = "900", value_parser = parse_metres, allow_hyphen_values = true)]
     pub arena_size: f64,
 
     /// Agents start uniformly in a disc of this radius around the centre, px.
-    #[arg(long, default_value = "100")]
+    #[arg(long, default_value = "100", value_parser = parse_metres_or_zero, allow_hyphen_values = true)]
     pub init_radius: f64,
 
     /// Order of the agents' updates within a step.
@@ -895,43 +897,51 @@ pub struct AbmArgs {
     pub cluster_distance: ClusterDistanceArg,
 }
 
-fn parse_finite(text: &str) -> Result<f64, String> {
-    match text.parse::<f64>() {
-        Ok(x) if x.is_finite() => Ok(x),
-        _ => Err(format!("expected a finite number, got `{text}`")),
-    }
+// Every number on the command line goes through the shared rule (`vswarm_spec::Range`).
+
+fn parse_gain(text: &str) -> Result<f64, String> {
+    Range::GAIN.parse(text)
 }
 
 fn parse_positive(text: &str) -> Result<f64, String> {
-    match text.parse::<f64>() {
-        Ok(x) if x.is_finite() && x > 0.0 => Ok(x),
-        _ => Err(format!("expected a finite number > 0, got `{text}`")),
-    }
+    Range::POSITIVE.parse(text)
 }
 
 fn parse_fov(text: &str) -> Result<f64, String> {
-    let fov: f64 = text
-        .parse()
-        .map_err(|_| "expected a number in (0, 1]".to_string())?;
-    if fov > 0.0 && fov <= 1.0 {
-        Ok(fov)
-    } else {
-        Err("the field of view must be a fraction in (0, 1]".into())
-    }
+    Range::FRACTION.parse(text)
 }
 
 fn parse_seconds(text: &str) -> Result<f64, String> {
-    match text.parse::<f64>() {
-        Ok(s) if s > 0.0 && s.is_finite() => Ok(s),
-        _ => Err("expected a positive number of seconds".into()),
-    }
+    Range::POSITIVE.parse(text)
 }
 
 fn parse_seconds_or_zero(text: &str) -> Result<f64, String> {
-    match text.parse::<f64>() {
-        Ok(s) if s >= 0.0 && s.is_finite() => Ok(s),
-        _ => Err("expected a number of seconds >= 0".into()),
-    }
+    Range::NON_NEGATIVE.parse(text)
+}
+
+fn parse_hz(text: &str) -> Result<f64, String> {
+    Range::POSITIVE.parse(text)
+}
+
+fn parse_metres(text: &str) -> Result<f64, String> {
+    Range::POSITIVE.parse(text)
+}
+
+fn parse_hz_or_zero(text: &str) -> Result<f64, String> {
+    Range::NON_NEGATIVE.parse(text)
+}
+
+fn parse_metres_or_zero(text: &str) -> Result<f64, String> {
+    Range::NON_NEGATIVE.parse(text)
+}
+
+fn parse_workers(text: &str) -> Result<u16, String> {
+    parse_whole_number_between(text, 1, 256).map(|n| n as u16)
+}
+
+/// A seed, an index or a number of steps: a whole number >= 0.
+fn parse_whole(text: &str) -> Result<u64, String> {
+    parse_whole_number(text, 0)
 }
 
 /// How fast a live run goes.
@@ -947,10 +957,10 @@ fn parse_speed(text: &str) -> Result<Speed, String> {
     if text == "max" {
         return Ok(Speed::Max);
     }
-    match text.parse::<f64>() {
-        Ok(x) if x.is_finite() && x > 0.0 => Ok(Speed::Times(x)),
-        _ => Err("expected a number of times real time > 0, or max".into()),
-    }
+    Range::POSITIVE
+        .parse(text)
+        .map(Speed::Times)
+        .map_err(|e| format!("{e} (times real time), or max"))
 }
 
 fn parse_address(text: &str) -> Result<std::net::SocketAddr, String> {
@@ -959,8 +969,5 @@ fn parse_address(text: &str) -> Result<std::net::SocketAddr, String> {
 }
 
 fn parse_count(text: &str) -> Result<u64, String> {
-    match text.parse::<i128>() {
-        Ok(n) if n >= 1 && n <= u64::MAX as i128 => Ok(n as u64),
-        _ => Err("expected a whole number >= 1".into()),
-    }
+    parse_whole_number(text, 1)
 }

@@ -1,8 +1,9 @@
 //! The `vswarm-twin` command: a thin layer over the workspace's library crates.
 //!
 //! Each subcommand lives in `commands/`; parsing is in `cli.rs`. A command line clap cannot parse
-//! gets clap's own message (allowed values, suggestions, usage); every other error prints as one
-//! line on stderr. Bad input exits with code 2, failures while running with code 1.
+//! gets clap's own message (allowed values, suggestions, usage), a value outside its range one
+//! line naming the option, the value and what is allowed; every other error prints as one line on
+//! stderr. Bad input exits with code 2, failures while running with code 1.
 
 mod cli;
 mod commands;
@@ -20,6 +21,13 @@ fn main() -> ExitCode {
             e.exit()
         }
         Err(e) if e.kind() == ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand => e.exit(),
+        Err(e) if e.kind() == ErrorKind::ValueValidation => {
+            // A number outside its range: clap's first line names the option, the value and
+            // what is allowed.
+            let message = e.render().to_string();
+            eprintln!("{}", message.lines().next().unwrap_or_default());
+            return ExitCode::from(2);
+        }
         Err(e) => {
             // clap's whole message: the allowed values, a similar option's name, the missing
             // argument, and the usage line.

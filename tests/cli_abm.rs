@@ -95,7 +95,11 @@ fn bad_input_is_refused_with_one_line_and_no_file() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
     refused(&["--fov", "0"], "'0' for '--fov", d);
-    refused(&["--fov", "1.5"], "(0, 1]", d);
+    refused(
+        &["--fov", "1.5"],
+        "expected a finite number > 0 and <= 1, got `1.5`",
+        d,
+    );
     refused(&["--agents", "0"], ">= 1", d);
     refused(&["--steps", "-5"], "'-5' for '--steps", d);
     refused(&["--params", "missing.json"], "missing.json", d);

@@ -633,7 +633,7 @@ fn bad_studies_and_outputs_are_refused_before_any_run() {
         ),
         (
             "model = \"twin\"\n[fixed]\n\"sim.faults.after_s\" = 0\n[sweep]\nbeta0 = [1]\n",
-            "faults.after_s = 0: expected a positive number of seconds",
+            "faults.after_s = 0: expected a finite number > 0 (seconds)",
         ),
         (
             "model = \"abm\"\nseeds = \"random\"\n[sweep]\nbeta0 = [1]\n",

@@ -2,6 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 use vswarm_controller::VisionParams;
+use vswarm_spec::{Bound, Range};
 
 use crate::boundary::Boundary;
 use crate::embodiment::Embodiment;
@@ -75,19 +76,17 @@ impl AbmConfig {
 
     /// Checks every setting; the error names the setting, its value and what is allowed.
     pub fn validate(&self) -> Result<(), ConfigError> {
-        let fail = |key: &'static str, value: String, allowed: &'static str| {
+        let fail = |key: &'static str, value: String, allowed: &str| {
             Err(ConfigError {
                 key,
                 value,
-                allowed,
+                allowed: allowed.into(),
             })
         };
         if self.agents == 0 {
             return fail("agents", self.agents.to_string(), "a whole number >= 1");
         }
-        if !(self.fov > 0.0 && self.fov <= 1.0) {
-            return fail("fov", self.fov.to_string(), "a fraction in (0, 1]");
-        }
+        ConfigError::check("fov", self.fov, Range::FRACTION)?;
         if self.visible_px < 2 {
             return fail(
                 "visible_px",
@@ -95,28 +94,22 @@ impl AbmConfig {
                 "a whole number >= 2",
             );
         }
-        if !(self.radius > 0.0 && self.radius.is_finite()) {
-            return fail("radius", self.radius.to_string(), "a finite number > 0");
-        }
-        if !(self.arena_size > 2.0 * self.radius && self.arena_size.is_finite()) {
-            return fail(
-                "arena_size",
-                self.arena_size.to_string(),
-                "a finite number > 2 * radius",
-            );
-        }
-        if !(self.init_radius >= 0.0 && self.init_radius < self.arena_size / 2.0 - self.radius) {
-            return fail(
-                "init_radius",
-                self.init_radius.to_string(),
-                "a number >= 0 and < arena_size / 2 - radius",
-            );
-        }
+        ConfigError::check("radius", self.radius, Range::POSITIVE)?;
+        ConfigError::check(
+            "arena_size",
+            self.arena_size,
+            Range::new(Bound::Open(2.0 * self.radius), Bound::Unbounded),
+        )?;
+        ConfigError::check(
+            "init_radius",
+            self.init_radius,
+            Range::NON_NEGATIVE.below(self.arena_size / 2.0 - self.radius),
+        )?;
         self.embodiment.validate()?;
         self.params.validate().map_err(|e| ConfigError {
             key: "params",
             value: e.to_string(),
-            allowed: "finite numbers",
+            allowed: "finite numbers".into(),
         })
     }
 }

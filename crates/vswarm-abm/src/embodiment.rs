@@ -9,6 +9,7 @@
 //! (32.4 mm/s), a step is 10 mm / 32.4 mm/s = 0.3086 s.
 
 use serde::{Deserialize, Serialize};
+use vswarm_spec::Range;
 
 use crate::error::ConfigError;
 
@@ -154,28 +155,16 @@ impl Embodiment {
 
     /// Checks every setting; the error names it.
     pub fn validate(&self) -> Result<(), ConfigError> {
-        let positive = |key: &'static str, v: f64| {
-            if v.is_finite() && v > 0.0 {
-                Ok(())
-            } else {
-                Err(ConfigError {
-                    key,
-                    value: v.to_string(),
-                    allowed: "a finite number > 0",
-                })
-            }
-        };
+        let positive = |key: &'static str, v: f64| ConfigError::check(key, v, Range::POSITIVE);
         positive("embodiment.step_s", self.step_s)?;
         if let Some(t) = &self.timing {
             positive("embodiment.timing.camera_period_s", t.camera_period_s)?;
             positive("embodiment.timing.max_speed", t.max_speed)?;
-            if !(t.latency_s.is_finite() && t.latency_s >= 0.0) {
-                return Err(ConfigError {
-                    key: "embodiment.timing.latency_s",
-                    value: t.latency_s.to_string(),
-                    allowed: "a finite number >= 0",
-                });
-            }
+            ConfigError::check(
+                "embodiment.timing.latency_s",
+                t.latency_s,
+                Range::NON_NEGATIVE,
+            )?;
         }
         if let Some(k) = &self.kinematics {
             positive("embodiment.kinematics.units_per_speed", k.units_per_speed)?;

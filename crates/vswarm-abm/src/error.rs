@@ -2,12 +2,29 @@
 
 use std::fmt;
 
+use vswarm_spec::Range;
+
 /// A setting outside its allowed range.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ConfigError {
     pub key: &'static str,
     pub value: String,
-    pub allowed: &'static str,
+    pub allowed: String,
+}
+
+impl ConfigError {
+    /// `value` of `key` checked by the shared rule for numbers.
+    pub fn check(key: &'static str, value: f64, range: Range) -> Result<(), ConfigError> {
+        if range.contains(value) {
+            Ok(())
+        } else {
+            Err(ConfigError {
+                key,
+                value: value.to_string(),
+                allowed: range.to_string(),
+            })
+        }
+    }
 }
 
 impl fmt::Display for ConfigError {

@@ -5,6 +5,7 @@ use std::fmt;
 use std::path::Path;
 
 use serde::{Deserialize, Serialize};
+use vswarm_spec::{Bound, Range as Allowed};
 
 /// A spec that cannot be used; the message names the file, the key and what is allowed.
 #[derive(Clone, Debug, PartialEq)]
@@ -177,20 +178,15 @@ impl DatasetSpec {
             return Err("key `variants` is empty: give \"unwarped\", \"raw\" or both".into());
         }
         let split_sum: f64 = self.split.iter().sum();
-        if self.split.iter().any(|s| !(s.is_finite() && *s >= 0.0))
-            || (split_sum - 1.0).abs() > 1e-6
+        if self.split.iter().any(|s| !Allowed::UNIT.contains(*s)) || (split_sum - 1.0).abs() > 1e-6
         {
             return Err(format!(
-                "key `split` = {:?}: expected three shares (train, val, test), each 0 or more, summing to 1",
-                self.split
+                "key `split` = {:?}: expected three shares (train, val, test), each {}, summing to 1",
+                self.split,
+                Allowed::UNIT
             ));
         }
-        if !(self.min_box_px.is_finite() && self.min_box_px >= 0.0) {
-            return Err(format!(
-                "key `min_box_px` = {}: expected 0 or more",
-                self.min_box_px
-            ));
-        }
+        number("min_box_px", self.min_box_px, Allowed::NON_NEGATIVE)?;
         let s = &self.scene;
         if s.robots[0] > s.robots[1] || s.people[0] > s.people[1] {
             return Err(
@@ -198,46 +194,54 @@ impl DatasetSpec {
                     .into(),
             );
         }
-        if !(s.distance_m[0] > 0.0 && s.distance_m[0] <= s.distance_m[1]) {
-            return Err(format!(
-                "key `scene.distance_m` = {:?}: expected [min, max] with 0 < min <= max",
-                s.distance_m
-            ));
-        }
-        if !(0.0..=180.0).contains(&s.bearing_deg) {
-            return Err(format!(
-                "key `scene.bearing_deg` = {}: expected 0 to 180",
-                s.bearing_deg
-            ));
-        }
+        pair("scene.distance_m", s.distance_m, Allowed::POSITIVE)?;
+        number(
+            "scene.bearing_deg",
+            s.bearing_deg,
+            Allowed::closed(0.0, 180.0),
+        )?;
         let a = &self.appearance;
-        for (key, r, lo) in [
-            ("exposure", a.exposure, 1e-3),
-            ("ambient", a.ambient, 0.0),
-            ("noise_sigma", a.noise_sigma, 0.0),
-            ("motion_blur_px", a.motion_blur_px, 0.0),
-            ("blur_sigma_px", a.blur_sigma_px, 0.0),
-            ("floor_shade", a.floor_shade, 0.0),
-            ("wall_shade", a.wall_shade, 0.0),
-            ("light_elevation_deg", a.light_elevation_deg, 0.0),
-            ("floor_tile_m", a.floor_tile_m, 0.05),
-            ("floor_joint_shade", a.floor_joint_shade, 0.0),
-            ("wall_grain", a.wall_grain, 0.0),
+        let at_least = |lo: f64| Allowed::new(Bound::Closed(lo), Bound::Unbounded);
+        for (key, r, allowed) in [
+            ("exposure", a.exposure, at_least(1e-3)),
+            ("ambient", a.ambient, Allowed::UNIT),
+            ("noise_sigma", a.noise_sigma, Allowed::NON_NEGATIVE),
+            ("motion_blur_px", a.motion_blur_px, Allowed::NON_NEGATIVE),
+            ("blur_sigma_px", a.blur_sigma_px, Allowed::NON_NEGATIVE),
+            ("floor_shade", a.floor_shade, Allowed::NON_NEGATIVE),
+            ("wall_shade", a.wall_shade, Allowed::NON_NEGATIVE),
+            (
+                "light_elevation_deg",
+                a.light_elevation_deg,
+                Allowed::closed(0.0, 90.0),
+            ),
+            ("floor_tile_m", a.floor_tile_m, at_least(0.05)),
+            ("floor_joint_shade", a.floor_joint_shade, Allowed::UNIT),
+            ("wall_grain", a.wall_grain, Allowed::UNIT),
         ] {
-            if !(r[0].is_finite() && r[1].is_finite() && r[0] >= lo && r[0] <= r[1]) {
-                return Err(format!(
-                    "key `appearance.{key}` = {r:?}: expected [min, max] with {lo} <= min <= max"
-                ));
-            }
+            pair(&format!("appearance.{key}"), r, allowed)?;
         }
-        if a.ambient[1] > 1.0
-            || a.light_elevation_deg[1] > 90.0
-            || a.floor_joint_shade[1] > 1.0
-            || a.wall_grain[1] > 1.0
-        {
-            return Err("keys `appearance.ambient`, `floor_joint_shade`, `wall_grain` (at most 1) or `light_elevation_deg` (at most 90) out of range".into());
-        }
+        number("appearance.colour_jitter", a.colour_jitter, Allowed::UNIT)?;
         Ok(())
+    }
+}
+
+/// `value` of `key` checked by the shared rule for numbers.
+fn number(key: &str, value: f64, allowed: Allowed) -> Result<(), String> {
+    allowed
+        .check(value)
+        .map(|_| ())
+        .map_err(|e| format!("key `{key}` = {value}: {e}"))
+}
+
+/// A `[min, max]` pair of `key`: each end allowed, and min <= max.
+fn pair(key: &str, r: Range, allowed: Allowed) -> Result<(), String> {
+    if allowed.contains(r[0]) && allowed.contains(r[1]) && r[0] <= r[1] {
+        Ok(())
+    } else {
+        Err(format!(
+            "key `{key}` = {r:?}: expected [min, max] with min <= max, each {allowed}"
+        ))
     }
 }
 

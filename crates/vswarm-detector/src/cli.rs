@@ -37,7 +37,7 @@ pub struct DetectorArgs {
 
     /// Threads of each detector interpreter.
     #[arg(id = "detector_threads", long = "detector-threads", value_name = "N", default_value = "1",
-          value_parser = clap::value_parser!(u16).range(1..=64))]
+          value_parser = parse_threads, allow_hyphen_values = true)]
     pub threads: u16,
 }
 
@@ -63,4 +63,8 @@ impl DetectorArgs {
             format!("--detector-threads={}", options.threads),
         ]
     }
+}
+
+fn parse_threads(text: &str) -> Result<u16, String> {
+    vswarm_spec::parse_whole_number_between(text, 1, 64).map(|n| n as u16)
 }

@@ -3,6 +3,7 @@
 use std::fmt;
 
 use serde::{Deserialize, Serialize};
+use vswarm_spec::Range;
 
 /// How long a condition must last, and what counts as moving and as commanding motion.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -35,7 +36,7 @@ pub struct FaultConfigError {
     /// The value given, as text.
     pub value: String,
     /// What is allowed.
-    pub allowed: &'static str,
+    pub allowed: String,
 }
 
 impl fmt::Display for FaultConfigError {
@@ -49,29 +50,28 @@ impl std::error::Error for FaultConfigError {}
 impl FaultConfig {
     /// Checks every threshold.
     pub fn validate(&self) -> Result<(), FaultConfigError> {
-        if !(self.after_s.is_finite() && self.after_s > 0.0) {
-            return Err(FaultConfigError {
-                key: "after_s",
-                value: self.after_s.to_string(),
-                allowed: "expected a positive number of seconds",
-            });
-        }
+        check("after_s", self.after_s, "seconds")?;
         if self.command_units <= 0 {
             return Err(FaultConfigError {
                 key: "command_units",
                 value: self.command_units.to_string(),
-                allowed: "expected a positive number of motor units",
+                allowed: "expected a positive number of motor units".into(),
             });
         }
-        if !(self.still_mm_s.is_finite() && self.still_mm_s > 0.0) {
-            return Err(FaultConfigError {
-                key: "still_mm_s",
-                value: self.still_mm_s.to_string(),
-                allowed: "expected a positive speed in mm/s",
-            });
-        }
-        Ok(())
+        check("still_mm_s", self.still_mm_s, "mm/s")
     }
+}
+
+/// `value` of `key` (in `unit`) checked by the shared rule: finite and > 0.
+fn check(key: &'static str, value: f64, unit: &str) -> Result<(), FaultConfigError> {
+    Range::POSITIVE
+        .check(value)
+        .map(|_| ())
+        .map_err(|_| FaultConfigError {
+            key,
+            value: value.to_string(),
+            allowed: format!("expected {} ({unit})", Range::POSITIVE),
+        })
 }
 
 #[cfg(test)]

@@ -18,7 +18,7 @@ use vswarm_metrics::{
     ClusterConfig, MetricSeries, SeriesOnThread, Space, StandOffRule, StandOffSample, SwarmSummary,
 };
 use vswarm_physics::{IrReading, IrTarget, Pose2, World};
-use vswarm_spec::{Arena, RobotModel, Scenario, ScenarioEvent};
+use vswarm_spec::{Arena, Range, RobotModel, Scenario, ScenarioEvent};
 
 use crate::brains::{BrainInput, BrainOutput, Delivery, RemoteBrains};
 use crate::config::{SimConfig, VisionSource};
@@ -177,18 +177,13 @@ impl Simulation {
             config.latency_s,
         )
         .map_err(|e| SetupError(e.to_string()))?;
-        if !(config.duration_s > 0.0 && config.duration_s.is_finite()) {
-            return Err(SetupError(format!(
-                "duration {} s: expected a positive number of seconds",
-                config.duration_s
-            )));
-        }
-        if !(config.record_hz > 0.0 && config.record_hz <= config.substep_hz) {
-            return Err(SetupError(format!(
-                "record rate {} Hz: expected more than 0 and at most the substep rate",
-                config.record_hz
-            )));
-        }
+        Range::POSITIVE
+            .check(config.duration_s)
+            .map_err(|e| SetupError(format!("duration_s: {e}")))?;
+        Range::POSITIVE
+            .at_most(config.substep_hz)
+            .check(config.record_hz)
+            .map_err(|e| SetupError(format!("record_hz (at most the substep rate): {e}")))?;
         let ratio = config.record_hz / config.status_hz;
         if !(config.status_hz > 0.0 && ratio >= 1.0 && (ratio - ratio.round()).abs() < 1e-9) {
             return Err(SetupError(format!(

@@ -10,7 +10,7 @@
 
 use serde::{Deserialize, Serialize};
 use vswarm_controller::motors::MotorTargets;
-use vswarm_spec::RobotModel;
+use vswarm_spec::{Range, RobotModel};
 
 /// The wheel saturation ideal turning sets: far above any command (the motor registers' range).
 pub const UNSATURATED_UNITS: f64 = 32767.0;
@@ -51,14 +51,10 @@ impl IdealTurning {
 
     /// Checks the settings; the error names the key.
     pub fn validate(&self) -> Result<(), String> {
-        if self.step_s.is_finite() && self.step_s > 0.0 {
-            Ok(())
-        } else {
-            Err(format!(
-                "ideal_turning.step_s = {}: expected a finite number > 0",
-                self.step_s
-            ))
-        }
+        Range::POSITIVE
+            .check(self.step_s)
+            .map(|_| ())
+            .map_err(|e| format!("ideal_turning.step_s: {e}"))
     }
 }
 

@@ -1,6 +1,8 @@
 //! Errors that name the file and key at fault.
 
 use std::fmt;
+
+use crate::range::Range;
 use std::path::PathBuf;
 
 /// A description file that cannot be used.
@@ -47,24 +49,18 @@ impl std::error::Error for SpecError {}
 
 /// Checks that `value` of `key` is finite and within `[min, max]`.
 pub(crate) fn check_range(key: &str, value: f64, min: f64, max: f64) -> Result<(), SpecError> {
-    if value.is_finite() && value >= min && value <= max {
-        Ok(())
-    } else {
-        Err(SpecError::invalid(
-            key,
-            format!("{value} is outside the allowed range [{min}, {max}]"),
-        ))
-    }
+    check(key, value, Range::closed(min, max))
 }
 
 /// Checks that `value` of `key` is finite and strictly positive (and at most `max`).
 pub(crate) fn check_positive(key: &str, value: f64, max: f64) -> Result<(), SpecError> {
-    if value.is_finite() && value > 0.0 && value <= max {
-        Ok(())
-    } else {
-        Err(SpecError::invalid(
-            key,
-            format!("{value} is not allowed: expected a number > 0 and <= {max}"),
-        ))
-    }
+    check(key, value, Range::POSITIVE.at_most(max))
+}
+
+/// Checks `value` of `key` by the shared rule for numbers.
+pub(crate) fn check(key: &str, value: f64, range: Range) -> Result<(), SpecError> {
+    range
+        .check(value)
+        .map(|_| ())
+        .map_err(|message| SpecError::invalid(key, message))
 }

@@ -151,6 +151,11 @@ impl FittedPerception {
                 ),
             ));
         }
+        check_probability(
+            "provenance.score_threshold",
+            self.provenance.score_threshold,
+        )?;
+        check_probability("provenance.iou_threshold", self.provenance.iou_threshold)?;
         let t = &self.detection;
         check_edges("detection.height_from_px", &t.height_from_px)?;
         check_edges("detection.aspect_from", &t.aspect_from)?;
@@ -175,8 +180,17 @@ impl FittedPerception {
                 cell.aspect_from,
             ) != *key
             {
+                let field = if cell.truncated != key.0 {
+                    "truncated"
+                } else if cell.visible_from != key.1 {
+                    "visible_from"
+                } else if cell.height_from_px != key.2 {
+                    "height_from_px"
+                } else {
+                    "aspect_from"
+                };
                 return Err(SpecError::invalid(
-                    &at("height_from_px"),
+                    &at(field),
                     format!(
                         "cell (truncated {}, visible from {}, height from {} px, aspect from {}) \
                          is out of the grid's order: expected {key:?}",

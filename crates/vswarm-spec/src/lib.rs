@@ -12,6 +12,7 @@ mod fitted;
 mod load;
 pub mod models;
 mod perception;
+mod range;
 mod robot;
 mod scenario;
 
@@ -28,6 +29,7 @@ pub use load::{
     parse_robot_model, parse_scenario,
 };
 pub use perception::Perception;
+pub use range::{Bound, Range, parse_whole_number, parse_whole_number_between};
 pub use robot::{
     Body, CameraMount, CameraSpec, ContactSpec, DetectorErrorSpec, DetectorReachSpec, DetectorSpec,
     IrResponse, IrSensorPose, IrSpec, MotorSpec, Projection, RobotModel, WheelSpec,

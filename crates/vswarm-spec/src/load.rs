@@ -18,8 +18,13 @@ pub(crate) fn parse<T: DeserializeOwned>(text: &str) -> Result<T, SpecError> {
             key: None,
             message: match e.span() {
                 Some(span) => {
-                    let line = text[..span.start].lines().count().max(1);
-                    format!("line {line}: {message}")
+                    let before = &text[..span.start];
+                    let line = before.matches('\n').count() + 1;
+                    let start = before.rfind('\n').map_or(0, |i| i + 1);
+                    let end = text[span.start..]
+                        .find('\n')
+                        .map_or(text.len(), |i| span.start + i);
+                    format!("line {line} (`{}`): {message}", text[start..end].trim())
                 }
                 None => message,
             },

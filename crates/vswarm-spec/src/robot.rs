@@ -258,6 +258,9 @@ impl RobotModel {
             check_range("body.footprint", p[0], -1.0, 1.0)?;
             check_range("body.footprint", p[1], -1.0, 1.0)?;
         }
+        for x in b.centre_of_mass {
+            check_range("body.centre_of_mass", x, -1.0, 1.0)?;
+        }
         check_positive("body.thymio_height_m", b.thymio_height_m, 2.0)?;
         check_positive("body.height_m", b.height_m, 2.0)?;
         check_positive("body.mass_kg", b.mass_kg, 100.0)?;
@@ -269,6 +272,9 @@ impl RobotModel {
         check_range("wheels.load_fraction", w.load_fraction, 0.01, 1.0)?;
         check_range("wheels.friction", w.friction, 0.0, 5.0)?;
         check_range("wheels.skid_friction", w.skid_friction, 0.0, 5.0)?;
+        for x in w.skids.iter().flatten() {
+            check_range("wheels.skids", *x, -1.0, 1.0)?;
+        }
         if w.skids.len() > 4 {
             return Err(SpecError::invalid(
                 "wheels.skids",
@@ -312,6 +318,16 @@ impl RobotModel {
                 format!("{} sensors: a Thymio II has 7", ir.sensors.len()),
             ));
         }
+        for (i, sensor) in ir.sensors.iter().enumerate() {
+            check_range(&format!("ir.sensors[{i}].x_m"), sensor.x_m, -1.0, 1.0)?;
+            check_range(&format!("ir.sensors[{i}].y_m"), sensor.y_m, -1.0, 1.0)?;
+            check_range(
+                &format!("ir.sensors[{i}].heading_rad"),
+                sensor.heading_rad,
+                -std::f64::consts::TAU,
+                std::f64::consts::TAU,
+            )?;
+        }
         match &ir.response {
             IrResponse::Enki { m, x0_cm, c_cm2 } => {
                 check_positive("ir.response.m", *m, 1e6)?;
@@ -322,6 +338,12 @@ impl RobotModel {
                 distances_cm,
                 values,
             } => {
+                for d in distances_cm {
+                    check_range("ir.response.distances_cm", *d, 0.0, 1e3)?;
+                }
+                for v in values {
+                    check_range("ir.response.values", *v, 0.0, 1e6)?;
+                }
                 if distances_cm.len() < 2 || distances_cm.len() != values.len() {
                     return Err(SpecError::invalid(
                         "ir.response.distances_cm",
@@ -340,6 +362,8 @@ impl RobotModel {
             }
         }
         let c = &self.camera;
+        check_range("camera.mount.x_m", c.mount.x_m, -1.0, 1.0)?;
+        check_range("camera.mount.y_m", c.mount.y_m, -1.0, 1.0)?;
         check_range("camera.mount.height_m", c.mount.height_m, 0.0, 2.0)?;
         check_range("camera.mount.pitch_deg", c.mount.pitch_deg, -89.0, 89.0)?;
         if c.width_px == 0 || c.height_px == 0 {

@@ -16,7 +16,7 @@ use serde::de::DeserializeOwned;
 use toml::Value;
 use vswarm_abm::{AbmConfig, Boundary, RobotKinematics, RobotTiming};
 use vswarm_sim::{IdealTurning, SimConfig};
-use vswarm_spec::{Arena, RobotModel};
+use vswarm_spec::{Arena, Range, RobotModel};
 
 use crate::study::value_text;
 
@@ -48,10 +48,10 @@ impl RunSetup {
         let fail = |allowed: &str| Err(format!("parameter `{name}` = {shown}: {allowed}"));
         match self {
             RunSetup::Abm(config) => match name {
-                "alpha0" => config.params.set_alpha0(number(name, value)?),
-                "beta0" => config.params.bet0 = number(name, value)?,
+                "alpha0" => config.params.set_alpha0(number(name, value, Range::GAIN)?),
+                "beta0" => config.params.bet0 = number(name, value, Range::GAIN)?,
                 "N" => config.agents = count(name, value)?,
-                "fov" => config.fov = number(name, value)?,
+                "fov" => config.fov = number(name, value, Range::FRACTION)?,
                 "boundary" => {
                     config.boundary = match value.as_str() {
                         Some("torus") => Boundary::Torus,
@@ -82,10 +82,15 @@ impl RunSetup {
             RunSetup::Twin(twin) => {
                 let TwinSetup { sim, robot, arena } = &mut **twin;
                 match name {
-                    "alpha0" => sim.controller.vision.set_alpha0(number(name, value)?),
-                    "beta0" => sim.controller.vision.bet0 = number(name, value)?,
+                    "alpha0" => sim
+                        .controller
+                        .vision
+                        .set_alpha0(number(name, value, Range::GAIN)?),
+                    "beta0" => sim.controller.vision.bet0 = number(name, value, Range::GAIN)?,
                     "N" => sim.robots = count(name, value)?,
-                    "virtual_fov" => sim.controller.vpf.virtual_fov_rad = number(name, value)?,
+                    "virtual_fov" => {
+                        sim.controller.vpf.virtual_fov_rad = number(name, value, Range::POSITIVE)?
+                    }
                     "ideal_turning" => {
                         sim.ideal_turning = flag(name, value)?.then(IdealTurning::default)
                     }
@@ -136,17 +141,16 @@ fn at(name: &str, shown: &str, message: String) -> String {
     format!("parameter `{name}` = {shown}: {message}")
 }
 
-fn number(name: &str, value: &Value) -> Result<f64, String> {
-    value
+/// A parameter's number, checked by the shared rule.
+fn number(name: &str, value: &Value, range: Range) -> Result<f64, String> {
+    let shown = value_text(value);
+    let x = value
         .as_float()
         .or_else(|| value.as_integer().map(|i| i as f64))
-        .filter(|x| x.is_finite())
-        .ok_or_else(|| {
-            format!(
-                "parameter `{name}` = {}: expected a number",
-                value_text(value)
-            )
-        })
+        .ok_or_else(|| format!("parameter `{name}` = {shown}: expected {range}"))?;
+    range
+        .check(x)
+        .map_err(|e| format!("parameter `{name}`: {e}"))
 }
 
 fn flag(name: &str, value: &Value) -> Result<bool, String> {

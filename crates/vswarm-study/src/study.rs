@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use serde::Deserialize;
 use toml::Value;
 use vswarm_sim::VisionSource;
-use vswarm_spec::Perception;
+use vswarm_spec::{Perception, Range};
 
 use crate::hash::stable_hash;
 
@@ -406,13 +406,9 @@ impl Study {
 
 fn run_length(file: &StudyFile, model: ModelKind) -> Result<RunLength, String> {
     let positive = |key: &str, v: f64| {
-        if v.is_finite() && v > 0.0 {
-            Ok(v)
-        } else {
-            Err(format!(
-                "key `{key}` = {v}: expected a positive number of seconds"
-            ))
-        }
+        Range::POSITIVE
+            .check(v)
+            .map_err(|e| format!("key `{key}`: {e} (seconds)"))
     };
     match model {
         ModelKind::Abm => {
