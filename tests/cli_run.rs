@@ -563,3 +563,27 @@ fn the_overlap_filter_is_off_by_default_and_switched_as_onboard() {
         "{stderr}"
     );
 }
+
+/// A run long enough to take over a second: on a terminal (a pseudo-terminal from `script`) it
+/// shows the share simulated, the simulated seconds and the time left; through a pipe, nothing.
+#[test]
+fn a_long_run_shows_its_progress_on_a_terminal_only() {
+    let dir = tempfile::tempdir().unwrap();
+    let binary = env!("CARGO_BIN_EXE_vswarm-twin");
+    let args = "run --duration 1500 --no-record --json";
+    let on_terminal = Command::new("script")
+        .args(["-qec", &format!("{binary} {args}"), "/dev/null"])
+        .current_dir(dir.path())
+        .output()
+        .expect("script (util-linux) gives the run a terminal");
+    assert!(on_terminal.status.success());
+    let screen = String::from_utf8_lossy(&on_terminal.stdout);
+    assert!(
+        screen.contains("% simulated (") && screen.contains(" of 1500 s), eta "),
+        "{screen}"
+    );
+    let piped = vswarm(&args.split(' ').collect::<Vec<_>>(), dir.path());
+    assert!(piped.status.success());
+    let stderr = String::from_utf8_lossy(&piped.stderr);
+    assert!(!stderr.contains("eta"), "{stderr}");
+}

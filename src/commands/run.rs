@@ -14,7 +14,7 @@ use vswarm_sim::{
 use vswarm_spec::{Perception, load_arena, load_robot_model, load_scenario};
 
 use super::fault_report::{FaultsJson, write_faults};
-use super::progress::{progress_bar, stop_on_signals};
+use super::progress::{LateProgressBar, stop_on_signals};
 use super::project_files::resolve;
 use super::render_rig::{detector_options, render_rig};
 use super::summary_table::write_table;
@@ -216,7 +216,12 @@ pub fn run_with(
     };
 
     let stop = stop_on_signals();
-    let progress = progress_bar(1000, "{percent}% simulated, eta {eta}");
+    // Drawn on a terminal once the run has taken a second, with the time left.
+    let mut progress = LateProgressBar::new(
+        1000,
+        "{percent}% simulated ({msg}), eta {eta}",
+        std::time::Duration::from_secs(1),
+    );
     let mut ticks = 0u64;
     let started = std::time::Instant::now();
     let observer: &mut dyn Observer = match recorder.as_mut() {
@@ -226,7 +231,8 @@ pub fn run_with(
     sim.run(observer, |s| {
         ticks += 1;
         if ticks.is_multiple_of(500) {
-            progress.set_position((s.progress() * 1000.0) as u64);
+            let message = format!("{:.0} of {:.0} s", s.time(), s.config().duration_s);
+            progress.set_position((s.progress() * 1000.0) as u64, message);
         }
         if let Some(speed) = pace {
             let due = std::time::Duration::from_secs_f64(s.time() / speed);
