@@ -2,9 +2,15 @@
 
 use std::path::PathBuf;
 
-use clap::{Args, Parser, Subcommand, ValueEnum};
+use clap::builder::{PossibleValue, PossibleValuesParser, TypedValueParser};
+use clap::{Args, Parser, Subcommand};
+use vswarm_abm::{Boundary, UpdateOrder};
+use vswarm_dataset::Split;
 use vswarm_detector::DetectorArgs;
-use vswarm_spec::{Range, parse_whole_number, parse_whole_number_between};
+use vswarm_metrics::{DistanceScale, WardInput};
+use vswarm_record::Compression;
+use vswarm_sim::VisionSource;
+use vswarm_spec::{Named, Range, parse_whole_number, parse_whole_number_between};
 
 /// A physics-based digital twin of a purely vision-based swarm of Thymio II robots, with the
 /// idealised agent-based model of the paper beside it.
@@ -143,8 +149,8 @@ pub struct DatasetEvalArgs {
     pub dir: PathBuf,
 
     /// Splits to score (repeatable) [default: all three].
-    #[arg(long, value_enum)]
-    pub split: Vec<SplitArg>,
+    #[arg(long, value_parser = named::<Split>())]
+    pub split: Vec<Split>,
 
     /// Print the report as one JSON object.
     #[arg(long)]
@@ -156,14 +162,6 @@ pub struct DatasetEvalArgs {
 
     #[command(flatten)]
     pub render: RenderArgs,
-}
-
-/// A dataset split.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-pub enum SplitArg {
-    Train,
-    Val,
-    Test,
 }
 
 #[derive(Debug, Args)]
@@ -490,30 +488,6 @@ pub struct CalibrateArgs {
     pub json: bool,
 }
 
-/// Where the controller's boxes come from.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-pub enum VisionArg {
-    /// Boxes from geometry through the camera model (fast).
-    Oracle,
-    /// Frames rendered and unwarped; the controller gets the renderer's true visible boxes.
-    #[value(name = "render+gt")]
-    RenderGt,
-    /// Frames rendered, unwarped and passed through the real TFLite detector.
-    #[value(name = "render+detector")]
-    RenderDetector,
-}
-
-/// How a recording's chunks are compressed.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-pub enum CompressionArg {
-    /// Uncompressed: fastest to write, about 2.6 times the size of lz4.
-    None,
-    /// LZ4: fast, the default.
-    Lz4,
-    /// zstd level 1: the smallest files, slower to write.
-    Zstd,
-}
-
 /// Where rendered vision finds its cameras and detector.
 #[derive(Debug, Args)]
 pub struct RenderArgs {
@@ -614,8 +588,8 @@ pub struct RunArgs {
     pub params: Option<PathBuf>,
 
     /// Source of the controller's boxes.
-    #[arg(long, value_enum, default_value = "oracle")]
-    pub vision: VisionArg,
+    #[arg(long, value_parser = named::<VisionSource>(), default_value = "oracle")]
+    pub vision: VisionSource,
 
     /// Turn on the robot model's detector-error model (misses, jitter, false positives).
     #[arg(long)]
@@ -661,8 +635,8 @@ pub struct RunArgs {
     pub speed: Speed,
 
     /// Chunk compression of the recording.
-    #[arg(long, value_enum, default_value = "lz4")]
-    pub compression: CompressionArg,
+    #[arg(long, value_parser = named::<Compression>(), default_value = "lz4")]
+    pub compression: Compression,
 
     /// Print the end-of-run summary as one JSON object (the `abm --json` shape).
     #[arg(long)]
@@ -763,8 +737,8 @@ pub struct AnalyzeArgs {
     pub transient: Option<f64>,
 
     /// Input of Ward's method in the largest-cluster metric (robot dissimilarity, cut at 0.1653).
-    #[arg(long, value_enum, default_value = "precomputed")]
-    pub cluster_input: ClusterInputArg,
+    #[arg(long, value_parser = named::<WardInput>(), default_value = "precomputed")]
+    pub cluster_input: WardInput,
 
     /// Seconds a condition of a robot's status must last to be reported as a fault (default:
     /// the run's own, from the recording's metadata).
@@ -772,47 +746,11 @@ pub struct AnalyzeArgs {
     pub fault_after: Option<f64>,
 }
 
-/// The arena's boundary in the idealised model.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-pub enum BoundaryArg {
-    /// Periodic in both axes.
-    Torus,
-    /// Reflective walls: agents reaching one turn by +-90 degrees back inside.
-    Walls,
-}
-
-/// The order in which agents are updated within a step.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-pub enum UpdateOrderArg {
-    /// All agents decide from the same snapshot, then move.
-    Simultaneous,
-    /// Agents decide and move one by one in id order (the reference implementation).
-    Sequential,
-}
-
-/// What the cluster metric divides distances by.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-pub enum ClusterDistanceArg {
-    /// Half the arena's diagonal, on the torus and between walls (the reference analysis).
-    HalfDiagonal,
-    /// The largest possible distance: the diagonal between walls, half of it on the torus.
-    MaxDistance,
-}
-
-/// What Ward's method clusters in the cluster metric.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-pub enum ClusterInputArg {
-    /// Rows of the dissimilarity matrix as observation vectors (the reference analysis).
-    Rows,
-    /// The dissimilarities themselves.
-    Precomputed,
-}
-
 #[derive(Debug, Args)]
 pub struct AbmArgs {
     /// Boundary of the square arena.
-    #[arg(long, value_enum, default_value = "torus")]
-    pub boundary: BoundaryArg,
+    #[arg(long, value_parser = named::<Boundary>(), default_value = "torus")]
+    pub boundary: Boundary,
 
     /// Field of view as a fraction of the full circle, in (0, 1].
     #[arg(long, default_value = "1.0", value_parser = parse_fov, allow_hyphen_values = true)]
@@ -873,8 +811,8 @@ pub struct AbmArgs {
     pub init_radius: f64,
 
     /// Order of the agents' updates within a step.
-    #[arg(long, value_enum, default_value = "simultaneous")]
-    pub update_order: UpdateOrderArg,
+    #[arg(long, value_parser = named::<UpdateOrder>(), default_value = "simultaneous")]
+    pub update_order: UpdateOrder,
 
     /// The robots' timing (embodiment ladder): decide at the camera's 5 Hz instead of every step,
     /// with the onboard speed update over seconds (a step is 0.3086 s).
@@ -887,14 +825,24 @@ pub struct AbmArgs {
     pub robot_kinematics: bool,
 
     /// Input of Ward's method in the largest-cluster metric.
-    #[arg(long, value_enum, default_value = "rows")]
-    pub cluster_input: ClusterInputArg,
+    #[arg(long, value_parser = named::<WardInput>(), default_value = "rows")]
+    pub cluster_input: WardInput,
 
     /// What distances are divided by in the largest-cluster metric: half the arena's diagonal
     /// (the paper's reference analysis, also between walls) or the largest possible distance
     /// (the diagonal between walls).
-    #[arg(long, value_enum, default_value = "half-diagonal")]
-    pub cluster_distance: ClusterDistanceArg,
+    #[arg(long, value_parser = named::<DistanceScale>(), default_value = "half-diagonal")]
+    pub cluster_distance: DistanceScale,
+}
+
+/// A choice named once, in the crate that owns it (`vswarm_spec::Named`): its names and their
+/// help are clap's possible values.
+fn named<T: Named + Clone + Send + Sync>() -> impl TypedValueParser<Value = T> {
+    let values = T::NAMES
+        .iter()
+        .zip(T::HELP)
+        .map(|(name, help)| PossibleValue::new(*name).help(*help));
+    PossibleValuesParser::new(values).try_map(|name: String| T::from_name(&name))
 }
 
 // Every number on the command line goes through the shared rule (`vswarm_spec::Range`).

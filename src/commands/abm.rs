@@ -3,16 +3,14 @@
 use std::io::Write;
 
 use serde::Serialize;
-use vswarm_abm::{
-    Abm, AbmConfig, Boundary, Embodiment, RobotKinematics, RobotTiming, UpdateOrder, run_sampled,
-};
-use vswarm_metrics::{ClusterConfig, Dissimilarity, DistanceScale, SwarmSummary, WardInput};
+use vswarm_abm::{Abm, AbmConfig, Boundary, Embodiment, RobotKinematics, RobotTiming, run_sampled};
+use vswarm_metrics::{ClusterConfig, Dissimilarity, SwarmSummary};
 use vswarm_output::AtomicFile;
 
 use super::progress::progress_bar;
 use super::summary_table::write_table;
 use super::vision_params::{vision_params, write_json};
-use crate::cli::{AbmArgs, BoundaryArg, ClusterDistanceArg, ClusterInputArg, UpdateOrderArg};
+use crate::cli::AbmArgs;
 use crate::error::CliError;
 
 /// The `--json` output: the summary metrics plus what identifies the run.
@@ -56,14 +54,8 @@ pub fn run(args: &AbmArgs) -> Result<(), CliError> {
         None => None,
     };
     let cluster = ClusterConfig {
-        input: match args.cluster_input {
-            ClusterInputArg::Rows => WardInput::RowsAsObservations,
-            ClusterInputArg::Precomputed => WardInput::Precomputed,
-        },
-        dissimilarity: Dissimilarity::Simulation(match args.cluster_distance {
-            ClusterDistanceArg::HalfDiagonal => DistanceScale::HalfDiagonal,
-            ClusterDistanceArg::MaxDistance => DistanceScale::MaxDistance,
-        }),
+        input: args.cluster_input,
+        dissimilarity: Dissimilarity::Simulation(args.cluster_distance),
         ..ClusterConfig::simulation()
     };
     if let Some(w) = csv.as_mut() {
@@ -120,14 +112,8 @@ fn config_from_args(args: &AbmArgs) -> Result<AbmConfig, CliError> {
         radius: args.radius,
         arena_size: args.arena_size,
         fov: args.fov,
-        boundary: match args.boundary {
-            BoundaryArg::Torus => Boundary::Torus,
-            BoundaryArg::Walls => Boundary::Walls,
-        },
-        update_order: match args.update_order {
-            UpdateOrderArg::Simultaneous => UpdateOrder::Simultaneous,
-            UpdateOrderArg::Sequential => UpdateOrder::Sequential,
-        },
+        boundary: args.boundary,
+        update_order: args.update_order,
         params,
         init_radius: args.init_radius,
         seed: args.seed,

@@ -5,14 +5,14 @@ use std::io::Write;
 use serde::Serialize;
 use vswarm_faults::{FaultConfig, FaultMonitor};
 use vswarm_metrics::{
-    ClusterConfig, MetricSeries, Space, StandOffRule, StandOffSample, SwarmSummary, WardInput,
+    ClusterConfig, MetricSeries, Space, StandOffRule, StandOffSample, SwarmSummary,
 };
 use vswarm_record::Recording;
 
 use super::fault_report::{FaultsJson, write_faults};
 use super::summary_table::write_table;
 use super::vision_params::write_json;
-use crate::cli::{AnalyzeArgs, ClusterInputArg};
+use crate::cli::AnalyzeArgs;
 use crate::error::CliError;
 
 #[derive(Serialize)]
@@ -140,10 +140,7 @@ pub fn run(args: &AnalyzeArgs) -> Result<(), CliError> {
         height: depth,
     };
     let cluster = ClusterConfig {
-        input: match args.cluster_input {
-            ClusterInputArg::Rows => WardInput::RowsAsObservations,
-            ClusterInputArg::Precomputed => WardInput::Precomputed,
-        },
+        input: args.cluster_input,
         ..ClusterConfig::robot(width.hypot(depth))
     };
     let mut series = MetricSeries::new(space, 0.0, cluster, StandOffRule::ROBOTS);

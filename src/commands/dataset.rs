@@ -14,7 +14,7 @@ use super::progress::{progress_bar, stop_on_signals};
 use super::project_files::resolve;
 use super::render_rig::{load_detector_pool, robot_camera_files, robot_cameras};
 use super::vision_params::write_json;
-use crate::cli::{DatasetAction, DatasetArgs, DatasetEvalArgs, SplitArg};
+use crate::cli::{DatasetAction, DatasetArgs, DatasetEvalArgs};
 use crate::error::CliError;
 
 struct Bar(Option<ProgressBar>);
@@ -156,14 +156,7 @@ fn run_eval(args: &DatasetEvalArgs) -> Result<(), CliError> {
     let splits: Vec<Split> = if args.split.is_empty() {
         Split::ALL.to_vec()
     } else {
-        args.split
-            .iter()
-            .map(|s| match s {
-                SplitArg::Train => Split::Train,
-                SplitArg::Val => Split::Val,
-                SplitArg::Test => Split::Test,
-            })
-            .collect()
+        args.split.clone()
     };
     let progress = bar(args.json, "images");
     let report = eval_dataset(&args.dir, &splits, &pool, |done, total| {

@@ -7,7 +7,7 @@ use std::sync::atomic::Ordering;
 use serde::Serialize;
 use vswarm_controller::VisionParams;
 use vswarm_metrics::SwarmSummary;
-use vswarm_record::{Compression, McapRecorder, RecordingOptions, RunMetadata};
+use vswarm_record::{McapRecorder, RecordingOptions, RunMetadata};
 use vswarm_sim::{
     NoObserver, Observer, RemoteBrains, SimConfig, Simulation, StartConfig, VisionSource,
 };
@@ -19,7 +19,7 @@ use super::project_files::resolve;
 use super::render_rig::{detector_options, render_rig};
 use super::summary_table::write_table;
 use super::vision_params::{vision_params, write_json};
-use crate::cli::{CompressionArg, RunArgs, Speed, VisionArg};
+use crate::cli::{RunArgs, Speed};
 use crate::error::CliError;
 
 /// The `--json` output: the `abm --json` shape plus what identifies the run.
@@ -65,14 +65,6 @@ struct RobotFailure {
     /// Simulated s.
     time_s: f64,
     reason: String,
-}
-
-fn compression(arg: CompressionArg) -> Compression {
-    match arg {
-        CompressionArg::None => Compression::None,
-        CompressionArg::Lz4 => Compression::Lz4,
-        CompressionArg::Zstd => Compression::Zstd,
-    }
 }
 
 pub fn run(args: &RunArgs) -> Result<(), CliError> {
@@ -185,7 +177,7 @@ pub fn run_with(
                 &args.out,
                 metadata,
                 RecordingOptions {
-                    compression: compression(args.compression),
+                    compression: args.compression,
                     replace_existing: args.force,
                     ..RecordingOptions::default()
                 },
@@ -363,11 +355,7 @@ fn sim_config(args: &RunArgs) -> Result<SimConfig, CliError> {
             spacing_m: args.start_spacing,
             ..StartConfig::default()
         },
-        vision: match args.vision {
-            VisionArg::Oracle => VisionSource::Oracle,
-            VisionArg::RenderGt => VisionSource::RenderGt,
-            VisionArg::RenderDetector => VisionSource::RenderDetector,
-        },
+        vision: args.vision,
         ..SimConfig::default()
     };
     config.controller.vision = params;

@@ -10,7 +10,7 @@ use vswarm_sim::{RemoteBrains, Simulation};
 
 use super::render_rig::{detector_model_path, detector_options, robot_camera_files};
 use super::run::{OnRobotFailure, run_with};
-use crate::cli::{RunArgs, SilArgs, VisionArg};
+use crate::cli::{RunArgs, SilArgs};
 use crate::error::CliError;
 
 pub fn run(args: &SilArgs) -> Result<(), CliError> {
@@ -33,7 +33,7 @@ pub fn run(args: &SilArgs) -> Result<(), CliError> {
             config_path.display().to_string(),
         ];
         let extra = args.robot_arg.clone();
-        let frames = run.vision == VisionArg::RenderDetector;
+        let frames = run.vision == vswarm_sim::VisionSource::RenderDetector;
         let mut cameras = Vec::new();
         if frames {
             let model = detector_model_path(&run.render, sim.model());

@@ -2,18 +2,16 @@
 
 use std::f64::consts::{FRAC_PI_2, PI, TAU};
 
-use serde::{Deserialize, Serialize};
-
-/// How the square arena ends.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Boundary {
-    /// Periodic in both axes; agents see each other through the closest periodic copy.
-    #[default]
-    Torus,
-    /// Invisible walls (paper eq. 7-9): an agent reaching one is put back inside and its heading is
-    /// turned by +-pi/2, whichever makes it move back into the arena.
-    Walls,
+vswarm_spec::named_enum! {
+    /// How the square arena ends.
+    pub enum Boundary {
+        /// Periodic in both axes; agents see each other through the closest periodic copy.
+        Torus = "torus",
+        /// Invisible walls (paper eq. 7-9): an agent reaching one is put back inside and its
+        /// heading is turned by +-pi/2, whichever makes it move back into the arena.
+        Walls = "walls",
+    }
+    default Torus
 }
 
 impl Boundary {

@@ -8,16 +8,17 @@ use crate::boundary::Boundary;
 use crate::embodiment::Embodiment;
 use crate::error::ConfigError;
 
-/// The order in which agents are updated within a step.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum UpdateOrder {
-    /// Every agent decides from the same snapshot, then all move (the default: independent of ids).
-    #[default]
-    Simultaneous,
-    /// Agents decide and move one after another in id order, each seeing the already-moved earlier
-    /// agents (the reference implementation's order).
-    Sequential,
+vswarm_spec::named_enum! {
+    /// The order in which agents are updated within a step.
+    pub enum UpdateOrder {
+        /// Every agent decides from the same snapshot, then all move (the default: independent
+        /// of ids).
+        Simultaneous = "simultaneous",
+        /// Agents decide and move one after another in id order, each seeing the already-moved
+        /// earlier agents (the reference implementation's order).
+        Sequential = "sequential",
+    }
+    default Simultaneous
 }
 
 /// Everything that defines a run of the idealised model.

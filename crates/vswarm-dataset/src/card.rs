@@ -40,7 +40,7 @@ pub fn write_card(spec: &DatasetSpec, dir: &Path, records: &[FrameRecord]) -> Re
         "| split | scenes | images | thymio boxes | feet boxes | ignored | truncated |"
     );
     let _ = writeln!(md, "|---|---|---|---|---|---|---|");
-    for split in Split::ALL {
+    for &split in Split::ALL {
         let scenes: Vec<&FrameRecord> = records.iter().filter(|r| r.split == split).collect();
         let images: Vec<_> = scenes.iter().flat_map(|r| &r.images).collect();
         let objects: Vec<_> = images.iter().flat_map(|i| &i.objects).collect();

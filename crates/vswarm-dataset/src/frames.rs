@@ -12,24 +12,15 @@ use vswarm_spec::{Arena, RobotModel};
 
 use crate::spec::{DatasetSpec, Range, Variant};
 
-/// The dataset split a scene belongs to.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Split {
-    Train,
-    Val,
-    Test,
-}
-
-impl Split {
-    pub const ALL: [Split; 3] = [Split::Train, Split::Val, Split::Test];
-
-    pub fn name(self) -> &'static str {
-        match self {
-            Split::Train => "train",
-            Split::Val => "val",
-            Split::Test => "test",
-        }
+vswarm_spec::named_enum! {
+    /// The dataset split a scene belongs to.
+    pub enum Split {
+        /// The training split.
+        Train = "train",
+        /// The validation split.
+        Val = "val",
+        /// The test split.
+        Test = "test",
     }
 }
 

@@ -183,7 +183,7 @@ fn export(spec: &DatasetSpec, dir: &Path, records: &[FrameRecord]) -> Result<(),
     ] {
         mkdir(sub)?;
     }
-    for split in Split::ALL {
+    for &split in Split::ALL {
         let coco = coco_file(&spec.name, records, split);
         let json = serde_json::to_vec_pretty(&coco).expect("COCO serialises");
         write_atomically(

@@ -17,16 +17,18 @@ pub enum Dissimilarity {
     Robot { r_max: f64 },
 }
 
-/// What distances are divided by in the simulation dissimilarity.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
-pub enum DistanceScale {
-    /// Half the arena's diagonal, on the torus and between walls alike: what the paper's reference
-    /// analysis does (the default, so that the paper's figures compare).
-    #[default]
-    HalfDiagonal,
-    /// The largest possible distance of the space: the diagonal between walls, half of it on the
-    /// torus (minimum-image distances).
-    MaxDistance,
+vswarm_spec::named_enum! {
+    /// What distances are divided by in the simulation dissimilarity.
+    pub enum DistanceScale {
+        /// Half the arena's diagonal, on the torus and between walls alike: what the paper's
+        /// reference analysis does (the default, so that the paper's figures compare).
+        HalfDiagonal = "half-diagonal",
+        /// The largest possible distance of the space: the diagonal between walls, half of it
+        /// on the torus (minimum-image distances).
+        MaxDistance = "max-distance",
+    }
+    old names { "HalfDiagonal" => "half-diagonal", "MaxDistance" => "max-distance" }
+    default HalfDiagonal
 }
 
 impl DistanceScale {
@@ -42,16 +44,18 @@ impl DistanceScale {
     }
 }
 
-/// What Ward's method is given.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
-pub enum WardInput {
-    /// The N x N dissimilarity matrix's rows as N observation vectors, clustered by the Euclidean
-    /// distance between rows: what the paper's reference analysis does (the default, so that
-    /// results compare).
-    #[default]
-    RowsAsObservations,
-    /// The dissimilarities themselves, as a precomputed condensed matrix.
-    Precomputed,
+vswarm_spec::named_enum! {
+    /// What Ward's method is given.
+    pub enum WardInput {
+        /// The N x N dissimilarity matrix's rows as N observation vectors, clustered by the
+        /// Euclidean distance between rows: what the paper's reference analysis does (the
+        /// default, so that results compare).
+        RowsAsObservations = "rows",
+        /// The dissimilarities themselves, as a precomputed condensed matrix.
+        Precomputed = "precomputed",
+    }
+    old names { "RowsAsObservations" => "rows", "Precomputed" => "precomputed" }
+    default RowsAsObservations
 }
 
 /// Settings of the cluster metric.

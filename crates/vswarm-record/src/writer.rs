@@ -43,16 +43,18 @@ pub struct RunMetadata {
     pub entries: BTreeMap<String, String>,
 }
 
-/// How the recording's chunks are compressed.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub enum Compression {
-    /// Uncompressed chunks: the fastest to write, about 2.6 times the size of LZ4.
-    None,
-    /// LZ4 (the default): about half the cost of zstd level 1 for this stream of small messages.
-    #[default]
-    Lz4,
-    /// zstd level 1: the smallest files.
-    Zstd,
+vswarm_spec::named_enum! {
+    /// How the recording's chunks are compressed.
+    pub enum Compression {
+        /// Uncompressed chunks: the fastest to write, about 2.6 times the size of LZ4.
+        None = "none",
+        /// LZ4 (the default): about half the cost of zstd level 1 for this stream of small
+        /// messages.
+        Lz4 = "lz4",
+        /// zstd level 1: the smallest files, slower to write.
+        Zstd = "zstd",
+    }
+    default Lz4
 }
 
 /// How a recording file is written.

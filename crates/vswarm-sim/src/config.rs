@@ -6,17 +6,20 @@ use vswarm_faults::FaultConfig;
 
 use crate::turning::IdealTurning;
 
-/// Where the controller's boxes come from.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum VisionSource {
-    /// Boxes computed from geometry through the camera model, with the robot model's optional
-    /// detector-error model.
-    Oracle,
-    /// Frames rendered and unwarped; the controller gets the renderer's true visible boxes.
-    RenderGt,
-    /// Frames rendered, unwarped and passed through the real detector: the robot's full pipeline.
-    RenderDetector,
+vswarm_spec::named_enum! {
+    /// Where the controller's boxes come from.
+    pub enum VisionSource {
+        /// Boxes computed from geometry through the camera model, with the robot model's
+        /// optional detector-error model (fast).
+        Oracle = "oracle",
+        /// Frames rendered and unwarped; the controller gets the renderer's true visible boxes.
+        RenderGt = "render+gt",
+        /// Frames rendered, unwarped and passed through the real detector: the robot's full
+        /// pipeline.
+        RenderDetector = "render+detector",
+    }
+    // The names recordings made before the names were one.
+    old names { "render-gt" => "render+gt", "render-detector" => "render+detector" }
 }
 
 /// The initial condition: a polarised group near a random point close to a wall (the paper's).

@@ -11,6 +11,7 @@ mod error;
 mod fitted;
 mod load;
 pub mod models;
+mod names;
 mod perception;
 mod range;
 mod robot;
@@ -28,6 +29,7 @@ pub use load::{
     load_arena, load_calibration, load_robot_model, load_scenario, parse_arena, parse_calibration,
     parse_robot_model, parse_scenario,
 };
+pub use names::Named;
 pub use perception::Perception;
 pub use range::{Bound, Range, parse_whole_number, parse_whole_number_between};
 pub use robot::{
@@ -35,3 +37,6 @@ pub use robot::{
     IrResponse, IrSensorPose, IrSpec, MotorSpec, Projection, RobotModel, WheelSpec,
 };
 pub use scenario::{PlacedRobot, Scenario, ScenarioEvent};
+
+#[doc(hidden)]
+pub use serde as __serde;

@@ -53,10 +53,10 @@ impl RunSetup {
                 "N" => config.agents = count(name, value)?,
                 "fov" => config.fov = number(name, value, Range::FRACTION)?,
                 "boundary" => {
-                    config.boundary = match value.as_str() {
-                        Some("torus") => Boundary::Torus,
-                        Some("walls") => Boundary::Walls,
-                        _ => return fail("expected \"torus\" or \"walls\""),
+                    config.boundary = match value.as_str().map(str::parse::<Boundary>) {
+                        Some(Ok(boundary)) => boundary,
+                        Some(Err(e)) => return fail(&e),
+                        None => return fail("expected a name: `torus` or `walls`"),
                     }
                 }
                 "robot_timing" => {
@@ -326,7 +326,10 @@ mod tests {
         let err = abm
             .set("boundary", &Value::String("box".into()))
             .unwrap_err();
-        assert!(err.contains("expected \"torus\" or \"walls\""), "{err}");
+        assert!(
+            err.contains("`box` is not one of `torus`, `walls`"),
+            "{err}"
+        );
         let RunSetup::Abm(config) = abm else {
             unreachable!()
         };

@@ -192,16 +192,11 @@ impl Study {
                     "key `vision` = \"{v}\" applies to model \"twin\" only"
                 )));
             }
-            ("twin", vision) => ModelKind::Twin(match vision.unwrap_or("oracle") {
-                "oracle" => VisionSource::Oracle,
-                "render+gt" => VisionSource::RenderGt,
-                "render+detector" => VisionSource::RenderDetector,
-                other => {
-                    return Err(at(format!(
-                        "key `vision` = \"{other}\": expected \"oracle\", \"render+gt\" or \"render+detector\""
-                    )));
-                }
-            }),
+            ("twin", vision) => ModelKind::Twin(
+                vision
+                    .map_or(Ok(VisionSource::Oracle), str::parse)
+                    .map_err(|e| at(format!("key `vision`: {e}")))?,
+            ),
             (other, _) => {
                 return Err(at(format!(
                     "key `model` = \"{other}\": expected \"abm\" (the idealised model) or \"twin\""
@@ -691,7 +686,7 @@ mod tests {
             ),
             (
                 "model = \"twin\"\nvision = \"camera\"\n",
-                "key `vision` = \"camera\"",
+                "key `vision`: `camera` is not one of `oracle`, `render+gt`, `render+detector`",
             ),
             ("model = \"abm\"\nrepetitions = 0\n", "`repetitions` = 0"),
             ("model = \"abm\"\nrepeats = 2\n", "unknown field `repeats`"),
