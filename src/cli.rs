@@ -225,6 +225,11 @@ pub struct SweepArgs {
     #[arg(long, value_name = "KEY|SEED", conflicts_with_all = ["emit_slurm", "shard"])]
     pub run: Option<String>,
 
+    /// With --run, record the run as MCAP (a twin study's run; replaced only with --force), for
+    /// `analyze`, `export` or Foxglove.
+    #[arg(long, value_name = "FILE.mcap", requires = "run")]
+    pub record: Option<PathBuf>,
+
     #[command(flatten)]
     pub render: RenderArgs,
 }
@@ -735,6 +740,11 @@ pub struct AnalyzeArgs {
     /// the simulated time; 0 for a recording that says neither]
     #[arg(long, value_parser = parse_seconds_or_zero, allow_hyphen_values = true)]
     pub transient: Option<f64>,
+
+    /// Seconds after the transient that the figures cover.
+    /// [default: the run's own, from the recording (a study's `window_s`); else to the end]
+    #[arg(long, value_name = "SECONDS", value_parser = parse_seconds, allow_hyphen_values = true)]
+    pub window: Option<f64>,
 
     /// Input of Ward's method in the largest-cluster metric (robot dissimilarity, cut at 0.1653).
     #[arg(long, value_parser = named::<WardInput>(), default_value = "precomputed")]

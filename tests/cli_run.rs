@@ -587,3 +587,55 @@ fn a_long_run_shows_its_progress_on_a_terminal_only() {
     let stderr = String::from_utf8_lossy(&piped.stderr);
     assert!(!stderr.contains("eta"), "{stderr}");
 }
+
+/// The recording's start record names the run's settings and the exact files and code behind it.
+#[test]
+fn recordings_describe_their_run_with_the_files_hashes_and_the_commit() {
+    use sha2::{Digest, Sha256};
+    let dir = tempfile::tempdir().unwrap();
+    let o = vswarm(
+        &[
+            "run",
+            "--duration",
+            "2",
+            "--seed",
+            "4",
+            "--transient",
+            "0.5",
+        ],
+        dir.path(),
+    );
+    assert!(o.status.success());
+    let rec = vswarm_record::Recording::read(&dir.path().join("run.mcap")).unwrap();
+    let meta = &rec.metadata;
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    for (key, file) in [
+        ("arena_sha256", "arenas/vswarm_9x6.toml"),
+        ("robot_model_sha256", "robot_models/thymio2.toml"),
+    ] {
+        let digest = Sha256::digest(std::fs::read(root.join(file)).unwrap());
+        let hex: String = digest.iter().map(|b| format!("{b:02x}")).collect();
+        assert_eq!(meta[key], hex, "{key}");
+    }
+    assert_eq!(meta["vision"], "oracle");
+    assert_eq!(meta["perception"], "estimated");
+    assert_eq!(meta["detector_runtime"], "none");
+    assert_eq!(meta["transient"], "0.5");
+    assert_eq!(meta["window"], "to the end of the run");
+    assert_eq!(meta["seed"], "4");
+    assert_eq!(meta["program_version"], env!("CARGO_PKG_VERSION"));
+    let head = Command::new("git")
+        .args(["rev-parse", "HEAD"])
+        .current_dir(root)
+        .output()
+        .ok()
+        .filter(|o| o.status.success())
+        .map_or("unknown".to_string(), |o| {
+            String::from_utf8_lossy(&o.stdout).trim().to_string()
+        });
+    assert_eq!(meta["program_commit"], head);
+    let config: serde_json::Value = serde_json::from_str(&meta["sim_config"]).unwrap();
+    assert_eq!(config["vision"], "oracle");
+    assert_eq!(config["controller"]["vision"]["BET0"], 1.25);
+    assert_eq!(rec.run_end["transient_s"], "0.5");
+}

@@ -804,3 +804,55 @@ fn an_emitted_array_can_carry_more_repetitions_than_the_study_file() {
     let results = String::from_utf8(read(&dir.path().join("array/results.csv"))).unwrap();
     assert_eq!(results.lines().count(), 1 + 3 * 2, "{results}");
 }
+
+#[test]
+fn one_run_of_a_twin_study_is_recorded_and_analyze_gives_its_row() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let study = "model = \"twin\"\nseed = 2\nrepetitions = 1\nduration_s = 30\ntransient_s = 6\n\
+        window_s = 18\nexclude_wall_avoidance = true\n[sweep]\nbeta0 = [0.5, 3]\n";
+    write_study(d, "w.toml", study);
+    assert_ok(&vswarm(&["sweep", "w.toml", "--no-progress"], d));
+    let results = String::from_utf8(read(&d.join("w/results.csv"))).unwrap();
+    let seed = results.lines().nth(2).unwrap().split(',').nth(2).unwrap();
+    let o = vswarm(&["sweep", "w.toml", "--run", seed, "--record", "r.mcap"], d);
+    assert_ok(&o);
+    let row: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let o = vswarm(&["analyze", "r.mcap", "--json"], d);
+    assert_ok(&o);
+    let analyzed: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    // The study's transient, window and wall-avoidance filter come with the recording.
+    assert_eq!(analyzed["transient_s"], 6.0);
+    assert_eq!(analyzed["window_s"], 18.0);
+    assert_eq!(analyzed["exclude_wall_avoidance"], true);
+    assert_eq!(analyzed["steps"], row["samples"]);
+    // Equal but for the last bits the recorded headings' quaternions round away.
+    for metric in ["polarization", "mean_distance", "largest_cluster"] {
+        for stat in ["mean", "std"] {
+            let (a, r) = (&analyzed[metric][stat], &row["summary"][metric][stat]);
+            let (a, r) = (a.as_f64().unwrap(), r.as_f64().unwrap());
+            assert!(
+                (a - r).abs() <= 1e-9 * r.abs().max(1.0),
+                "{metric} {stat}: {a} vs {r}"
+            );
+        }
+    }
+    let rec = vswarm_record::Recording::read(&d.join("r.mcap")).unwrap();
+    assert_eq!(rec.metadata["study_parameters"], "beta0=3");
+    assert_eq!(rec.metadata["seed"], seed);
+    // Recorded again only with --force; an idealised-model study has nothing to record.
+    let o = vswarm(&["sweep", "w.toml", "--run", seed, "--record", "r.mcap"], d);
+    assert_eq!(o.status.code(), Some(2));
+    assert_ok(&vswarm(
+        &[
+            "sweep", "w.toml", "--run", seed, "--record", "r.mcap", "--force",
+        ],
+        d,
+    ));
+    write_study(d, "a.toml", ABM_STUDY);
+    let o = vswarm(&["sweep", "a.toml", "--run", "0", "--record", "a.mcap"], d);
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("nothing to record"), "{stderr}");
+    assert!(!d.join("a.mcap").exists());
+}

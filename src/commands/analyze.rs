@@ -24,6 +24,9 @@ struct AnalyzeReport {
     seed: Option<u64>,
     /// Time points in the recording after the transient.
     available_steps: usize,
+    /// Seconds after the transient covered; `None`: to the end.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    window_s: Option<f64>,
     /// The transient discarded, s, and where it came from.
     transient_s: f64,
     transient_from: &'static str,
@@ -108,6 +111,38 @@ fn transient_of(rec: &Recording, args: &AnalyzeArgs) -> Result<(f64, &'static st
     }
 }
 
+/// The window after the transient: `--window`, else the one the run summarised with (a study
+/// run's end-of-run record), else to the end.
+fn window_of(rec: &Recording, args: &AnalyzeArgs) -> Result<Option<f64>, CliError> {
+    if args.window.is_some() {
+        return Ok(args.window);
+    }
+    rec.run_end
+        .get("window_s")
+        .map(|v| {
+            vswarm_spec::Range::POSITIVE.parse(v).map_err(|e| {
+                CliError::bad_input(format!(
+                    "{}: metadata key `window_s`: {e}",
+                    args.recording.display()
+                ))
+            })
+        })
+        .transpose()
+}
+
+/// The pose samples per second of the run that made `rec`.
+fn record_hz(rec: &Recording) -> Result<f64, CliError> {
+    rec.metadata
+        .get("sim_config")
+        .and_then(|c| serde_json::from_str::<vswarm_sim::SimConfig>(c).ok())
+        .map(|c| c.record_hz)
+        .ok_or_else(|| {
+            CliError::bad_input(
+                "a window needs the run's record rate: the recording has no sim_config",
+            )
+        })
+}
+
 pub fn run(args: &AnalyzeArgs) -> Result<(), CliError> {
     let rec = Recording::read(&args.recording).map_err(|e| CliError::bad_input(e.to_string()))?;
     if let Some(end) = &rec.partial {
@@ -185,8 +220,20 @@ pub fn run(args: &AnalyzeArgs) -> Result<(), CliError> {
         .iter()
         .position(|f| f.time >= transient)
         .unwrap_or(rec.poses.len());
-    let kept: Vec<usize> = (first..rec.poses.len())
-        .filter(|&i| !(args.exclude_wall_avoidance && wall_avoiding[i]))
+    let window = window_of(&rec, args)?;
+    // A study that summarised without wall avoidance says so in its end-of-run record.
+    let exclude_wall_avoidance = args.exclude_wall_avoidance
+        || rec
+            .run_end
+            .get("exclude_wall_avoidance")
+            .map(String::as_str)
+            == Some("true");
+    let end = match window {
+        Some(w) => (first + (w * record_hz(&rec)?).round() as usize).min(rec.poses.len()),
+        None => rec.poses.len(),
+    };
+    let kept: Vec<usize> = (first..end)
+        .filter(|&i| !(exclude_wall_avoidance && wall_avoiding[i]))
         .collect();
     if kept.is_empty() {
         return Err(CliError::bad_input(format!(
@@ -200,10 +247,11 @@ pub fn run(args: &AnalyzeArgs) -> Result<(), CliError> {
         summary: series.summary_of(kept.iter().copied()),
         steps: kept.len(),
         seed: rec.metadata.get("seed").and_then(|s| s.parse().ok()),
-        available_steps: rec.poses.len() - first,
+        available_steps: end - first,
+        window_s: window,
         transient_s: transient,
         transient_from,
-        exclude_wall_avoidance: args.exclude_wall_avoidance,
+        exclude_wall_avoidance,
         partial_until_s: rec.partial.as_ref().and_then(|p| p.last_time_s),
     };
     let mut out = std::io::stdout().lock();
@@ -212,13 +260,14 @@ pub fn run(args: &AnalyzeArgs) -> Result<(), CliError> {
     } else {
         writeln!(
             out,
-            "analyze {}: {} of {} time points after {} s ({}){} (distances in m)",
+            "analyze {}: {} of {} time points after {} s ({}){}{} (distances in m)",
             args.recording.display(),
             report.steps,
             report.available_steps,
             report.transient_s,
             report.transient_from,
-            if args.exclude_wall_avoidance {
+            window.map_or(String::new(), |w| format!(" for {w} s")),
+            if exclude_wall_avoidance {
                 ", without wall avoidance"
             } else {
                 ""

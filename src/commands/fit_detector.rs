@@ -1,12 +1,11 @@
 //! `vswarm-twin fit-detector`: a perception model fitted to the real detector on rendered random
 //! scenes; `vswarm-twin perception-check`: the fitted oracle against the detector on fresh ones.
 
-use std::io::{Read, Write};
+use std::io::Write;
 use std::path::Path;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 
-use sha2::{Digest, Sha256};
 use vswarm_eval::{DetectorSetup, FitCheck, SceneStream, check_fit, fit_detector};
 use vswarm_output::AtomicFile;
 use vswarm_render::Look;
@@ -16,6 +15,7 @@ use super::project_files::resolve;
 use super::render_rig::{
     detector_model_path, load_detector_pool, measure_progress, measure_setup, onboard_detection,
 };
+use super::run_metadata::sha256_of;
 use super::vision_params::print_report;
 use crate::cli::{FitDetectorArgs, PerceptionCheckArgs};
 use crate::error::CliError;
@@ -189,25 +189,4 @@ fn print_check(out: &mut impl Write, path: &Path, r: &FitCheck) -> std::io::Resu
         "  false positives per frame: detector {:.3}, fitted oracle {:.3}",
         r.detector_false_positives_per_frame, r.fitted_false_positives_per_frame
     )
-}
-
-fn sha256_of(path: &Path) -> Result<String, CliError> {
-    let mut file = std::fs::File::open(path)
-        .map_err(|e| CliError::bad_input(format!("{}: cannot read: {e}", path.display())))?;
-    let mut hasher = Sha256::new();
-    let mut buffer = vec![0u8; 1 << 16];
-    loop {
-        let n = file
-            .read(&mut buffer)
-            .map_err(|e| CliError::failed(format!("{}: {e}", path.display())))?;
-        if n == 0 {
-            break;
-        }
-        hasher.update(&buffer[..n]);
-    }
-    Ok(hasher
-        .finalize()
-        .iter()
-        .map(|b| format!("{b:02x}"))
-        .collect())
 }

@@ -15,6 +15,7 @@ mod project_files;
 mod recover;
 mod render_rig;
 mod run;
+mod run_metadata;
 mod sil;
 mod summary_table;
 mod sweep;

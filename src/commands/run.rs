@@ -7,7 +7,7 @@ use std::sync::atomic::Ordering;
 use serde::Serialize;
 use vswarm_controller::VisionParams;
 use vswarm_metrics::SwarmSummary;
-use vswarm_record::{McapRecorder, RecordingOptions, RunMetadata};
+use vswarm_record::{McapRecorder, RecordingOptions};
 use vswarm_sim::{
     NoObserver, Observer, RemoteBrains, SimConfig, Simulation, StartConfig, VisionSource,
 };
@@ -17,6 +17,7 @@ use super::fault_report::{FaultsJson, write_faults};
 use super::progress::{LateProgressBar, stop_on_signals};
 use super::project_files::resolve;
 use super::render_rig::{detector_options, render_rig};
+use super::run_metadata::RunDescription;
 use super::summary_table::write_table;
 use super::vision_params::{vision_params, write_json};
 use crate::cli::{RunArgs, Speed};
@@ -146,28 +147,17 @@ pub fn run_with(
         sim = sim.with_remote_brains(brains);
     }
 
-    let mut metadata = RunMetadata::default();
-    metadata
-        .entries
-        .insert("arena_file".into(), arena_path.display().to_string());
-    metadata
-        .entries
-        .insert("robot_model_file".into(), model_path.display().to_string());
-    metadata
-        .entries
-        .insert("arena_width_m".into(), arena.floor.width_m.to_string());
-    metadata
-        .entries
-        .insert("arena_depth_m".into(), arena.floor.depth_m.to_string());
-    metadata
-        .entries
-        .insert("perception".into(), perception.to_string());
-    // The summary's transient: as given, or half the run (written again, as used, at the end).
-    metadata.entries.insert(
-        "transient".into(),
-        args.transient
-            .map_or("half of the run".into(), |t| t.to_string()),
-    );
+    let metadata = RunDescription {
+        arena_file: &arena_path,
+        arena: &arena,
+        robot_model_file: &model_path,
+        vision: args.vision,
+        perception: perception.to_string(),
+        detector: detector.clone(),
+        transient_s: args.transient,
+        window_s: None,
+    }
+    .metadata()?;
     let recorder = if args.no_record {
         args.live
             .map(|_| McapRecorder::unrecorded(metadata).with_frame_rate(args.frame_record_hz))

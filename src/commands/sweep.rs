@@ -1,23 +1,27 @@
 //! `vswarm-twin sweep`, `sweep collect`, `plot` and `report`: parameter studies on this machine
 //! or as a Slurm job array, their tables, plots and the beta0 report.
 
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
 
 use indicatif::ProgressBar;
+use vswarm_record::{McapRecorder, RecordingOptions};
 use vswarm_sim::{SimConfig, Simulation, VisionSource};
 use vswarm_spec::{Arena, RobotModel, load_arena, load_robot_model};
 use vswarm_study::adaptive;
 use vswarm_study::shards::{collect, emit_slurm, read_manifest, shard_runs, shard_store};
 use vswarm_study::tables::write_tables;
 use vswarm_study::{
-    ModelKind, RunRow, RunStore, Study, SweepEnd, SweepOptions, SweepProgress, plot, report, sweep,
+    ModelKind, RunLength, RunRow, RunSetup, RunStore, Study, SweepEnd, SweepOptions, SweepProgress,
+    plot, report, sweep,
 };
 
 use super::outputs::lock_output;
 use super::progress::{progress_bar, stop_on_signals};
 use super::project_files::resolve;
 use super::render_rig::render_rig;
+use super::run_metadata::RunDescription;
 use crate::cli::{
     CollectArgs, PerceptionReportArgs, PlotArgs, RenderArgs, ReportArgs, SweepAction, SweepArgs,
 };
@@ -128,14 +132,7 @@ pub fn run(args: &SweepArgs) -> Result<(), CliError> {
         .map_err(CliError::bad_input)?;
 
     if let Some(wanted) = &args.run {
-        return run_one(
-            &study,
-            &runs,
-            wanted,
-            arena.as_ref(),
-            robot.as_ref(),
-            &args.render,
-        );
+        return run_one(&study, &runs, wanted, arena.as_ref(), robot.as_ref(), args);
     }
 
     if let Some(dir) = &args.emit_slurm {
@@ -265,15 +262,23 @@ pub fn run(args: &SweepArgs) -> Result<(), CliError> {
     }
 }
 
-/// `--run`: one run of the study, repeated alone, printed as its results row.
+/// `--run`: one run of the study, repeated alone, printed as its results row; with `--record`,
+/// recorded.
 fn run_one(
     study: &Study,
     runs: &[vswarm_study::RunSpec],
     wanted: &str,
     arena: Option<&Arena>,
     robot: Option<&RobotModel>,
-    render: &RenderArgs,
+    args: &SweepArgs,
 ) -> Result<(), CliError> {
+    if args.record.is_some() && study.model == ModelKind::Abm {
+        return Err(CliError::bad_input(format!(
+            "--record: {} is a study of the idealised model, which has nothing to record; \
+             runs of model = \"twin\" are recorded",
+            study.path.display()
+        )));
+    }
     let matching: Vec<&vswarm_study::RunSpec> = runs
         .iter()
         .filter(|r| r.key() == wanted || r.seed.to_string() == wanted)
@@ -298,17 +303,105 @@ fn run_one(
     };
     let setups = vswarm_study::sweep::setups(study, arena, robot, std::slice::from_ref(run))
         .map_err(CliError::bad_input)?;
-    let builder = twin_builder(render);
-    let outcome =
-        vswarm_study::execute::execute(study, &setups[0], &builder, &AtomicBool::new(false))
-            .map_err(CliError::failed)?
-            .ok_or_else(|| CliError::failed("the run was interrupted"))?;
+    let builder = twin_builder(&args.render);
+    let stop = AtomicBool::new(false);
+    let outcome = match &args.record {
+        None => vswarm_study::execute::execute(study, &setups[0], &builder, &stop),
+        Some(path) => record_one(study, run, &setups[0], &builder, &stop, path, args.force)?,
+    }
+    .map_err(CliError::failed)?
+    .ok_or_else(|| CliError::failed("the run was interrupted"))?;
     let row = RunRow::new(study, run, outcome.summary, outcome.samples).with_faults(outcome.faults);
     println!(
         "{}",
         serde_json::to_string(&row).map_err(|e| CliError::failed(e.to_string()))?
     );
     Ok(())
+}
+
+/// One run of a twin study executed with a recorder, its recording finished (the outcome's
+/// error is the run's).
+#[allow(clippy::too_many_arguments)]
+fn record_one(
+    study: &Study,
+    run: &vswarm_study::RunSpec,
+    setup: &RunSetup,
+    builder: &vswarm_study::TwinBuilder<'_>,
+    stop: &AtomicBool,
+    path: &Path,
+    force: bool,
+) -> Result<Result<Option<vswarm_study::RunOutcome>, String>, CliError> {
+    let (
+        RunSetup::Twin(twin),
+        RunLength::Twin {
+            transient_s,
+            window_s,
+            duration_s,
+        },
+    ) = (setup, study.length)
+    else {
+        return Err(CliError::bad_input(
+            "--record: the run's setup is not a twin's",
+        ));
+    };
+    let texts = |values: &[vswarm_study::study::Assignment]| {
+        values
+            .iter()
+            .map(|(k, v)| format!("{k}={}", vswarm_study::study::value_text(v)))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    let mut metadata = RunDescription {
+        arena_file: &study.arena,
+        arena: &twin.arena,
+        robot_model_file: &study.robot_model,
+        vision: twin.sim.vision,
+        perception: "the study's (its robot settings are in study_fixed)".into(),
+        detector: None,
+        transient_s: Some(transient_s),
+        window_s,
+    }
+    .metadata()?;
+    for (key, value) in [
+        ("study_file", study.path.display().to_string()),
+        ("study_run", run.key()),
+        ("study_parameters", texts(&run.values)),
+        ("study_fixed", texts(&study.fixed)),
+    ] {
+        metadata.entries.insert(key.into(), value);
+    }
+    let mut recorder = McapRecorder::create_with_options(
+        path,
+        metadata,
+        RecordingOptions {
+            replace_existing: force,
+            ..RecordingOptions::default()
+        },
+    )
+    .map_err(|e| CliError::bad_input(e.to_string()))?;
+    let outcome =
+        vswarm_study::execute::execute_observed(study, setup, builder, stop, &mut recorder);
+    let finished = matches!(outcome, Ok(Some(_)));
+    let mut end = BTreeMap::from([
+        ("transient_s".to_string(), transient_s.to_string()),
+        ("interrupted".to_string(), (!finished).to_string()),
+    ]);
+    if finished {
+        end.insert("simulated_s".into(), duration_s.to_string());
+    }
+    if let Some(w) = window_s {
+        end.insert("window_s".into(), w.to_string());
+    }
+    end.insert(
+        "exclude_wall_avoidance".into(),
+        study.exclude_wall_avoidance.to_string(),
+    );
+    recorder.end_of_run(end);
+    recorder
+        .finish()
+        .map_err(|e| CliError::failed(e.to_string()))?;
+    eprintln!("recording: {}", path.display());
+    Ok(outcome)
 }
 
 fn write_outputs(study: &Study, rows: &[RunRow], dir: &Path) -> Result<(), CliError> {

@@ -5,7 +5,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 use vswarm_abm::run_recorded;
 use vswarm_metrics::{ClusterConfig, SwarmSummary};
-use vswarm_sim::{NoObserver, SimConfig, Simulation};
+use vswarm_sim::{NoObserver, Observer, SimConfig, Simulation};
 use vswarm_spec::{Arena, RobotModel};
 
 use crate::params::{RunSetup, TwinSetup};
@@ -81,6 +81,18 @@ pub fn execute(
     build_twin: &TwinBuilder<'_>,
     stop: &AtomicBool,
 ) -> Result<Option<RunOutcome>, String> {
+    execute_observed(study, setup, build_twin, stop, &mut NoObserver)
+}
+
+/// [`execute`], with a twin run shown to `observer` (a recorder) as it goes; the idealised
+/// model's runs have nothing to show it.
+pub fn execute_observed(
+    study: &Study,
+    setup: &RunSetup,
+    build_twin: &TwinBuilder<'_>,
+    stop: &AtomicBool,
+    observer: &mut dyn Observer,
+) -> Result<Option<RunOutcome>, String> {
     match (setup, study.length) {
         (
             RunSetup::Abm(config),
@@ -112,7 +124,7 @@ pub fn execute(
             },
         ) => {
             let mut simulation = build_twin(&twin.arena, &twin.robot, &twin.sim)?;
-            simulation.run(&mut NoObserver, |_| stop.load(Ordering::SeqCst));
+            simulation.run(observer, |_| stop.load(Ordering::SeqCst));
             if let Some(failure) = simulation.failure() {
                 return Err(failure.to_string());
             }
