@@ -1,6 +1,7 @@
 //! The `vswarm-twin` command: a thin layer over the workspace's library crates.
 //!
-//! Each subcommand lives in `commands/`; parsing is in `cli.rs`. A command line clap cannot parse
+//! Each subcommand lives in `commands/` with its options; `cli.rs` lists the subcommands and
+//! `values.rs` holds the rules option values are parsed by. A command line clap cannot parse
 //! gets clap's own message (allowed values, suggestions, usage), a value outside its range one
 //! line naming the option, the value and what is allowed; every other error prints as one line on
 //! stderr. Bad input exits with code 2, failures while running with code 1.
@@ -8,6 +9,7 @@
 mod cli;
 mod commands;
 mod error;
+mod values;
 
 use std::process::ExitCode;
 
@@ -35,7 +37,7 @@ fn main() -> ExitCode {
             return ExitCode::from(2);
         }
     };
-    match commands::run(cli) {
+    match cli.command.run() {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: {e}");

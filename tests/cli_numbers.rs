@@ -53,6 +53,7 @@ const NOT_NUMBERS: &[&str] = &[
     "against",
     "check",
     "run",
+    "record",
     "speed",
 ];
 

@@ -1,17 +1,113 @@
 //! `vswarm-twin abm`: one run of the idealised model with the paper's metrics.
 
 use std::io::Write;
+use std::path::PathBuf;
 
+use clap::Args;
 use serde::Serialize;
-use vswarm_abm::{Abm, AbmConfig, Boundary, Embodiment, RobotKinematics, RobotTiming, run_sampled};
-use vswarm_metrics::{ClusterConfig, Dissimilarity, SwarmSummary};
+use vswarm_abm::{
+    Abm, AbmConfig, Boundary, Embodiment, RobotKinematics, RobotTiming, UpdateOrder, run_sampled,
+};
+use vswarm_metrics::{ClusterConfig, Dissimilarity, DistanceScale, SwarmSummary, WardInput};
 use vswarm_output::AtomicFile;
 
 use super::progress::progress_bar;
 use super::summary_table::write_table;
 use super::vision_params::{vision_params, write_json};
-use crate::cli::AbmArgs;
 use crate::error::CliError;
+use crate::values::{
+    named, parse_count, parse_fov, parse_gain, parse_metres, parse_metres_or_zero, parse_whole,
+};
+
+/// The options of `abm`.
+#[derive(Debug, Args)]
+pub struct AbmArgs {
+    /// Boundary of the square arena.
+    #[arg(long, value_parser = named::<Boundary>(), default_value = "torus")]
+    pub boundary: Boundary,
+
+    /// Field of view as a fraction of the full circle, in (0, 1].
+    #[arg(long, default_value = "1.0", value_parser = parse_fov, allow_hyphen_values = true)]
+    pub fov: f64,
+
+    /// Speed-response gain alpha0 (paper convention; ALP0 = alpha0 * V0). Overrides --params.
+    #[arg(long, value_parser = parse_gain, allow_hyphen_values = true)]
+    pub alpha0: Option<f64>,
+
+    /// Turning gain beta0 (BET0). Overrides --params.
+    #[arg(long, value_parser = parse_gain, allow_hyphen_values = true)]
+    pub beta0: Option<f64>,
+
+    /// Number of agents, at least 1.
+    #[arg(long, default_value = "10", value_parser = parse_count, allow_hyphen_values = true)]
+    pub agents: u64,
+
+    /// Number of time steps, at least 1.
+    #[arg(long, default_value = "20000", value_parser = parse_count, allow_hyphen_values = true)]
+    pub steps: u64,
+
+    /// Seed of the initial placement.
+    #[arg(long, default_value = "0", value_parser = parse_whole, allow_hyphen_values = true)]
+    pub seed: u64,
+
+    /// Steps discarded before the metric summary; default: the first half of the run.
+    #[arg(long, value_parser = parse_whole, allow_hyphen_values = true)]
+    pub transient: Option<u64>,
+
+    /// Record the metrics after every K-th step only (the summary is over those samples): for
+    /// large swarms, whose cluster metric costs far more than a step (N^3 for 1000 agents).
+    #[arg(long, value_name = "K", default_value = "1", value_parser = parse_count, allow_hyphen_values = true)]
+    pub metrics_every: u64,
+
+    /// Parameter file: a JSON object with any of the onboard keys GAM, V0, ALP0, ALP1, BET0, BET1,
+    /// KAP (speeds in px/step here; V0 defaults to 1).
+    #[arg(long, value_name = "JSON")]
+    pub params: Option<PathBuf>,
+
+    /// Write per-step positions, headings and speeds of every agent to this CSV file.
+    #[arg(long, value_name = "CSV")]
+    pub out: Option<PathBuf>,
+
+    /// Print the summary as one JSON object instead of a table.
+    #[arg(long)]
+    pub json: bool,
+
+    /// Agent radius in px.
+    #[arg(long, default_value = "5.5", value_parser = parse_metres, allow_hyphen_values = true)]
+    pub radius: f64,
+
+    /// Side of the square arena in px.
+    #[arg(long, default_value = "900", value_parser = parse_metres, allow_hyphen_values = true)]
+    pub arena_size: f64,
+
+    /// Agents start uniformly in a disc of this radius around the centre, px.
+    #[arg(long, default_value = "100", value_parser = parse_metres_or_zero, allow_hyphen_values = true)]
+    pub init_radius: f64,
+
+    /// Order of the agents' updates within a step.
+    #[arg(long, value_parser = named::<UpdateOrder>(), default_value = "simultaneous")]
+    pub update_order: UpdateOrder,
+
+    /// The robots' timing (embodiment ladder): decide at the camera's 5 Hz instead of every step,
+    /// with the onboard speed update over seconds (a step is 0.3086 s).
+    #[arg(long)]
+    pub robot_timing: bool,
+
+    /// The robots' kinematics (embodiment ladder): the onboard motor mapping, where turning is
+    /// proportional to speed, and wheels saturated at 500 units.
+    #[arg(long)]
+    pub robot_kinematics: bool,
+
+    /// Input of Ward's method in the largest-cluster metric.
+    #[arg(long, value_parser = named::<WardInput>(), default_value = "rows")]
+    pub cluster_input: WardInput,
+
+    /// What distances are divided by in the largest-cluster metric: half the arena's diagonal
+    /// (the paper's reference analysis, also between walls) or the largest possible distance
+    /// (the diagonal between walls).
+    #[arg(long, value_parser = named::<DistanceScale>(), default_value = "half-diagonal")]
+    pub cluster_distance: DistanceScale,
+}
 
 /// The `--json` output: the summary metrics plus what identifies the run.
 #[derive(Serialize)]

@@ -1,9 +1,12 @@
 //! `vswarm-twin analyze`: the paper's robot metrics from a recording.
 
 use std::io::Write;
+use std::path::PathBuf;
 
+use clap::Args;
 use serde::Serialize;
 use vswarm_faults::{FaultConfig, FaultMonitor};
+use vswarm_metrics::WardInput;
 use vswarm_metrics::{
     ClusterConfig, MetricSeries, Space, StandOffRule, StandOffSample, SwarmSummary,
 };
@@ -12,8 +15,43 @@ use vswarm_record::Recording;
 use super::fault_report::{FaultsJson, write_faults};
 use super::summary_table::write_table;
 use super::vision_params::write_json;
-use crate::cli::AnalyzeArgs;
 use crate::error::CliError;
+use crate::values::{named, parse_seconds, parse_seconds_or_zero};
+
+/// The options of `analyze`.
+#[derive(Debug, Args)]
+pub struct AnalyzeArgs {
+    /// The recording (MCAP) of a `run`.
+    pub recording: PathBuf,
+
+    /// Print the summary as one JSON object (the `abm --json` shape).
+    #[arg(long)]
+    pub json: bool,
+
+    /// Use only time points at which no robot is in wall avoidance, as the paper's analysis did.
+    #[arg(long)]
+    pub exclude_wall_avoidance: bool,
+
+    /// Seconds discarded from the start of the recording.
+    /// [default: the run's own, from the recording: the `--transient` it was given, else half of
+    /// the simulated time; 0 for a recording that says neither]
+    #[arg(long, value_parser = parse_seconds_or_zero, allow_hyphen_values = true)]
+    pub transient: Option<f64>,
+
+    /// Seconds after the transient that the figures cover.
+    /// [default: the run's own, from the recording (a study's `window_s`); else to the end]
+    #[arg(long, value_name = "SECONDS", value_parser = parse_seconds, allow_hyphen_values = true)]
+    pub window: Option<f64>,
+
+    /// Input of Ward's method in the largest-cluster metric (robot dissimilarity, cut at 0.1653).
+    #[arg(long, value_parser = named::<WardInput>(), default_value = "precomputed")]
+    pub cluster_input: WardInput,
+
+    /// Seconds a condition of a robot's status must last to be reported as a fault (default:
+    /// the run's own, from the recording's metadata).
+    #[arg(long, value_name = "SECONDS", value_parser = parse_seconds, allow_hyphen_values = true)]
+    pub fault_after: Option<f64>,
+}
 
 #[derive(Serialize)]
 struct AnalyzeReport {

@@ -2,16 +2,33 @@
 //! numbers in `robot_models/calibration/`.
 
 use std::io::Write;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
+use clap::Args;
 use vswarm_camera::{UnwarpMaps, fit_calibration};
 use vswarm_output::AtomicFile;
 use vswarm_spec::RobotCalibration;
 use vswarm_spec::models::models_dir;
 
-use crate::cli::CalibrateArgs;
 use crate::commands::project_files::resolve;
 use crate::error::CliError;
+
+/// The options of `calibrate`.
+#[derive(Debug, Args)]
+pub struct CalibrateArgs {
+    /// Model directory holding calibration/robotN_unwarp_maps.npz [default: ../shared/models
+    /// beside the project, or $VSWARM_MODELS].
+    #[arg(long, value_name = "DIR")]
+    pub models: Option<PathBuf>,
+
+    /// Directory receiving robotN.toml.
+    #[arg(long, value_name = "DIR", default_value = "robot_models/calibration")]
+    pub out: PathBuf,
+
+    /// Print the fits as one JSON array instead of a table.
+    #[arg(long)]
+    pub json: bool,
+}
 
 pub fn run(args: &CalibrateArgs) -> Result<(), CliError> {
     let models = args

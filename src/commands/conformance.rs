@@ -1,9 +1,23 @@
 //! `vswarm-twin conformance`: the onboard controller against the robots' reference vectors.
 
 use std::io::Write;
+use std::path::PathBuf;
 
-use crate::cli::ConformanceArgs;
+use clap::Args;
+
 use crate::error::CliError;
+
+/// The options of `conformance`.
+#[derive(Debug, Args)]
+pub struct ConformanceArgs {
+    /// Directory holding any of the reference files (e.g. ../shared/conformance).
+    #[arg(value_name = "DIR")]
+    pub dir: PathBuf,
+
+    /// Print the report as one JSON object.
+    #[arg(long)]
+    pub json: bool,
+}
 
 pub fn run(args: &ConformanceArgs) -> Result<(), CliError> {
     let report =

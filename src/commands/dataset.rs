@@ -2,8 +2,9 @@
 //! and the real detector scored on them.
 
 use std::io::Write;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
+use clap::{Args, Subcommand};
 use indicatif::ProgressBar;
 use vswarm_dataset::eval::eval_dataset;
 use vswarm_dataset::{DatasetCamera, DatasetSpec, End, Progress, Split, Target, generate};
@@ -12,10 +13,83 @@ use vswarm_spec::{load_arena, load_robot_model};
 use super::outputs::lock_output;
 use super::progress::{progress_bar, stop_on_signals};
 use super::project_files::resolve;
-use super::render_rig::{load_detector_pool, robot_camera_files, robot_cameras};
+use super::render_rig::{RenderArgs, load_detector_pool, robot_camera_files, robot_cameras};
 use super::vision_params::write_json;
-use crate::cli::{DatasetAction, DatasetArgs, DatasetEvalArgs};
 use crate::error::CliError;
+use crate::values::{named, parse_count};
+
+/// The options of `dataset`.
+#[derive(Debug, Args)]
+#[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
+pub struct DatasetArgs {
+    #[command(subcommand)]
+    pub action: Option<DatasetAction>,
+
+    /// The dataset spec (TOML); see datasets/README.md.
+    #[arg(value_name = "SPEC.toml", required = true)]
+    pub spec: Option<PathBuf>,
+
+    /// Directory receiving the dataset; it must be new or empty unless --resume or --force.
+    #[arg(long, value_name = "DIR", required = true)]
+    pub out: Option<PathBuf>,
+
+    /// Go on with a dataset generation that was interrupted (frames already written are kept).
+    #[arg(long, conflicts_with = "force")]
+    pub resume: bool,
+
+    /// Delete what the output directory holds and start over.
+    #[arg(long)]
+    pub force: bool,
+
+    /// Worker threads [default: one per core].
+    #[arg(long, value_parser = parse_count, allow_hyphen_values = true)]
+    pub threads: Option<u64>,
+
+    /// No progress bar.
+    #[arg(long)]
+    pub no_progress: bool,
+
+    /// Arena description (TOML).
+    #[arg(long, value_name = "FILE", default_value = "arenas/vswarm_9x6.toml")]
+    pub arena: PathBuf,
+
+    /// Robot model (TOML).
+    #[arg(long, value_name = "FILE", default_value = "robot_models/thymio2.toml")]
+    pub robot_model: PathBuf,
+
+    #[command(flatten)]
+    pub render: RenderArgs,
+}
+
+/// The subcommands of `dataset`.
+#[derive(Debug, Subcommand)]
+pub enum DatasetAction {
+    /// Run the real detector on a dataset's unwarped frames and report COCO AP@0.5,
+    /// AP@[.5:.95] and recall by box size and distance band.
+    Eval(DatasetEvalArgs),
+}
+
+/// The options of `dataset eval`.
+#[derive(Debug, Args)]
+pub struct DatasetEvalArgs {
+    /// The dataset directory.
+    pub dir: PathBuf,
+
+    /// Splits to score (repeatable) [default: all three].
+    #[arg(long, value_parser = named::<Split>())]
+    pub split: Vec<Split>,
+
+    /// Print the report as one JSON object.
+    #[arg(long)]
+    pub json: bool,
+
+    /// Robot model (TOML), for its detector model path.
+    #[arg(long, value_name = "FILE", default_value = "robot_models/thymio2.toml")]
+    pub robot_model: PathBuf,
+
+    #[command(flatten)]
+    pub render: RenderArgs,
+}
 
 struct Bar(Option<ProgressBar>);
 

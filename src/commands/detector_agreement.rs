@@ -2,16 +2,44 @@
 
 use std::io::Write;
 
+use clap::Args;
 use vswarm_detector::{DetectorOptions, DetectorPool};
 use vswarm_eval::{AgreementReport, agreement};
 use vswarm_render::Look;
 
+use super::render_rig::{MeasureFiles, RenderArgs};
 use super::render_rig::{
     detector_model_path, load_detector_pool, measure_progress, measure_setup, onboard_detection,
 };
 use super::vision_params::print_report;
-use crate::cli::DetectorAgreementArgs;
 use crate::error::CliError;
+use crate::values::{parse_count, parse_whole};
+
+/// The options of `detector-agreement`.
+#[derive(Debug, Args)]
+pub struct DetectorAgreementArgs {
+    /// Number of random scenes (one frame each), at least 1.
+    #[arg(long, default_value = "200", value_parser = parse_count, allow_hyphen_values = true)]
+    pub frames: u64,
+
+    /// Seed of the scenes, the room's layout and the sensor noise.
+    #[arg(long, default_value = "0", value_parser = parse_whole, allow_hyphen_values = true)]
+    pub seed: u64,
+
+    /// The runtime compared with the one --detector-runtime selects (on one thread).
+    #[arg(long, value_name = "NAME", default_value = "tflitec")]
+    pub against: vswarm_detector::Runtime,
+
+    #[command(flatten)]
+    pub files: MeasureFiles,
+
+    /// Print the report as one JSON object.
+    #[arg(long)]
+    pub json: bool,
+
+    #[command(flatten)]
+    pub render: RenderArgs,
+}
 
 pub fn run(args: &DetectorAgreementArgs) -> Result<(), CliError> {
     let setup = measure_setup(&args.files, &args.render, args.seed)?;

@@ -2,23 +2,73 @@
 //! scenes; `vswarm-twin perception-check`: the fitted oracle against the detector on fresh ones.
 
 use std::io::Write;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 
+use clap::Args;
 use vswarm_eval::{DetectorSetup, FitCheck, SceneStream, check_fit, fit_detector};
 use vswarm_output::AtomicFile;
 use vswarm_render::Look;
 use vswarm_spec::{Provenance, load_fitted_perception};
 
 use super::project_files::resolve;
+use super::render_rig::{MeasureFiles, RenderArgs};
 use super::render_rig::{
     detector_model_path, load_detector_pool, measure_progress, measure_setup, onboard_detection,
 };
 use super::run_metadata::sha256_of;
 use super::vision_params::print_report;
-use crate::cli::{FitDetectorArgs, PerceptionCheckArgs};
 use crate::error::CliError;
+use crate::values::{parse_count, parse_whole};
+
+/// The options of `fit-detector`.
+#[derive(Debug, Args)]
+pub struct FitDetectorArgs {
+    /// Number of random scenes (one frame each), at least 1.
+    #[arg(long, default_value = "5000", value_parser = parse_count, allow_hyphen_values = true)]
+    pub scenes: u64,
+
+    /// Seed of the scenes, the room's layout and the sensor noise.
+    #[arg(long, default_value = "0", value_parser = parse_whole, allow_hyphen_values = true)]
+    pub seed: u64,
+
+    /// The fitted perception file to write (TOML).
+    #[arg(long, value_name = "FILE.toml")]
+    pub out: PathBuf,
+
+    #[command(flatten)]
+    pub files: MeasureFiles,
+
+    #[command(flatten)]
+    pub render: RenderArgs,
+}
+
+/// The options of `perception-check`.
+#[derive(Debug, Args)]
+pub struct PerceptionCheckArgs {
+    /// The fitted perception file (from fit-detector).
+    #[arg(value_name = "FILE.toml")]
+    pub fitted: PathBuf,
+
+    /// Number of fresh random scenes (one frame each), at least 1.
+    #[arg(long, default_value = "1000", value_parser = parse_count, allow_hyphen_values = true)]
+    pub scenes: u64,
+
+    /// Seed of the scenes and of the oracle's draws; use another than the fit's.
+    #[arg(long, default_value = "1", value_parser = parse_whole, allow_hyphen_values = true)]
+    pub seed: u64,
+
+    #[command(flatten)]
+    pub files: MeasureFiles,
+
+    /// Print the report as one JSON object.
+    #[arg(long)]
+    pub json: bool,
+
+    #[command(flatten)]
+    pub render: RenderArgs,
+}
 
 /// IoU from which a detection finds a true box (vision-eval's).
 const IOU_THRESHOLD: f64 = vswarm_eval::IOU_THRESHOLD;

@@ -1,7 +1,25 @@
 //! `vswarm-twin recover`: a killed run's partial recording rewritten as a whole MCAP file.
 
-use crate::cli::RecoverArgs;
+use std::path::PathBuf;
+
+use clap::Args;
+
 use crate::error::CliError;
+
+/// The options of `recover`.
+#[derive(Debug, Args)]
+pub struct RecoverArgs {
+    /// The partial recording (for example run.mcap.partial).
+    pub recording: PathBuf,
+
+    /// Where the whole recording is written.
+    #[arg(long, value_name = "PATH")]
+    pub out: PathBuf,
+
+    /// Replace an existing file at --out.
+    #[arg(long)]
+    pub force: bool,
+}
 
 pub fn run(args: &RecoverArgs) -> Result<(), CliError> {
     let recovery = vswarm_record::recover(&args.recording, &args.out, args.force)

@@ -3,11 +3,12 @@
 
 use std::path::{Path, PathBuf};
 
+use clap::Args;
 use image::RgbImage;
 use indicatif::ProgressBar;
 use vswarm_camera::{FrameCamera, UnwarpMaps};
 use vswarm_controller::{Detection, DetectionConfig};
-use vswarm_detector::{Detector, DetectorOptions, DetectorPool};
+use vswarm_detector::{Detector, DetectorArgs, DetectorOptions, DetectorPool};
 use vswarm_render::{Look, RobotCamera, Scene, SceneOptions};
 use vswarm_sim::{FrameDetector, RenderRig};
 use vswarm_spec::models::{MODELS_ENV, models_dir};
@@ -17,8 +18,47 @@ use vswarm_spec::{
 
 use super::progress::progress_bar;
 use super::project_files::resolve;
-use crate::cli::{MeasureFiles, RenderArgs};
 use crate::error::CliError;
+use crate::values::parse_workers;
+
+/// The arena and robot model a measure renders its scenes in.
+#[derive(Debug, Args)]
+pub struct MeasureFiles {
+    /// Arena description (TOML).
+    #[arg(long, value_name = "FILE", default_value = "arenas/vswarm_9x6.toml")]
+    pub arena: PathBuf,
+
+    /// Robot model (TOML).
+    #[arg(long, value_name = "FILE", default_value = "robot_models/thymio2.toml")]
+    pub robot_model: PathBuf,
+}
+
+/// Where rendered vision finds its cameras and detector.
+#[derive(Debug, Args)]
+pub struct RenderArgs {
+    /// Detector model (TFLite) [default: the robot model's `detector.model_path`, or the same file
+    /// name in $VSWARM_MODELS].
+    #[arg(long, value_name = "PATH")]
+    pub model: Option<PathBuf>,
+
+    /// Directory of the robots' onboard unwarp maps (calibration/robotN_unwarp_maps.npz); robots
+    /// without maps unwarp through maps generated from their fitted cameras [default:
+    /// ../shared/models beside the project, or $VSWARM_MODELS].
+    #[arg(long, value_name = "DIR")]
+    pub models: Option<PathBuf>,
+
+    /// Directory of the robots' fitted cameras (robotN.toml); robot i uses the (i mod n)-th.
+    #[arg(long, value_name = "DIR", default_value = "robot_models/calibration")]
+    pub calibrations: PathBuf,
+
+    #[command(flatten)]
+    pub detector: DetectorArgs,
+
+    /// Detector interpreters that detect a camera tick's frames together [default: one per
+    /// core]; results do not depend on it.
+    #[arg(long, value_name = "N", value_parser = parse_workers, allow_hyphen_values = true)]
+    pub detector_workers: Option<u16>,
+}
 
 fn project_root() -> &'static Path {
     Path::new(env!("CARGO_MANIFEST_DIR"))

@@ -2,26 +2,207 @@
 
 use std::collections::BTreeMap;
 use std::io::Write;
+use std::path::PathBuf;
 use std::sync::atomic::Ordering;
 
+use clap::Args;
 use serde::Serialize;
 use vswarm_controller::VisionParams;
 use vswarm_metrics::SwarmSummary;
-use vswarm_record::{McapRecorder, RecordingOptions};
+use vswarm_record::{Compression, McapRecorder, RecordingOptions};
 use vswarm_sim::{
     NoObserver, Observer, RemoteBrains, SimConfig, Simulation, StartConfig, VisionSource,
 };
-use vswarm_spec::{Perception, load_arena, load_robot_model, load_scenario};
+use vswarm_spec::{Perception, Range, load_arena, load_robot_model, load_scenario};
 
 use super::fault_report::{FaultsJson, write_faults};
 use super::progress::{LateProgressBar, stop_on_signals};
 use super::project_files::resolve;
-use super::render_rig::{detector_options, render_rig};
+use super::render_rig::{RenderArgs, detector_options, render_rig};
 use super::run_metadata::RunDescription;
 use super::summary_table::write_table;
 use super::vision_params::{vision_params, write_json};
-use crate::cli::{RunArgs, Speed};
 use crate::error::CliError;
+use crate::values::{
+    named, parse_count, parse_gain, parse_hz, parse_hz_or_zero, parse_metres, parse_seconds,
+    parse_seconds_or_zero, parse_whole,
+};
+
+/// The options of `run`.
+#[derive(Debug, Args)]
+pub struct RunArgs {
+    /// Arena description (TOML).
+    #[arg(long, value_name = "FILE", default_value = "arenas/vswarm_9x6.toml")]
+    pub arena: PathBuf,
+
+    /// Robot model (TOML).
+    #[arg(long, value_name = "FILE", default_value = "robot_models/thymio2.toml")]
+    pub robot_model: PathBuf,
+
+    /// Number of robots, at least 1.
+    #[arg(long, default_value = "10", value_parser = parse_count, allow_hyphen_values = true)]
+    pub robots: u64,
+
+    /// Simulated duration in seconds.
+    #[arg(long, default_value = "600", value_parser = parse_seconds, allow_hyphen_values = true)]
+    pub duration: f64,
+
+    /// Seed of the start placement, calibration spread and sensor noise.
+    #[arg(long, default_value = "0", value_parser = parse_whole, allow_hyphen_values = true)]
+    pub seed: u64,
+
+    /// Speed-response gain alpha0 (paper convention, ALP0 = alpha0 * V0). Overrides --params.
+    #[arg(long, value_parser = parse_gain, allow_hyphen_values = true)]
+    pub alpha0: Option<f64>,
+
+    /// Turning gain beta0 (BET0). Overrides --params.
+    #[arg(long, value_parser = parse_gain, allow_hyphen_values = true)]
+    pub beta0: Option<f64>,
+
+    /// Onboard parameter file: a JSON object with any of GAM, V0, ALP0, ALP1, BET0, BET1, KAP (motor
+    /// units; V0 defaults to 90).
+    #[arg(long, value_name = "JSON")]
+    pub params: Option<PathBuf>,
+
+    /// Source of the controller's boxes.
+    #[arg(long, value_parser = named::<VisionSource>(), default_value = "oracle")]
+    pub vision: VisionSource,
+
+    /// Turn on the robot model's detector-error model (misses, jitter, false positives).
+    #[arg(long)]
+    pub detector_errors: bool,
+
+    /// The oracle's perception: exact (every visible robot at its geometric box), estimated
+    /// (the robot model's detector reach and, where enabled, its error model) or FILE.toml (a
+    /// perception model fitted to the real detector by `fit-detector`).
+    #[arg(long, value_name = "NAME|FILE.toml", default_value = "estimated")]
+    pub perception: vswarm_spec::Perception,
+
+    /// The onboard overlap filter (boxes overlapping by more than half are thinned), as the
+    /// robots' `OVERLAP_REMOVAL=1`, which is also honoured; off by default, as onboard.
+    #[arg(long)]
+    pub overlap_removal: bool,
+
+    /// Recording path (MCAP). It is written as PATH.partial and renamed when the run ends; an
+    /// existing PATH is not replaced without --force.
+    #[arg(long, value_name = "PATH", default_value = "run.mcap")]
+    pub out: PathBuf,
+
+    /// Replace an existing recording at --out, or the PATH.partial a killed run left.
+    #[arg(long)]
+    pub force: bool,
+
+    /// Scenario file (TOML): robots put down or taken out at given times.
+    #[arg(long, value_name = "FILE")]
+    pub scenario: Option<PathBuf>,
+
+    /// Do not write a recording.
+    #[arg(long)]
+    pub no_record: bool,
+
+    /// Serve the run live to Foxglove (its WebSocket protocol; open a connection to
+    /// ws://ADDR in Foxglove), with the recording's topics.
+    #[arg(long, value_name = "ADDR", num_args = 0..=1, default_missing_value = "127.0.0.1:8765",
+          value_parser = parse_address)]
+    pub live: Option<std::net::SocketAddr>,
+
+    /// With --live, run at this many times real time, or `max` for as fast as it goes.
+    #[arg(long, value_name = "X|max", default_value = "1", value_parser = parse_speed,
+          allow_hyphen_values = true)]
+    pub speed: Speed,
+
+    /// Chunk compression of the recording.
+    #[arg(long, value_parser = named::<Compression>(), default_value = "lz4")]
+    pub compression: Compression,
+
+    /// Print the end-of-run summary as one JSON object (the `abm --json` shape).
+    #[arg(long)]
+    pub json: bool,
+
+    /// Seconds discarded before the metric summary; default: the first half of the run.
+    #[arg(long, value_parser = parse_seconds_or_zero, allow_hyphen_values = true)]
+    pub transient: Option<f64>,
+
+    /// Capture-to-command latency of the vision loop, s (rounded to controller ticks).
+    #[arg(long, default_value = "0", value_parser = parse_seconds_or_zero, allow_hyphen_values = true)]
+    pub latency: f64,
+
+    /// Physics substeps per second (at least 200).
+    #[arg(long, default_value = "200", value_parser = parse_hz, allow_hyphen_values = true)]
+    pub substep_hz: f64,
+
+    /// Controller ticks per second.
+    #[arg(long, default_value = "50", value_parser = parse_hz, allow_hyphen_values = true)]
+    pub control_hz: f64,
+
+    /// Camera frames per second (default: the robot model's).
+    #[arg(long, value_parser = parse_hz, allow_hyphen_values = true)]
+    pub camera_hz: Option<f64>,
+
+    /// Pose samples per second in the recording and the metrics.
+    #[arg(long, default_value = "30", value_parser = parse_hz, allow_hyphen_values = true)]
+    pub record_hz: f64,
+
+    /// Start: distance from the chosen wall to the group's centre, m.
+    #[arg(long, default_value = "1.0", value_parser = parse_metres, allow_hyphen_values = true)]
+    pub start_wall_distance: f64,
+
+    /// Start: spacing of the robots' grid, m.
+    #[arg(long, default_value = "0.4", value_parser = parse_metres, allow_hyphen_values = true)]
+    pub start_spacing: f64,
+
+    /// Robot status samples per second in the recording (must divide --record-hz).
+    #[arg(long, default_value = "10", value_parser = parse_hz, allow_hyphen_values = true)]
+    pub status_hz: f64,
+
+    /// Camera frames recorded per robot and second with rendered vision (raw and unwarped JPEG,
+    /// boxes); 0 records none.
+    #[arg(long, default_value = "1", value_parser = parse_hz_or_zero, allow_hyphen_values = true)]
+    pub frame_record_hz: f64,
+
+    /// Seconds a condition of a robot's status (held in avoidance, stalled, pressed) must last
+    /// to be reported as a fault.
+    #[arg(long, value_name = "SECONDS", default_value = "5", value_parser = parse_seconds,
+          allow_hyphen_values = true)]
+    pub fault_after: f64,
+
+    /// A candidate fix of the back-stop deadlock in every robot's controller: onboard (none, the
+    /// robots' code), pass-forward (a forward vision command goes through a back trigger) or
+    /// step-forward (a back trigger steps forward instead of stopping).
+    #[arg(long, value_name = "FIX", default_value = "onboard", value_parser = parse_avoidance_fix)]
+    pub avoidance_fix: vswarm_controller::avoidance::AvoidanceFix,
+
+    #[command(flatten)]
+    pub render: RenderArgs,
+}
+
+fn parse_avoidance_fix(text: &str) -> Result<vswarm_controller::avoidance::AvoidanceFix, String> {
+    vswarm_controller::avoidance::AvoidanceFix::from_name(text)
+}
+
+/// How fast a live run goes.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Speed {
+    /// Simulated seconds per wall-clock second.
+    Times(f64),
+    /// As fast as the machine runs it.
+    Max,
+}
+
+fn parse_speed(text: &str) -> Result<Speed, String> {
+    if text == "max" {
+        return Ok(Speed::Max);
+    }
+    Range::POSITIVE
+        .parse(text)
+        .map(Speed::Times)
+        .map_err(|e| format!("{e} (times real time), or max"))
+}
+
+fn parse_address(text: &str) -> Result<std::net::SocketAddr, String> {
+    text.parse()
+        .map_err(|_| "expected HOST:PORT with an IP address, e.g. 127.0.0.1:8765".into())
+}
 
 /// The `--json` output: the `abm --json` shape plus what identifies the run.
 #[derive(Serialize)]

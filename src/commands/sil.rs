@@ -1,17 +1,57 @@
 //! `vswarm-twin sil`: the `run` job with each robot's controller in its own process of the onboard
 //! binary.
 
+use std::path::PathBuf;
 use std::sync::Arc;
 use std::time::Duration;
 
+use clap::Args;
 use vswarm_detector::DetectorArgs;
 use vswarm_sil::{FleetOptions, RobotFleet};
 use vswarm_sim::{RemoteBrains, Simulation};
 
 use super::render_rig::{detector_model_path, detector_options, robot_camera_files};
-use super::run::{OnRobotFailure, run_with};
-use crate::cli::{RunArgs, SilArgs};
+use super::run::{OnRobotFailure, RunArgs, run_with};
 use crate::error::CliError;
+use crate::values::parse_seconds;
+
+/// The options of `sil`.
+#[derive(Debug, Args)]
+pub struct SilArgs {
+    /// The onboard binary (`vswarm-robot`).
+    #[arg(long, value_name = "PATH")]
+    pub robot_bin: PathBuf,
+
+    /// Stop the run (exit code 1) at the first robot that crashes, hangs or sends garbage; by
+    /// default its motors stop, the run goes on, and the exit code is 1 at the end.
+    #[arg(long)]
+    pub fail_fast: bool,
+
+    /// Exit 0 although robots failed: their motors stop and the run goes on, as by default.
+    #[arg(long, conflicts_with = "fail_fast")]
+    pub allow_robot_failures: bool,
+
+    /// Seconds a robot may take to connect or to answer a tick.
+    #[arg(long, default_value = "10", value_parser = parse_seconds, allow_hyphen_values = true)]
+    pub robot_timeout: f64,
+
+    /// An extra argument for one robot's process, as ID=ARG (repeatable), e.g. 3=--fault=crash@5.
+    #[arg(long, value_name = "ID=ARG", value_parser = parse_robot_arg)]
+    pub robot_arg: Vec<(usize, String)>,
+
+    #[command(flatten)]
+    pub run: RunArgs,
+}
+
+fn parse_robot_arg(text: &str) -> Result<(usize, String), String> {
+    let (id, arg) = text
+        .split_once('=')
+        .ok_or_else(|| format!("'{text}': expected ID=ARG"))?;
+    let id = id
+        .parse()
+        .map_err(|_| format!("'{id}' in '{text}': expected a robot id (0, 1, ...)"))?;
+    Ok((id, arg.to_string()))
+}
 
 pub fn run(args: &SilArgs) -> Result<(), CliError> {
     if !args.robot_bin.is_file() {

@@ -5,6 +5,7 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
 
+use clap::{Args, Subcommand};
 use indicatif::ProgressBar;
 use vswarm_record::{McapRecorder, RecordingOptions};
 use vswarm_sim::{SimConfig, Simulation, VisionSource};
@@ -20,12 +21,191 @@ use vswarm_study::{
 use super::outputs::lock_output;
 use super::progress::{progress_bar, stop_on_signals};
 use super::project_files::resolve;
-use super::render_rig::render_rig;
+use super::render_rig::{RenderArgs, render_rig};
 use super::run_metadata::RunDescription;
-use crate::cli::{
-    CollectArgs, PerceptionReportArgs, PlotArgs, RenderArgs, ReportArgs, SweepAction, SweepArgs,
-};
 use crate::error::CliError;
+use crate::values::{parse_count, parse_positive, parse_whole};
+
+/// The options of `sweep`.
+#[derive(Debug, Args)]
+#[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
+pub struct SweepArgs {
+    #[command(subcommand)]
+    pub action: Option<SweepAction>,
+
+    /// The study file (TOML); see studies/README.md.
+    #[arg(value_name = "STUDY.toml", required = true)]
+    pub study: Option<PathBuf>,
+
+    /// Directory receiving runs/, results.csv, results.parquet, aggregate.csv and plots/
+    /// [default: beside the study file, named after it].
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+
+    /// Worker threads [default: one per core].
+    #[arg(long, value_parser = parse_count, allow_hyphen_values = true)]
+    pub threads: Option<u64>,
+
+    /// Discard runs already stored in the output directory and start over.
+    #[arg(long)]
+    pub force: bool,
+
+    /// Add repetitions in batches (the study's `repetitions` each) until the 95 % interval of
+    /// the fitted P optimum of the one swept parameter is narrower than WIDTH, or
+    /// --max-repetitions is reached.
+    #[arg(long, value_name = "WIDTH", value_parser = parse_positive, allow_hyphen_values = true,
+          conflicts_with_all = ["emit_slurm", "shard", "run"])]
+    pub target_ci: Option<f64>,
+
+    /// The most repetitions --target-ci may add up to; with --emit-slurm, the repetitions of
+    /// the emitted array.
+    #[arg(long, value_name = "N", value_parser = parse_count, allow_hyphen_values = true)]
+    pub max_repetitions: Option<u64>,
+
+    /// Write a Slurm job array (sweep.sbatch, shards.tsv, manifest.json) into DIR instead of
+    /// running.
+    #[arg(long, value_name = "DIR", conflicts_with_all = ["shard", "out"])]
+    pub emit_slurm: Option<PathBuf>,
+
+    /// Array tasks of the emitted job (at most one per run).
+    #[arg(long, default_value = "16", value_parser = parse_count, allow_hyphen_values = true)]
+    pub shards: u64,
+
+    /// Run only this shard of an emitted study (what each array task does).
+    #[arg(long, requires = "shard_dir", value_parser = parse_whole, allow_hyphen_values = true)]
+    pub shard: Option<u64>,
+
+    /// The directory written by --emit-slurm, for --shard.
+    #[arg(long, value_name = "DIR", requires = "shard")]
+    pub shard_dir: Option<PathBuf>,
+
+    /// No progress bar.
+    #[arg(long)]
+    pub no_progress: bool,
+
+    /// Repeat one run alone (its key or seed, as in results.csv or runs/) and print its row as
+    /// JSON; nothing is stored.
+    #[arg(long, value_name = "KEY|SEED", conflicts_with_all = ["emit_slurm", "shard"])]
+    pub run: Option<String>,
+
+    /// With --run, record the run as MCAP (a twin study's run; replaced only with --force), for
+    /// `analyze`, `export` or Foxglove.
+    #[arg(long, value_name = "FILE.mcap", requires = "run")]
+    pub record: Option<PathBuf>,
+
+    #[command(flatten)]
+    pub render: RenderArgs,
+}
+
+/// The subcommands of `sweep`.
+#[derive(Debug, Subcommand)]
+pub enum SweepAction {
+    /// Merge the shards written by the array tasks of `sweep --emit-slurm DIR` into the study's
+    /// tables and plots; partial or duplicate shard outputs are refused.
+    Collect(CollectArgs),
+}
+
+/// The options of `sweep collect`.
+#[derive(Debug, Args)]
+pub struct CollectArgs {
+    /// The directory given to --emit-slurm.
+    pub dir: PathBuf,
+
+    /// Directory receiving the tables and plots [default: DIR].
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+}
+
+/// The options of `plot`.
+#[derive(Debug, Args)]
+pub struct PlotArgs {
+    /// The study file the results belong to.
+    #[arg(value_name = "STUDY.toml")]
+    pub study: PathBuf,
+
+    /// The directory holding aggregate.csv [default: the study's default output directory];
+    /// plots go to its plots/.
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+}
+
+/// The options of `report`.
+#[derive(Debug, Args)]
+pub struct ReportArgs {
+    /// Output directory of the idealised model's study (holding results.csv).
+    #[arg(long, value_name = "DIR")]
+    pub idealised: PathBuf,
+
+    /// Output directory of the twin's study with the same swept gain.
+    #[arg(long, value_name = "DIR")]
+    pub twin: PathBuf,
+
+    /// Output directories of twin ablation studies (the same sweep with one physical parameter
+    /// changed), as LABEL=DIR (repeatable).
+    #[arg(long, value_name = "LABEL=DIR", value_parser = parse_labelled_dir)]
+    pub ablation: Vec<(String, PathBuf)>,
+
+    /// Output directories of the twin's study under other perception models (the same sweep
+    /// with `perception = ...`), as LABEL=DIR (repeatable).
+    #[arg(long, value_name = "LABEL=DIR", value_parser = parse_labelled_dir)]
+    pub perception: Vec<(String, PathBuf)>,
+
+    /// The embodiment ladder: a TOML file of `[[rung]]` entries (name, study directory, change,
+    /// optional `against`), see studies/beta0_report/ladder.toml.
+    #[arg(long, value_name = "FILE")]
+    pub ladder: Option<PathBuf>,
+
+    /// Output directory of the idealised model's sweep of alpha0 (for the alpha0 checks).
+    #[arg(long, value_name = "DIR", requires = "alpha0_twin")]
+    pub alpha0_idealised: Option<PathBuf>,
+
+    /// Output directory of the twin's sweep of alpha0 (for the alpha0 checks).
+    #[arg(long, value_name = "DIR", requires = "alpha0_idealised")]
+    pub alpha0_twin: Option<PathBuf>,
+
+    /// The swept gain whose optimum is compared.
+    #[arg(long, default_value = "beta0")]
+    pub parameter: String,
+
+    /// The Markdown file to write (plots beside it).
+    #[arg(long, value_name = "FILE", default_value = "beta0_report.md")]
+    pub out: PathBuf,
+
+    /// Also write the report's figures as JSON to this file.
+    #[arg(long, value_name = "FILE")]
+    pub json: Option<PathBuf>,
+}
+
+/// The options of `perception-report`.
+#[derive(Debug, Args)]
+pub struct PerceptionReportArgs {
+    /// The reference source's runs, as LABEL=FILE (the reports of `run --json`, one after
+    /// another).
+    #[arg(long, value_name = "LABEL=FILE", value_parser = parse_labelled_dir)]
+    pub reference: (String, PathBuf),
+
+    /// Another source's runs, as LABEL=FILE (repeatable).
+    #[arg(long, value_name = "LABEL=FILE", value_parser = parse_labelled_dir)]
+    pub source: Vec<(String, PathBuf)>,
+
+    /// A `perception-check --json` report for the detection level.
+    #[arg(long, value_name = "FILE")]
+    pub check: Option<PathBuf>,
+
+    /// The Markdown file to write.
+    #[arg(long, value_name = "FILE", default_value = "perception_validation.md")]
+    pub out: PathBuf,
+}
+
+fn parse_labelled_dir(text: &str) -> Result<(String, PathBuf), String> {
+    let (label, dir) = text
+        .split_once('=')
+        .ok_or_else(|| format!("'{text}': expected LABEL=DIR"))?;
+    if label.is_empty() {
+        return Err(format!("'{text}': the label before '=' is empty"));
+    }
+    Ok((label.to_string(), PathBuf::from(dir)))
+}
 
 /// The study file (found in the project when the path is not there), read and checked.
 fn load_study(path: &Path) -> Result<Study, CliError> {

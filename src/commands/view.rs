@@ -1,6 +1,9 @@
 //! `vswarm-twin view`: one robot's view of a random scene as PNGs, raw and unwarped, with the true
 //! boxes (green) and the detector's boxes (red: robots, orange: feet) drawn on the unwarped frame.
 
+use std::path::PathBuf;
+
+use clap::Args;
 use image::{Rgb, RgbImage};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -10,9 +13,46 @@ use vswarm_render::{Instance, Look, render_view};
 use vswarm_spec::{load_arena, load_robot_model};
 
 use super::project_files::resolve;
-use super::render_rig::{load_detector, onboard_detection, robot_cameras, seeded_scene};
-use crate::cli::ViewArgs;
+use super::render_rig::{
+    RenderArgs, load_detector, onboard_detection, robot_cameras, seeded_scene,
+};
 use crate::error::CliError;
+use crate::values::{parse_count, parse_whole};
+
+/// The options of `view`.
+#[derive(Debug, Args)]
+pub struct ViewArgs {
+    /// Seed of the scene.
+    #[arg(long, default_value = "0", value_parser = parse_whole, allow_hyphen_values = true)]
+    pub seed: u64,
+
+    /// Other robots placed mostly in view.
+    #[arg(long, default_value = "5", value_parser = parse_count, allow_hyphen_values = true)]
+    pub robots: u64,
+
+    /// Which real robot's camera looks (0-based, modulo the calibrations).
+    #[arg(long, default_value = "0", value_parser = parse_whole, allow_hyphen_values = true)]
+    pub camera_robot: u64,
+
+    /// Directory receiving raw.png and unwarped.png.
+    #[arg(long, value_name = "DIR", default_value = ".")]
+    pub out_dir: PathBuf,
+
+    /// Draw only the true boxes (no detector model needed).
+    #[arg(long)]
+    pub no_detector: bool,
+
+    /// Arena description (TOML).
+    #[arg(long, value_name = "FILE", default_value = "arenas/vswarm_9x6.toml")]
+    pub arena: PathBuf,
+
+    /// Robot model (TOML).
+    #[arg(long, value_name = "FILE", default_value = "robot_models/thymio2.toml")]
+    pub robot_model: PathBuf,
+
+    #[command(flatten)]
+    pub render: RenderArgs,
+}
 
 pub fn run(args: &ViewArgs) -> Result<(), CliError> {
     let arena =

@@ -3,14 +3,40 @@
 
 use std::io::Write;
 
+use clap::Args;
 use serde::Serialize;
 use vswarm_eval::{BandReport, EvalReport, evaluate};
 use vswarm_render::Look;
 
-use super::render_rig::{load_detector_pool, measure_progress, measure_setup, onboard_detection};
+use super::render_rig::{
+    MeasureFiles, RenderArgs, load_detector_pool, measure_progress, measure_setup,
+    onboard_detection,
+};
 use super::vision_params::print_report;
-use crate::cli::VisionEvalArgs;
 use crate::error::CliError;
+use crate::values::{parse_count, parse_whole};
+
+/// The options of `vision-eval`.
+#[derive(Debug, Args)]
+pub struct VisionEvalArgs {
+    /// Number of random scenes (one frame each), at least 1.
+    #[arg(long, default_value = "200", value_parser = parse_count, allow_hyphen_values = true)]
+    pub scenes: u64,
+
+    /// Seed of the scenes, the room's layout and the sensor noise.
+    #[arg(long, default_value = "0", value_parser = parse_whole, allow_hyphen_values = true)]
+    pub seed: u64,
+
+    #[command(flatten)]
+    pub files: MeasureFiles,
+
+    /// Print the report as one JSON object.
+    #[arg(long)]
+    pub json: bool,
+
+    #[command(flatten)]
+    pub render: RenderArgs,
+}
 
 pub fn run(args: &VisionEvalArgs) -> Result<(), CliError> {
     let setup = measure_setup(&args.files, &args.render, args.seed)?;
