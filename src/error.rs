@@ -39,3 +39,30 @@ impl fmt::Display for CliError {
         }
     }
 }
+
+/// The crates' errors of bad input (a file, key, value or setting that cannot be used): exit
+/// code 2, with the crate's message.
+macro_rules! bad_input_from {
+    ($($error:ty),+ $(,)?) => {
+        $(
+            impl From<$error> for CliError {
+                fn from(e: $error) -> Self {
+                    CliError::BadInput(e.to_string())
+                }
+            }
+        )+
+    };
+}
+
+bad_input_from!(
+    vswarm_spec::SpecError,
+    vswarm_sim::SetupError,
+    vswarm_record::RecordError,
+    vswarm_study::StudyError,
+    vswarm_dataset::DatasetError,
+    vswarm_conformance::InputError,
+    vswarm_abm::ConfigError,
+    vswarm_sil::FleetError,
+    vswarm_detector::DetectorError,
+    vswarm_camera::MapsError,
+);

@@ -167,8 +167,7 @@ pub fn run(args: &AbmArgs) -> Result<(), CliError> {
         if step % 256 == 0 {
             progress.set_position(step);
         }
-    })
-    .map_err(|e| CliError::bad_input(e.to_string()))?;
+    })?;
     progress.finish_and_clear();
     csv_result?;
     if let Some(w) = csv {

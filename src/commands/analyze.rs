@@ -182,7 +182,7 @@ fn record_hz(rec: &Recording) -> Result<f64, CliError> {
 }
 
 pub fn run(args: &AnalyzeArgs) -> Result<(), CliError> {
-    let rec = Recording::read(&args.recording).map_err(|e| CliError::bad_input(e.to_string()))?;
+    let rec = Recording::read(&args.recording)?;
     if let Some(end) = &rec.partial {
         eprintln!(
             "warning: {} is a partial recording (its run did not finish): read up to t = {:.3} s \

@@ -63,7 +63,7 @@ pub fn run(args: &CalibrateArgs) -> Result<(), CliError> {
     }
     let mut fits = Vec::new();
     for (robot, path) in &robots {
-        let maps = UnwarpMaps::load_npz(path).map_err(|e| CliError::bad_input(e.to_string()))?;
+        let maps = UnwarpMaps::load_npz(path)?;
         let fit = fit_calibration(&maps);
         fits.push(RobotCalibration {
             robot: *robot,

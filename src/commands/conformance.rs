@@ -20,8 +20,7 @@ pub struct ConformanceArgs {
 }
 
 pub fn run(args: &ConformanceArgs) -> Result<(), CliError> {
-    let report =
-        vswarm_conformance::run_dir(&args.dir).map_err(|e| CliError::bad_input(e.to_string()))?;
+    let report = vswarm_conformance::run_dir(&args.dir)?;
     let mut out = std::io::stdout().lock();
     let written = if args.json {
         serde_json::to_writer(&mut out, &report)

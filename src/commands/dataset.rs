@@ -139,18 +139,15 @@ pub fn run(args: &DatasetArgs) -> Result<(), CliError> {
     let out = args.out.as_deref().expect("clap requires --out");
     let spec_text = std::fs::read_to_string(spec_path)
         .map_err(|e| CliError::bad_input(format!("dataset spec {}: {e}", spec_path.display())))?;
-    let spec = DatasetSpec::parse(&spec_text, spec_path)
-        .map_err(|e| CliError::bad_input(e.to_string()))?;
+    let spec = DatasetSpec::parse(&spec_text, spec_path)?;
     if out.is_file() {
         return Err(CliError::bad_input(format!(
             "--out {}: a file, expected a directory",
             out.display()
         )));
     }
-    let arena =
-        load_arena(&resolve(&args.arena)).map_err(|e| CliError::bad_input(e.to_string()))?;
-    let model = load_robot_model(&resolve(&args.robot_model))
-        .map_err(|e| CliError::bad_input(e.to_string()))?;
+    let arena = load_arena(&resolve(&args.arena))?;
+    let model = load_robot_model(&resolve(&args.robot_model))?;
     let numbers: Vec<u32> = robot_camera_files(&args.render)?
         .iter()
         .map(|f| f.calibration.robot)
@@ -224,8 +221,7 @@ pub fn run(args: &DatasetArgs) -> Result<(), CliError> {
 }
 
 fn run_eval(args: &DatasetEvalArgs) -> Result<(), CliError> {
-    let model = load_robot_model(&resolve(&args.robot_model))
-        .map_err(|e| CliError::bad_input(e.to_string()))?;
+    let model = load_robot_model(&resolve(&args.robot_model))?;
     let pool = load_detector_pool(&args.render, &model)?;
     let splits: Vec<Split> = if args.split.is_empty() {
         Split::ALL.to_vec()

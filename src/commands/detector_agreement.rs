@@ -52,8 +52,7 @@ pub fn run(args: &DetectorAgreementArgs) -> Result<(), CliError> {
         &detector_model_path(&args.render, &setup.model),
         &against,
         pool.workers(),
-    )
-    .map_err(|e| CliError::bad_input(e.to_string()))?;
+    )?;
     let progress = measure_progress(args.frames, "frames");
     let report = agreement(
         &setup.arena,

@@ -61,8 +61,7 @@ struct RunJson<'a> {
 }
 
 pub fn run(args: &ExportArgs) -> Result<(), CliError> {
-    let recording =
-        Recording::read(&args.recording).map_err(|e| CliError::bad_input(e.to_string()))?;
+    let recording = Recording::read(&args.recording)?;
     std::fs::create_dir_all(&args.out).map_err(|e| {
         CliError::bad_input(format!(
             "export --out {}: cannot create the directory: {e}",

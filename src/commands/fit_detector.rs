@@ -167,7 +167,7 @@ pub fn fit(args: &FitDetectorArgs) -> Result<(), CliError> {
 
 pub fn check(args: &PerceptionCheckArgs) -> Result<(), CliError> {
     let path = resolve(&args.fitted);
-    let fitted = load_fitted_perception(&path).map_err(|e| CliError::bad_input(e.to_string()))?;
+    let fitted = load_fitted_perception(&path)?;
     let setup = measure_setup(&args.files, &args.render, args.seed)?;
     let pool = load_detector_pool(&args.render, &setup.model)?;
     let look = Look::default();

@@ -22,8 +22,7 @@ pub struct RecoverArgs {
 }
 
 pub fn run(args: &RecoverArgs) -> Result<(), CliError> {
-    let recovery = vswarm_record::recover(&args.recording, &args.out, args.force)
-        .map_err(|e| CliError::bad_input(e.to_string()))?;
+    let recovery = vswarm_record::recover(&args.recording, &args.out, args.force)?;
     let end = &recovery.end;
     let until = end
         .last_time_s

@@ -148,8 +148,7 @@ pub fn robot_camera_files(args: &RenderArgs) -> Result<Vec<CameraFiles>, CliErro
     let mut cameras = files
         .into_iter()
         .map(|file| {
-            let calibration =
-                load_calibration(&file).map_err(|e| CliError::bad_input(e.to_string()))?;
+            let calibration = load_calibration(&file)?;
             let npz = maps_dir.join(format!("robot{}_unwarp_maps.npz", calibration.robot));
             Ok(CameraFiles {
                 calibration,
@@ -180,9 +179,7 @@ pub fn robot_cameras(args: &RenderArgs, model: &RobotModel) -> Result<Vec<RobotC
             let raw = FrameCamera::new(k.fisheye, c.width_px, c.height_px);
             let unwarped = FrameCamera::new(k.unwarped, c.width_px, c.height_px);
             let maps = match &f.maps {
-                Some(npz) => {
-                    UnwarpMaps::load_npz(npz).map_err(|e| CliError::bad_input(e.to_string()))?
-                }
+                Some(npz) => UnwarpMaps::load_npz(npz)?,
                 None => UnwarpMaps::from_models(&raw, &unwarped),
             };
             if (maps.width, maps.height) != (c.width_px as usize, c.height_px as usize) {
@@ -257,10 +254,8 @@ pub fn measure_setup(
     render: &RenderArgs,
     seed: u64,
 ) -> Result<MeasureSetup, CliError> {
-    let arena =
-        load_arena(&resolve(&files.arena)).map_err(|e| CliError::bad_input(e.to_string()))?;
-    let model = load_robot_model(&resolve(&files.robot_model))
-        .map_err(|e| CliError::bad_input(e.to_string()))?;
+    let arena = load_arena(&resolve(&files.arena))?;
+    let model = load_robot_model(&resolve(&files.robot_model))?;
     let cameras = robot_cameras(render, &model)?;
     let scene = seeded_scene(&arena, &model, seed);
     Ok(MeasureSetup {

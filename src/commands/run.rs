@@ -277,9 +277,8 @@ pub fn run_with(
     }
     let arena_path = resolve(&args.arena);
     let model_path = resolve(&args.robot_model);
-    let arena = load_arena(&arena_path).map_err(|e| CliError::bad_input(e.to_string()))?;
-    let mut model =
-        load_robot_model(&model_path).map_err(|e| CliError::bad_input(e.to_string()))?;
+    let arena = load_arena(&arena_path)?;
+    let mut model = load_robot_model(&model_path)?;
     if args.detector_errors {
         if args.perception != Perception::Estimated {
             return Err(CliError::bad_input(format!(
@@ -318,7 +317,7 @@ pub fn run_with(
     .map_err(|e| CliError::bad_input(format!("run: {e}")))?;
     if let Some(path) = &args.scenario {
         let path = resolve(path);
-        let scenario = load_scenario(&path).map_err(|e| CliError::bad_input(e.to_string()))?;
+        let scenario = load_scenario(&path)?;
         sim = sim
             .with_scenario(&scenario)
             .map_err(|e| CliError::bad_input(format!("{}: {e}", path.display())))?;
@@ -352,16 +351,13 @@ pub fn run_with(
                     replace_existing: args.force,
                     ..RecordingOptions::default()
                 },
-            )
-            .map_err(|e| CliError::bad_input(e.to_string()))?
+            )?
             .with_frame_rate(args.frame_record_hz),
         )
     };
     let mut recorder = match (recorder, args.live) {
         (Some(r), Some(address)) => {
-            let r = r
-                .serving(address)
-                .map_err(|e| CliError::bad_input(e.to_string()))?;
+            let r = r.serving(address)?;
             if let Some(live) = r.live() {
                 eprintln!(
                     "serving live at ws://{} (Foxglove: Open connection, Foxglove WebSocket)",

@@ -228,9 +228,8 @@ fn twin_files(study: &Study) -> Result<(Option<Arena>, Option<RobotModel>), CliE
     match study.model {
         ModelKind::Abm => Ok((None, None)),
         ModelKind::Twin(_) => {
-            let arena = load_arena(&study.arena).map_err(|e| CliError::bad_input(e.to_string()))?;
-            let robot = load_robot_model(&study.robot_model)
-                .map_err(|e| CliError::bad_input(e.to_string()))?;
+            let arena = load_arena(&study.arena)?;
+            let robot = load_robot_model(&study.robot_model)?;
             Ok((Some(arena), Some(robot)))
         }
     }
@@ -557,8 +556,7 @@ fn record_one(
             replace_existing: force,
             ..RecordingOptions::default()
         },
-    )
-    .map_err(|e| CliError::bad_input(e.to_string()))?;
+    )?;
     let outcome =
         vswarm_study::execute::execute_observed(study, setup, builder, stop, &mut recorder);
     let finished = matches!(outcome, Ok(Some(_)));

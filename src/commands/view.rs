@@ -55,10 +55,8 @@ pub struct ViewArgs {
 }
 
 pub fn run(args: &ViewArgs) -> Result<(), CliError> {
-    let arena =
-        load_arena(&resolve(&args.arena)).map_err(|e| CliError::bad_input(e.to_string()))?;
-    let model = load_robot_model(&resolve(&args.robot_model))
-        .map_err(|e| CliError::bad_input(e.to_string()))?;
+    let arena = load_arena(&resolve(&args.arena))?;
+    let model = load_robot_model(&resolve(&args.robot_model))?;
     if !args.out_dir.is_dir() {
         return Err(CliError::bad_input(format!(
             "--out-dir {}: not a directory",

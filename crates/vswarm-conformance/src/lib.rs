@@ -13,6 +13,7 @@
 mod avoidance;
 mod cases;
 mod compare;
+mod error;
 mod report;
 mod sequences;
 mod vpf;
@@ -20,6 +21,7 @@ mod vpf;
 use std::fs;
 use std::path::Path;
 
+pub use error::InputError;
 pub use report::{ConformanceReport, FileReport, FirstFailure};
 
 /// The reference files this crate knows, in the order they are run.
@@ -29,18 +31,6 @@ pub const FILES: [&str; 4] = [
     "sequences.jsonl",
     "avoidance.jsonl",
 ];
-
-/// A conformance directory or file that cannot be read as the format describes.
-#[derive(Clone, Debug, PartialEq)]
-pub struct InputError(pub String);
-
-impl std::fmt::Display for InputError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(&self.0)
-    }
-}
-
-impl std::error::Error for InputError {}
 
 /// Runs every reference file present in `dir`; an error if none is, or one cannot be read.
 pub fn run_dir(dir: &Path) -> Result<ConformanceReport, InputError> {

@@ -11,6 +11,7 @@
 pub mod card;
 pub mod coco;
 pub mod cocoeval;
+mod error;
 pub mod eval;
 pub mod frames;
 pub mod generate;
@@ -18,6 +19,7 @@ pub mod spec;
 pub mod tfrecord;
 pub mod yolo;
 
+pub use error::DatasetError;
 pub use frames::{CLASSES, FrameRecord, ImageLabels, ObjectLabel, Split};
 pub use generate::{DatasetCamera, End, Progress, Target, generate};
-pub use spec::{DatasetSpec, SpecError, Variant};
+pub use spec::{DatasetSpec, Variant};

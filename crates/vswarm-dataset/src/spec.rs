@@ -1,23 +1,11 @@
 //! The dataset spec: how many frames, which image variants, how scenes and their appearance are
 //! randomised, how frames are split, and which boxes are too small to learn from.
 
-use std::fmt;
 use std::path::Path;
 
+use crate::error::DatasetError;
 use serde::{Deserialize, Serialize};
 use vswarm_spec::{Bound, Range as Allowed};
-
-/// A spec that cannot be used; the message names the file, the key and what is allowed.
-#[derive(Clone, Debug, PartialEq)]
-pub struct SpecError(pub String);
-
-impl fmt::Display for SpecError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(&self.0)
-    }
-}
-
-impl std::error::Error for SpecError {}
 
 /// Which images of a scene are written.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -156,15 +144,15 @@ fn default_min_box() -> f64 {
 
 impl DatasetSpec {
     /// Reads and checks the spec at `path`.
-    pub fn load(path: &Path) -> Result<Self, SpecError> {
+    pub fn load(path: &Path) -> Result<Self, DatasetError> {
         let text = std::fs::read_to_string(path)
-            .map_err(|e| SpecError(format!("dataset spec {}: {e}", path.display())))?;
+            .map_err(|e| DatasetError(format!("dataset spec {}: {e}", path.display())))?;
         Self::parse(&text, path)
     }
 
     /// Parses and checks spec text; `path` names it in messages.
-    pub fn parse(text: &str, path: &Path) -> Result<Self, SpecError> {
-        let at = |m: String| SpecError(format!("dataset spec {}: {m}", path.display()));
+    pub fn parse(text: &str, path: &Path) -> Result<Self, DatasetError> {
+        let at = |m: String| DatasetError(format!("dataset spec {}: {m}", path.display()));
         let spec: DatasetSpec = toml::from_str(text).map_err(|e| at(e.to_string()))?;
         spec.check().map_err(at)?;
         Ok(spec)

@@ -1,15 +1,7 @@
-//! Why a recording could not be written.
+//! Why a recording cannot be written or read.
 
-use std::fmt;
-
-/// A recording that could not be written.
-#[derive(Debug)]
-pub struct RecordError(pub String);
-
-impl fmt::Display for RecordError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(&self.0)
-    }
+vswarm_spec::message_error! {
+    /// A recording that cannot be written, or a file that is not a readable recording of this
+    /// project.
+    pub struct RecordError;
 }
-
-impl std::error::Error for RecordError {}

@@ -30,7 +30,7 @@ pub use live::LiveServer;
 pub use messages::{
     AvoidanceMessage, FaultMessage, LogMessage, StatusMessage, SwarmMessage, VisionMessage,
 };
-pub use reader::{PoseFrame, ReadError, Recording};
+pub use reader::{PoseFrame, Recording};
 pub use salvage::{Recovery, ScanEnd, recover, recover_bytes};
 pub use tables::{TABLE_NAMES, tables};
 pub use writer::{Compression, McapRecorder, RecordingOptions, RunMetadata};

@@ -10,6 +10,7 @@ use vswarm_physics::Pose2;
 
 use mcap::records::Record;
 
+use crate::error::RecordError;
 use crate::events::FaultEventMessage;
 use crate::messages::{AvoidanceMessage, FaultMessage, LogMessage, StatusMessage, VisionMessage};
 use crate::salvage::{ScanEnd, scan};
@@ -24,18 +25,6 @@ pub struct PoseFrame {
     pub time: f64,
     pub robots: Vec<(usize, Pose2)>,
 }
-
-/// A file that is not a readable recording of this project.
-#[derive(Debug)]
-pub struct ReadError(pub String);
-
-impl fmt::Display for ReadError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(&self.0)
-    }
-}
-
-impl std::error::Error for ReadError {}
 
 /// Everything in a recording, decoded.
 #[derive(Clone, Debug, Default)]
@@ -75,15 +64,15 @@ fn robot_of(topic: &str, suffix: &str) -> Option<usize> {
 
 impl Recording {
     /// Reads and decodes a recording file.
-    pub fn read(path: &Path) -> Result<Self, ReadError> {
+    pub fn read(path: &Path) -> Result<Self, RecordError> {
         let bytes = std::fs::read(path)
-            .map_err(|e| ReadError(format!("{}: cannot read: {e}", path.display())))?;
-        Self::from_bytes(&bytes).map_err(|e| ReadError(format!("{}: {}", path.display(), e.0)))
+            .map_err(|e| RecordError(format!("{}: cannot read: {e}", path.display())))?;
+        Self::from_bytes(&bytes).map_err(|e| RecordError(format!("{}: {}", path.display(), e.0)))
     }
 
     /// Decodes a recording held in memory. A file whose run never finished is read up to its
     /// last complete chunk, and [`partial`](Self::partial) says where that was.
-    pub fn from_bytes(bytes: &[u8]) -> Result<Self, ReadError> {
+    pub fn from_bytes(bytes: &[u8]) -> Result<Self, RecordError> {
         let mut rec = Recording::default();
         let mut topics: HashMap<u16, String> = HashMap::new();
         let end = scan(bytes, |record| {
@@ -110,7 +99,7 @@ impl Recording {
             }
             Ok(())
         })
-        .map_err(|e| ReadError(format!("not a valid MCAP recording: {e}")))?;
+        .map_err(|e| RecordError(format!("not a valid MCAP recording: {e}")))?;
         if !end.complete {
             // A chunk closed by size may split a sample: keep the samples that are whole.
             let whole = rec.poses.len().min(rec.avoidance.len());
@@ -119,7 +108,7 @@ impl Recording {
             rec.partial = Some(end);
         }
         if rec.poses.is_empty() {
-            return Err(ReadError(format!(
+            return Err(RecordError(format!(
                 "no ground-truth poses on {TF_TOPIC}: not a vswarm-twin recording"
             )));
         }

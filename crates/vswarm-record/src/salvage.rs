@@ -9,7 +9,7 @@ use std::path::Path;
 use mcap::records::Record;
 use vswarm_output::AtomicFile;
 
-use crate::RecordError;
+use crate::error::RecordError;
 
 /// Where a scan of a recording ended.
 #[derive(Clone, Debug, PartialEq)]

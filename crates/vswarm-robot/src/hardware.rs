@@ -1,8 +1,7 @@
 //! What the onboard program needs of its hardware: a clock, prox values and camera frames in, motor
 //! targets and status out.
 
-use std::fmt;
-
+use crate::error::HardwareError;
 use image::RgbImage;
 use vswarm_controller::{Detection, Prox, StepOutput};
 
@@ -33,18 +32,6 @@ pub struct Actuation<'a> {
     /// Log lines since the last instant.
     pub log: Vec<String>,
 }
-
-/// A hardware failure or the link's end.
-#[derive(Debug)]
-pub struct HardwareError(pub String);
-
-impl fmt::Display for HardwareError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(&self.0)
-    }
-}
-
-impl std::error::Error for HardwareError {}
 
 /// A robot's hardware.
 pub trait Hardware {

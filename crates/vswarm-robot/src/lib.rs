@@ -8,6 +8,7 @@
 
 mod camera_stream;
 mod config;
+mod error;
 mod hardware;
 mod onboard;
 mod sim_link;
@@ -16,7 +17,8 @@ mod thymio;
 
 pub use camera_stream::{i420_frame_bytes, i420_to_rgb, read_i420_frame};
 pub use config::{Backend, RobotArgs, run_robot};
-pub use hardware::{Actuation, CameraFrame, Hardware, HardwareError, Sensed};
+pub use error::HardwareError;
+pub use hardware::{Actuation, CameraFrame, Hardware, Sensed};
 pub use onboard::Onboard;
 pub use sim_link::{Fault, SimLink};
 #[cfg(feature = "thymio")]

@@ -9,7 +9,8 @@ use vswarm_protocol::{
     CameraInput, PROTOCOL_VERSION, Reply, RobotMessage, TwinMessage, read_message, write_message,
 };
 
-use crate::hardware::{Actuation, CameraFrame, Hardware, HardwareError, Sensed};
+use crate::error::HardwareError;
+use crate::hardware::{Actuation, CameraFrame, Hardware, Sensed};
 
 /// A misbehaviour to show on purpose, for the twin's fault tests.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -15,7 +15,8 @@ use vswarm_controller::{Mode, PROX_COUNT, Prox};
 use zbus::blocking::{Connection, Proxy};
 
 use crate::camera_stream::read_i420_frame;
-use crate::hardware::{Actuation, CameraFrame, Hardware, HardwareError, Sensed};
+use crate::error::HardwareError;
+use crate::hardware::{Actuation, CameraFrame, Hardware, Sensed};
 
 /// The Aseba network's D-Bus names.
 const ASEBA_SERVICE: &str = "ch.epfl.mobots.Aseba";

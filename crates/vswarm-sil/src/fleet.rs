@@ -1,7 +1,6 @@
 //! Spawning, connecting and stepping the robot processes.
 
 use std::collections::VecDeque;
-use std::fmt;
 use std::io::{BufRead, BufReader, BufWriter};
 use std::os::unix::net::{UnixListener, UnixStream};
 use std::os::unix::process::CommandExt;
@@ -10,6 +9,7 @@ use std::process::{Child, Command, Stdio};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
+use crate::error::FleetError;
 use vswarm_protocol::{
     CameraInput, PROTOCOL_VERSION, ProtocolError, RobotMessage, Tick, TwinMessage, read_message,
     write_message,
@@ -35,18 +35,6 @@ pub struct FleetOptions {
     /// Directory for the socket.
     pub socket_dir: PathBuf,
 }
-
-/// A fleet that could not be started.
-#[derive(Debug)]
-pub struct FleetError(pub String);
-
-impl fmt::Display for FleetError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(&self.0)
-    }
-}
-
-impl std::error::Error for FleetError {}
 
 /// One robot's process, its connection and the last lines of its standard error.
 struct RobotProcess {

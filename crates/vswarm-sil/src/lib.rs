@@ -6,6 +6,8 @@
 //! in the error its step returns (the simulation then stops its motors); its process is killed.
 //! Dropping the fleet shuts every robot down and reaps every process, so no child outlives it.
 
+mod error;
 mod fleet;
 
-pub use fleet::{FleetError, FleetOptions, RobotFleet};
+pub use error::FleetError;
+pub use fleet::{FleetOptions, RobotFleet};

@@ -12,6 +12,7 @@
 
 mod brains;
 mod config;
+mod error;
 mod fitted;
 mod observer;
 mod oracle;
@@ -24,13 +25,14 @@ mod vision;
 
 pub use brains::{BrainInput, BrainOutput, Delivery, RemoteBrains};
 pub use config::{SimConfig, StartConfig, VisionSource};
+pub use error::SetupError;
 pub use observer::{
     AvoidanceCause, FrameSample, NoObserver, Observer, PoseSample, RobotStatus, RunView,
     VisionSample,
 };
 pub use oracle::{Oracle, Scene};
-pub use rates::{Rates, RatesError};
-pub use simulation::{RunSummary, SetupError, Simulation};
+pub use rates::Rates;
+pub use simulation::{RunSummary, Simulation};
 pub use start::place_robots;
 pub use truth_box::OracleBox;
 pub use turning::IdealTurning;

@@ -1,6 +1,6 @@
 //! The run's clock: every rate as a whole number of substeps.
 
-use std::fmt;
+use crate::error::SetupError;
 
 /// Periods of the run's activities in physics substeps.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -12,22 +12,10 @@ pub struct Rates {
     pub latency_controls: u32,
 }
 
-/// A rate that does not divide the clock.
-#[derive(Clone, Debug, PartialEq)]
-pub struct RatesError(pub String);
-
-impl fmt::Display for RatesError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(&self.0)
-    }
-}
-
-impl std::error::Error for RatesError {}
-
-fn ratio(name: &str, fast: f64, slow_name: &str, slow: f64) -> Result<u32, RatesError> {
+fn ratio(name: &str, fast: f64, slow_name: &str, slow: f64) -> Result<u32, SetupError> {
     let r = fast / slow;
     if !(slow > 0.0 && r >= 1.0 && (r - r.round()).abs() < 1e-9 && r.round() < 1e6) {
-        return Err(RatesError(format!(
+        return Err(SetupError(format!(
             "{slow_name} = {slow} Hz must divide {name} = {fast} Hz into a whole number of ticks"
         )));
     }
@@ -42,14 +30,14 @@ impl Rates {
         ir_hz: f64,
         camera_hz: f64,
         latency_s: f64,
-    ) -> Result<Self, RatesError> {
+    ) -> Result<Self, SetupError> {
         if !((200.0..=100_000.0).contains(&substep_hz) && substep_hz.fract() == 0.0) {
-            return Err(RatesError(format!(
+            return Err(SetupError(format!(
                 "substep rate {substep_hz} Hz: expected a whole number of Hz from 200 to 100000"
             )));
         }
         if !(0.0..=10.0).contains(&latency_s) {
-            return Err(RatesError(format!(
+            return Err(SetupError(format!(
                 "latency {latency_s} s: expected a number of seconds from 0 to 10"
             )));
         }

@@ -1,7 +1,6 @@
 //! The run loop.
 
 use std::collections::VecDeque;
-use std::fmt;
 
 use image::RgbImage;
 
@@ -22,6 +21,7 @@ use vswarm_spec::{Arena, Range, RobotModel, Scenario, ScenarioEvent};
 
 use crate::brains::{BrainInput, BrainOutput, Delivery, RemoteBrains};
 use crate::config::{SimConfig, VisionSource};
+use crate::error::SetupError;
 use crate::observer::FrameSample;
 use crate::observer::{AvoidanceCause, Observer, PoseSample, RobotStatus, RunView, VisionSample};
 use crate::oracle::Oracle;
@@ -32,18 +32,6 @@ use crate::vision::RenderRig;
 
 /// Random stream of the start placement and calibration spread; robots use their id's stream.
 const SETUP_STREAM: u64 = u64::MAX;
-
-/// A run that cannot be set up, with the reason.
-#[derive(Clone, Debug, PartialEq)]
-pub struct SetupError(pub String);
-
-impl fmt::Display for SetupError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(&self.0)
-    }
-}
-
-impl std::error::Error for SetupError {}
 
 /// The end-of-run metrics.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]

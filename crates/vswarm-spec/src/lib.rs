@@ -10,6 +10,7 @@ mod calibration;
 mod error;
 mod fitted;
 mod load;
+mod message_error;
 pub mod models;
 mod names;
 mod perception;

@@ -12,6 +12,7 @@
 pub mod adaptive;
 pub mod bootstrap;
 pub mod curve;
+mod error;
 pub mod execute;
 mod hash;
 pub mod params;
@@ -24,8 +25,9 @@ pub mod sweep;
 pub mod tables;
 pub mod validation;
 
+pub use error::StudyError;
 pub use execute::{RunOutcome, TwinBuilder};
 pub use params::{RunSetup, TwinSetup};
 pub use store::{RunRow, RunStore};
-pub use study::{ModelKind, RunLength, RunSpec, Study, StudyError};
+pub use study::{ModelKind, RunLength, RunSpec, Study};
 pub use sweep::{SweepEnd, SweepOptions, SweepProgress, sweep};

@@ -1,7 +1,6 @@
 //! The study file: model, fixed and swept parameters, run length, repetitions; and the runs it
 //! lays out, each with its own seed.
 
-use std::fmt;
 use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
@@ -9,19 +8,8 @@ use toml::Value;
 use vswarm_sim::VisionSource;
 use vswarm_spec::{Perception, Range};
 
+use crate::error::StudyError;
 use crate::hash::stable_hash;
-
-/// A study file that cannot be used; the message names the file, the key and what is allowed.
-#[derive(Clone, Debug, PartialEq)]
-pub struct StudyError(pub String);
-
-impl fmt::Display for StudyError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(&self.0)
-    }
-}
-
-impl std::error::Error for StudyError {}
 
 /// Which model a study runs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
