@@ -143,7 +143,7 @@ fn bad_live_arguments_are_refused_without_a_recording() {
         assert_refused(
             &base,
             &["--live", "--speed", speed],
-            "expected a number of times real time > 0, or max",
+            &format!("expected a finite number > 0 (times real time) or max, got `{speed}`"),
             dir.path(),
             ".mcap",
         );

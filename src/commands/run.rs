@@ -193,10 +193,12 @@ fn parse_speed(text: &str) -> Result<Speed, String> {
     if text == "max" {
         return Ok(Speed::Max);
     }
-    Range::POSITIVE
-        .parse(text)
-        .map(Speed::Times)
-        .map_err(|e| format!("{e} (times real time), or max"))
+    Range::POSITIVE.parse(text).map(Speed::Times).map_err(|_| {
+        format!(
+            "expected {} (times real time) or max, got `{text}`",
+            Range::POSITIVE
+        )
+    })
 }
 
 fn parse_address(text: &str) -> Result<std::net::SocketAddr, String> {
