@@ -1,11 +1,11 @@
-//! Every numeric option of every command, found from the commands' own `--help`, refuses NaN,
+//! Every numeric option of every command of both programs (`vswarm-twin`, `vswarm-robot`), found
+//! from their own `--help`, refuses NaN,
 //! infinity and a negative value with exit 2 and one line naming the option, the value and what
 //! is allowed (the shared rule, `vswarm_spec::Range`). An option that takes something other than
 //! a number is listed below by name, so a new numeric option is walked without being listed.
 
 mod common;
 
-use common::vswarm;
 use std::collections::BTreeSet;
 use std::path::Path;
 use std::process::{Command, Stdio};
@@ -25,6 +25,7 @@ const NOT_NUMBERS: &[&str] = &[
     "avoidance-fix",
     "models",
     "model",
+    "calibration",
     "calibrations",
     "detector-runtime",
     "detector-accelerator",
@@ -55,6 +56,13 @@ const NOT_NUMBERS: &[&str] = &[
     "run",
     "record",
     "speed",
+    "backend",
+    "connect",
+    "controller-config",
+    "maps",
+    "dbus-address",
+    "thymio-node",
+    "camera-command",
 ];
 
 /// Options whose value is a number but may also be a word (checked separately below).
@@ -112,29 +120,45 @@ fn positional_placeholders(help: &str) -> Vec<String> {
     placeholders
 }
 
-fn help_of(path: &[String], dir: &Path) -> String {
+/// The two programs.
+const PROGRAMS: [&str; 2] = [
+    env!("CARGO_BIN_EXE_vswarm-twin"),
+    env!("CARGO_BIN_EXE_vswarm-robot"),
+];
+
+fn help_of(program: &str, path: &[String], dir: &Path) -> String {
     let mut args: Vec<&str> = path.iter().map(String::as_str).collect();
     args.push("--help");
-    let o = vswarm(&args, dir);
+    let o = Command::new(program)
+        .args(&args)
+        .current_dir(dir)
+        .output()
+        .unwrap();
     assert!(o.status.success(), "{args:?} --help");
     String::from_utf8(o.stdout).unwrap()
 }
 
-/// Every command path (`run`, `sweep collect`, ...) with its help text.
-fn commands(dir: &Path) -> Vec<(Vec<String>, String)> {
+/// Every program and command path (`vswarm-twin run`, `vswarm-twin sweep collect`,
+/// `vswarm-robot`, ...) with its help text.
+fn commands(dir: &Path) -> Vec<(&'static str, Vec<String>, String)> {
     let mut found = Vec::new();
-    let mut queue: Vec<Vec<String>> = subcommands(&help_of(&[], dir))
-        .into_iter()
-        .map(|c| vec![c])
-        .collect();
-    while let Some(path) = queue.pop() {
-        let help = help_of(&path, dir);
+    let mut queue: Vec<(&'static str, Vec<String>)> = Vec::new();
+    for program in PROGRAMS {
+        let top = help_of(program, &[], dir);
+        let subs = subcommands(&top);
+        if subs.is_empty() {
+            found.push((program, Vec::new(), top));
+        }
+        queue.extend(subs.into_iter().map(|c| (program, vec![c])));
+    }
+    while let Some((program, path)) = queue.pop() {
+        let help = help_of(program, &path, dir);
         for sub in subcommands(&help) {
             let mut deeper = path.clone();
             deeper.push(sub);
-            queue.push(deeper);
+            queue.push((program, deeper));
         }
-        found.push((path, help));
+        found.push((program, path, help));
     }
     found
 }
@@ -142,6 +166,7 @@ fn commands(dir: &Path) -> Vec<(Vec<String>, String)> {
 /// Runs `path` with placeholders for what it requires and `--option value`, in an empty
 /// directory; a command that has not ended after a few seconds took the value and is stopped.
 fn refusal(
+    program: &str,
     path: &[String],
     help: &str,
     option: &str,
@@ -152,15 +177,16 @@ fn refusal(
     args.extend(positional_placeholders(help));
     for (name, required) in value_options(help) {
         if required && name != option {
+            // A value every option takes: a number, a path, a name.
             args.push(format!("--{name}"));
-            args.push("placeholder".into());
+            args.push("0".into());
         }
     }
     args.push(format!("--{option}"));
     args.push(value.into());
     let refs: Vec<&str> = args.iter().map(String::as_str).collect();
     let here = tempfile::tempdir_in(dir).unwrap();
-    let o = run_briefly(&refs, here.path());
+    let o = run_briefly(program, &refs, here.path());
     let stderr = String::from_utf8_lossy(&o.stderr).into_owned();
     let one_line = stderr.trim_end().lines().count() == 1;
     let names_it = stderr.contains(&format!("--{option}")) && stderr.contains(value);
@@ -172,8 +198,8 @@ fn refusal(
 }
 
 /// Runs the binary for at most ten seconds.
-fn run_briefly(args: &[&str], dir: &Path) -> std::process::Output {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_vswarm-twin"))
+fn run_briefly(program: &str, args: &[&str], dir: &Path) -> std::process::Output {
+    let mut child = Command::new(program)
         .args(args)
         .current_dir(dir)
         .stdin(Stdio::null())
@@ -207,15 +233,20 @@ fn every_numeric_option_refuses_nan_infinity_and_negatives_in_one_line() {
     let mut walked = BTreeSet::new();
     let mut seen = BTreeSet::new();
     let mut failures = Vec::new();
-    for (path, help) in commands(dir.path()) {
+    for (program, path, help) in commands(dir.path()) {
         for (option, _) in value_options(&help) {
             seen.insert(option.clone());
             if NOT_NUMBERS.contains(&option.as_str()) {
                 continue;
             }
-            walked.insert(format!("{} --{option}", path.join(" ")));
+            let name = Path::new(program).file_name().unwrap().to_string_lossy();
+            let shown = std::iter::once(name.as_ref())
+                .chain(path.iter().map(String::as_str))
+                .collect::<Vec<_>>()
+                .join(" ");
+            walked.insert(format!("{shown} --{option}"));
             for value in ["nan", "inf", "-inf", "-1", "-0.5"] {
-                if let Err(e) = refusal(&path, &help, &option, value, dir.path()) {
+                if let Err(e) = refusal(program, &path, &help, &option, value, dir.path()) {
                     failures.push(e);
                 }
             }
@@ -224,15 +255,18 @@ fn every_numeric_option_refuses_nan_infinity_and_negatives_in_one_line() {
     assert!(failures.is_empty(), "{}", failures.join("\n"));
     // Not vacuous: the walk found the options of run, abm, sweep, dataset and sil.
     for expected in [
-        "run --duration",
-        "run --substep-hz",
-        "run --start-spacing",
-        "run --seed",
-        "abm --radius",
-        "abm --beta0",
-        "sweep --target-ci",
-        "dataset --threads",
-        "sil --robot-timeout",
+        "vswarm-twin run --duration",
+        "vswarm-twin run --substep-hz",
+        "vswarm-twin run --start-spacing",
+        "vswarm-twin run --seed",
+        "vswarm-twin abm --radius",
+        "vswarm-twin abm --beta0",
+        "vswarm-twin sweep --target-ci",
+        "vswarm-twin dataset --threads",
+        "vswarm-twin sil --robot-timeout",
+        "vswarm-robot --robot-id",
+        "vswarm-robot --control-hz",
+        "vswarm-robot --detector-threads",
     ] {
         assert!(
             walked.contains(expected),
@@ -252,13 +286,13 @@ fn every_numeric_option_refuses_nan_infinity_and_negatives_in_one_line() {
 fn options_that_take_a_number_or_a_word_refuse_bad_numbers_too() {
     let dir = tempfile::tempdir().unwrap();
     let mut walked = 0;
-    for (path, help) in commands(dir.path()) {
+    for (program, path, help) in commands(dir.path()) {
         for (option, _) in value_options(&help) {
             if !NUMBER_OR_WORD.contains(&option.as_str()) {
                 continue;
             }
             for value in ["nan", "inf", "-1"] {
-                refusal(&path, &help, &option, value, dir.path()).unwrap();
+                refusal(program, &path, &help, &option, value, dir.path()).unwrap();
             }
             walked += 1;
         }

@@ -47,7 +47,7 @@ fn parse_fault(text: &str) -> Result<Fault, String> {
 #[command(name = "vswarm-robot", version)]
 pub struct RobotArgs {
     /// This robot's id in the swarm.
-    #[arg(long)]
+    #[arg(long, value_parser = parse_robot_id, allow_hyphen_values = true)]
     pub robot_id: u32,
 
     /// The hardware to drive.
@@ -113,8 +113,16 @@ pub struct RobotArgs {
     pub no_camera: bool,
 
     /// Control instants per second of the thymio backend.
-    #[arg(long, default_value = "50")]
+    #[arg(long, default_value = "50", value_parser = parse_hz, allow_hyphen_values = true)]
     pub control_hz: f64,
+}
+
+fn parse_robot_id(text: &str) -> Result<u32, String> {
+    vswarm_spec::parse_whole_number_between(text, 0, u64::from(u32::MAX)).map(|n| n as u32)
+}
+
+fn parse_hz(text: &str) -> Result<f64, String> {
+    vswarm_spec::Range::POSITIVE.parse(text)
 }
 
 fn read_to_string(path: &Path, what: &str) -> Result<String, String> {
