@@ -13,7 +13,9 @@ use vswarm_spec::{load_arena, load_robot_model};
 use super::outputs::lock_output;
 use super::progress::{progress_bar, stop_on_signals};
 use super::project_files::resolve;
-use super::render_rig::{RenderArgs, load_detector_pool, robot_camera_files, robot_cameras};
+use super::render_rig::{
+    MeasureFiles, RenderArgs, load_detector_pool, robot_camera_files, robot_cameras,
+};
 use super::vision_params::write_json;
 use crate::error::CliError;
 use crate::values::{named, parse_count};
@@ -49,13 +51,8 @@ pub struct DatasetArgs {
     #[arg(long)]
     pub no_progress: bool,
 
-    /// Arena description (TOML).
-    #[arg(long, value_name = "FILE", default_value = "arenas/vswarm_9x6.toml")]
-    pub arena: PathBuf,
-
-    /// Robot model (TOML).
-    #[arg(long, value_name = "FILE", default_value = "robot_models/thymio2.toml")]
-    pub robot_model: PathBuf,
+    #[command(flatten)]
+    pub files: MeasureFiles,
 
     #[command(flatten)]
     pub render: RenderArgs,
@@ -146,8 +143,8 @@ pub fn run(args: &DatasetArgs) -> Result<(), CliError> {
             out.display()
         )));
     }
-    let arena = load_arena(&resolve(&args.arena))?;
-    let model = load_robot_model(&resolve(&args.robot_model))?;
+    let arena = load_arena(&resolve(&args.files.arena))?;
+    let model = load_robot_model(&resolve(&args.files.robot_model))?;
     let numbers: Vec<u32> = robot_camera_files(&args.render)?
         .iter()
         .map(|f| f.calibration.robot)

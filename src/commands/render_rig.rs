@@ -21,7 +21,7 @@ use super::project_files::resolve;
 use crate::error::CliError;
 use crate::values::parse_workers;
 
-/// The arena and robot model a measure renders its scenes in.
+/// The arena and robot model a command renders its scenes in.
 #[derive(Debug, Args)]
 pub struct MeasureFiles {
     /// Arena description (TOML).

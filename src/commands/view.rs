@@ -14,7 +14,7 @@ use vswarm_spec::{load_arena, load_robot_model};
 
 use super::project_files::resolve;
 use super::render_rig::{
-    RenderArgs, load_detector, onboard_detection, robot_cameras, seeded_scene,
+    MeasureFiles, RenderArgs, load_detector, onboard_detection, robot_cameras, seeded_scene,
 };
 use crate::error::CliError;
 use crate::values::{parse_count, parse_whole};
@@ -42,21 +42,16 @@ pub struct ViewArgs {
     #[arg(long)]
     pub no_detector: bool,
 
-    /// Arena description (TOML).
-    #[arg(long, value_name = "FILE", default_value = "arenas/vswarm_9x6.toml")]
-    pub arena: PathBuf,
-
-    /// Robot model (TOML).
-    #[arg(long, value_name = "FILE", default_value = "robot_models/thymio2.toml")]
-    pub robot_model: PathBuf,
+    #[command(flatten)]
+    pub files: MeasureFiles,
 
     #[command(flatten)]
     pub render: RenderArgs,
 }
 
 pub fn run(args: &ViewArgs) -> Result<(), CliError> {
-    let arena = load_arena(&resolve(&args.arena))?;
-    let model = load_robot_model(&resolve(&args.robot_model))?;
+    let arena = load_arena(&resolve(&args.files.arena))?;
+    let model = load_robot_model(&resolve(&args.files.robot_model))?;
     if !args.out_dir.is_dir() {
         return Err(CliError::bad_input(format!(
             "--out-dir {}: not a directory",
