@@ -9,7 +9,21 @@ fn lock_holder(file: &File) -> Option<u32> {
         use std::os::unix::fs::MetadataExt;
         let meta = file.metadata().ok()?;
         let table = std::fs::read_to_string("/proc/locks").ok()?;
-        holder_in_table(&table, device_numbers(meta.dev()), meta.ino())
+        holder_in_table(&table, device_numbers(meta.dev()), meta.ino()).or_else(|| {
+            // Several locks on this inode number, none under this file's device (an overlay
+            // file system lists locks under the underlying one): the holder is the one of them
+            // that has this very file open.
+            let mut holders = table
+                .lines()
+                .filter_map(granted_lock)
+                .filter(|((_, _, ino), _)| *ino == meta.ino())
+                .map(|(_, pid)| pid)
+                .filter(|&pid| has_open(pid, meta.dev(), meta.ino()));
+            match (holders.next(), holders.next()) {
+                (Some(pid), None) => Some(pid),
+                _ => None,
+            }
+        })
     }
     #[cfg(not(target_os = "linux"))]
     {
@@ -23,6 +37,17 @@ pub(crate) fn held_by(file: &File) -> String {
     lock_holder(file)
         .map(|p| format!(" (pid {p})"))
         .unwrap_or_default()
+}
+
+/// Whether process `pid` has the file `(dev, ino)` open (as far as this process may look).
+#[cfg(target_os = "linux")]
+fn has_open(pid: u32, dev: u64, ino: u64) -> bool {
+    use std::os::unix::fs::MetadataExt;
+    let Ok(fds) = std::fs::read_dir(format!("/proc/{pid}/fd")) else {
+        return false;
+    };
+    fds.flatten()
+        .any(|fd| std::fs::metadata(fd.path()).is_ok_and(|m| m.dev() == dev && m.ino() == ino))
 }
 
 /// Linux's major and minor device numbers of a `st_dev`.
@@ -88,6 +113,24 @@ mod tests {
 
     #[cfg(target_os = "linux")]
     #[test]
+    fn a_process_is_seen_to_have_its_open_files_open() {
+        use std::os::unix::fs::MetadataExt;
+        let dir = tempfile::tempdir().unwrap();
+        let (a, b) = (dir.path().join("a"), dir.path().join("b"));
+        let open = File::create(&a).unwrap();
+        std::fs::write(&b, "closed").unwrap();
+        let (meta_a, meta_b) = (open.metadata().unwrap(), std::fs::metadata(&b).unwrap());
+        let pid = std::process::id();
+        assert!(has_open(pid, meta_a.dev(), meta_a.ino()));
+        assert!(!has_open(pid, meta_b.dev(), meta_b.ino()));
+        assert!(
+            !has_open(u32::MAX, meta_a.dev(), meta_a.ino()),
+            "no such process"
+        );
+    }
+
+    #[cfg(target_os = "linux")]
+    #[test]
     fn names_this_process_as_the_holder() {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("f");
@@ -109,6 +152,12 @@ mod tests {
             assert_eq!(lock_holder(&other), None);
             return;
         }
-        assert_eq!(lock_holder(&other), Some(pid));
+        let again = std::fs::read_to_string("/proc/locks").unwrap_or_default();
+        assert_eq!(
+            lock_holder(&other),
+            Some(pid),
+            "inode {inode}, dev {:?}; /proc/locks before:\n{table}\nand after:\n{again}",
+            device_numbers(other.metadata().unwrap().dev())
+        );
     }
 }
