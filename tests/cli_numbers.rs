@@ -6,10 +6,12 @@
 
 mod common;
 
+use common::run_for_at_most;
+
 use std::collections::BTreeSet;
 use std::path::Path;
-use std::process::{Command, Stdio};
-use std::time::{Duration, Instant};
+use std::process::Command;
+use std::time::Duration;
 
 /// Options whose value is not a number: paths, names, choices, addresses, pairs.
 const NOT_NUMBERS: &[&str] = &[
@@ -186,7 +188,7 @@ fn refusal(
     args.push(value.into());
     let refs: Vec<&str> = args.iter().map(String::as_str).collect();
     let here = tempfile::tempdir_in(dir).unwrap();
-    let o = run_briefly(program, &refs, here.path());
+    let o = run_for_at_most(program, &refs, here.path(), Duration::from_secs(10));
     let stderr = String::from_utf8_lossy(&o.stderr).into_owned();
     let one_line = stderr.trim_end().lines().count() == 1;
     let names_it = stderr.contains(&format!("--{option}")) && stderr.contains(value);
@@ -195,36 +197,6 @@ fn refusal(
     } else {
         Err(format!("{refs:?}: exit {:?}: {stderr}", o.status.code()))
     }
-}
-
-/// Runs the binary for at most ten seconds.
-fn run_briefly(program: &str, args: &[&str], dir: &Path) -> std::process::Output {
-    let mut child = Command::new(program)
-        .args(args)
-        .current_dir(dir)
-        .stdin(Stdio::null())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    let ended = wait_until_within(Duration::from_secs(10), || {
-        child.try_wait().unwrap().is_some()
-    });
-    if !ended {
-        child.kill().unwrap();
-    }
-    child.wait_with_output().unwrap()
-}
-
-fn wait_until_within(limit: Duration, mut done: impl FnMut() -> bool) -> bool {
-    let start = Instant::now();
-    while start.elapsed() < limit {
-        if done() {
-            return true;
-        }
-        std::thread::sleep(Duration::from_millis(5));
-    }
-    false
 }
 
 #[test]

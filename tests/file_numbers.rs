@@ -3,9 +3,12 @@
 //! one line naming the key. The files are walked, so a new key is covered without being listed
 //! (of a long array, its first and last element).
 
+mod common;
+
 use std::path::Path;
-use std::process::{Command, Stdio};
-use std::time::{Duration, Instant};
+use std::time::Duration;
+
+use common::run_for_at_most;
 
 use toml::Value;
 
@@ -99,28 +102,6 @@ fn leaf<'a>(value: &'a mut Value, path: &[String]) -> &'a mut Value {
     })
 }
 
-/// Runs the binary for at most twenty seconds; one that is still running took the file.
-fn run_briefly(args: &[&str], dir: &Path) -> (Option<i32>, String) {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_vswarm-twin"))
-        .args(args)
-        .current_dir(dir)
-        .stdin(Stdio::null())
-        .stdout(Stdio::null())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    let start = Instant::now();
-    while child.try_wait().unwrap().is_none() && start.elapsed() < Duration::from_secs(20) {
-        std::thread::sleep(Duration::from_millis(5));
-    }
-    let _ = child.kill();
-    let out = child.wait_with_output().unwrap();
-    (
-        out.status.code(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
-
 #[test]
 fn every_number_of_every_description_file_refuses_nan_and_infinity() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
@@ -151,7 +132,13 @@ fn every_number_of_every_description_file_refuses_nan_and_infinity() {
                     .iter()
                     .map(|a| if *a == "FILE" { copy } else { a })
                     .collect();
-                let (code, stderr) = run_briefly(&args, dir.path());
+                let out = run_for_at_most(
+                    env!("CARGO_BIN_EXE_vswarm-twin"),
+                    &args,
+                    dir.path(),
+                    Duration::from_secs(20),
+                );
+                let (code, stderr) = (out.status.code(), String::from_utf8_lossy(&out.stderr));
                 let one_line = stderr.trim_end().lines().count() == 1;
                 if !(code == Some(2) && one_line && stderr.contains(&key)) {
                     failures.push(format!(

@@ -168,3 +168,22 @@ pub fn python_with(modules: &str) -> Option<()> {
     eprintln!("skipped: Python packages {modules} are not installed");
     None
 }
+
+/// Runs `program` with `args` in `dir` for at most `limit`, then kills it: the output of a
+/// command that should have refused its input at once and did not.
+pub fn run_for_at_most(program: &str, args: &[&str], dir: &Path, limit: Duration) -> Output {
+    let mut child = Command::new(program)
+        .args(args)
+        .current_dir(dir)
+        .stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let start = Instant::now();
+    while child.try_wait().unwrap().is_none() && start.elapsed() < limit {
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    let _ = child.kill();
+    child.wait_with_output().unwrap()
+}
