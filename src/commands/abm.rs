@@ -160,7 +160,7 @@ pub fn run(args: &AbmArgs) -> Result<(), CliError> {
 
     let progress = progress_bar(args.steps, "{pos}/{len} steps {per_sec} eta {eta}");
     let mut csv_result = Ok(());
-    let series = run_sampled(&config, args.steps, every, cluster, |step, abm| {
+    let mut series = run_sampled(&config, args.steps, every, cluster, |step, abm| {
         if let (Some(w), Ok(())) = (csv.as_mut(), &csv_result) {
             csv_result = write_csv_step(w, step, abm);
         }

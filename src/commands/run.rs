@@ -317,6 +317,9 @@ pub fn run_with(
         }
     }
     .map_err(|e| CliError::bad_input(format!("run: {e}")))?;
+    // The summary of a run that ends as planned: a run stopped early summarises from half the
+    // time it reached, which the series then works out.
+    sim.expect_summary_after(args.transient.unwrap_or(args.duration / 2.0));
     if let Some(path) = &args.scenario {
         let path = resolve(path);
         let scenario = load_scenario(&path)?;

@@ -71,7 +71,7 @@ pub fn run_summary(
     transient: u64,
     cluster: ClusterConfig,
 ) -> Result<SwarmSummary, ConfigError> {
-    let series = run_recorded(config, steps, cluster, |_, _| {})?;
+    let mut series = run_recorded(config, steps, cluster, |_, _| {})?;
     Ok(series.summary_after(transient as usize))
 }
 
@@ -86,9 +86,9 @@ mod tests {
             ..AbmConfig::default()
         };
         let cluster = ClusterConfig::simulation();
-        let full = run_recorded(&config, 120, cluster, |_, _| {}).unwrap();
+        let mut full = run_recorded(&config, 120, cluster, |_, _| {}).unwrap();
         let mut observed = 0;
-        let sampled = run_sampled(&config, 120, 7, cluster, |_, _| observed += 1).unwrap();
+        let mut sampled = run_sampled(&config, 120, 7, cluster, |_, _| observed += 1).unwrap();
         assert_eq!(observed, 121, "every step is still observed");
         assert_eq!(sampled.len(), 120 / 7);
         // Sample k is step 7 (k + 1), the full series' entry 7 (k + 1) - 1.

@@ -24,6 +24,8 @@ struct OwnedSample {
     headings: Vec<f64>,
     avoiding: Vec<bool>,
     avoiding_robots: Vec<bool>,
+    /// Whether the pairwise metrics wait for a summary that covers the sample.
+    pairs_later: bool,
 }
 
 impl OwnedSample {
@@ -34,7 +36,11 @@ impl OwnedSample {
             headings: &self.headings,
             avoiding: &self.avoiding,
         };
-        series.record_robots(&sample, &self.avoiding_robots);
+        if self.pairs_later {
+            series.record_robots_pairs_later(&sample, &self.avoiding_robots);
+        } else {
+            series.record_robots(&sample, &self.avoiding_robots);
+        }
     }
 }
 
@@ -47,12 +53,14 @@ enum State {
         thread: JoinHandle<MetricSeries>,
     },
     /// The thread has ended (or never started): samples are recorded here.
-    Here(MetricSeries),
+    Here(Box<MetricSeries>),
 }
 
 /// A robot run's metric series, recorded on its own thread.
 pub struct SeriesOnThread {
     state: Mutex<Option<State>>,
+    /// Samples before this time leave their pairwise metrics for later.
+    pairs_from: f64,
 }
 
 impl SeriesOnThread {
@@ -76,11 +84,19 @@ impl SeriesOnThread {
                 batch_robots: 0,
                 thread,
             },
-            Err(_) => State::Here(series),
+            Err(_) => State::Here(Box::new(series)),
         };
         Self {
             state: Mutex::new(Some(state)),
+            pairs_from: f64::NEG_INFINITY,
         }
+    }
+
+    /// Samples taken before `time` leave their pairwise metrics (the costly ones) to the first
+    /// summary that covers them ([`MetricSeries::record_robots_pairs_later`]): for a run whose
+    /// summary is expected to start at `time`. Summaries come out the same either way.
+    pub fn leave_pairs_before(&mut self, time: f64) {
+        self.pairs_from = time;
     }
 
     /// Records one snapshot of robots, as [`MetricSeries::record_robots`] does.
@@ -91,6 +107,7 @@ impl SeriesOnThread {
             headings: sample.headings.to_vec(),
             avoiding: sample.avoiding.to_vec(),
             avoiding_robots: avoiding_robots.to_vec(),
+            pairs_later: sample.time < self.pairs_from,
         };
         let mut state = self.state.lock().unwrap_or_else(|e| e.into_inner());
         match state.as_mut() {
@@ -118,7 +135,7 @@ impl SeriesOnThread {
     ///
     /// # Panics
     /// If the thread panicked while recording (a bug in a metric), with its message.
-    pub fn with_series<R>(&self, read: impl FnOnce(&MetricSeries) -> R) -> R {
+    pub fn with_series<R>(&self, read: impl FnOnce(&mut MetricSeries) -> R) -> R {
         let mut state = self.state.lock().unwrap_or_else(|e| e.into_inner());
         if matches!(state.as_ref(), Some(State::Recording { .. }))
             && let Some(State::Recording {
@@ -131,11 +148,11 @@ impl SeriesOnThread {
             let _ = batches.send(batch);
             drop(batches);
             match thread.join() {
-                Ok(series) => *state = Some(State::Here(series)),
+                Ok(series) => *state = Some(State::Here(Box::new(series))),
                 Err(panic) => std::panic::resume_unwind(panic),
             }
         }
-        match state.as_ref() {
+        match state.as_mut() {
             Some(State::Here(series)) => read(series),
             _ => unreachable!("the series is here once the thread has ended"),
         }
@@ -160,7 +177,9 @@ mod tests {
             StandOffRule::ROBOTS,
         );
         let mut here = series.clone();
-        let thread = SeriesOnThread::new(series);
+        let mut thread = SeriesOnThread::new(series);
+        // Samples before 2 s leave their pairwise metrics for the summaries below.
+        thread.leave_pairs_before(2.0);
         for step in 0..300 {
             let t = step as f64 / 30.0;
             let positions: Vec<[f64; 2]> = (0..12)

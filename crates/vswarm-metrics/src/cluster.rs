@@ -4,6 +4,7 @@ use kodama::{Method, linkage};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
+use crate::hypot::hypot_into;
 use crate::space::Space;
 
 /// How two agents' dissimilarity combines their headings `n_i`, `n_j` and distance `d_ij`.
@@ -98,12 +99,18 @@ pub fn largest_cluster(
     space: &Space,
     config: &ClusterConfig,
 ) -> usize {
-    largest_cluster_of(&pair_distances(positions, space), headings, space, config)
+    largest_cluster_of(
+        &mut pair_distances(positions, space),
+        headings,
+        space,
+        config,
+    )
 }
 
-/// [`largest_cluster`] from the pairs' distances ([`pair_distances`]).
+/// [`largest_cluster`] from the pairs' distances ([`pair_distances`]), which it overwrites with
+/// the pairs' dissimilarities.
 pub(crate) fn largest_cluster_of(
-    distances: &[f64],
+    pairs: &mut [f64],
     headings: &[f64],
     space: &Space,
     config: &ClusterConfig,
@@ -112,47 +119,63 @@ pub(crate) fn largest_cluster_of(
     if n < 2 {
         return n;
     }
-    let dissimilarity = dissimilarities(distances, headings, space, config.dissimilarity);
-    let mut condensed = match config.input {
-        WardInput::Precomputed => dissimilarity,
-        WardInput::RowsAsObservations => rows_as_observations(&dissimilarity, n),
-    };
-    largest_ward_cluster(&mut condensed, n, config.threshold)
+    dissimilarities_in_place(pairs, headings, space, config.dissimilarity);
+    match config.input {
+        WardInput::Precomputed => largest_ward_cluster(pairs, n, config.threshold),
+        WardInput::RowsAsObservations => {
+            largest_ward_cluster(&mut rows_as_observations(pairs, n), n, config.threshold)
+        }
+    }
 }
 
 /// Swarms from this size on have their pairs worked on in parallel.
 const PARALLEL_FROM: usize = 128;
 
+/// Pairs of one row worked on together: the displacements are gathered on the stack and their
+/// lengths taken in one vectorised pass.
+const CHUNK: usize = 64;
+
 /// The distances of all pairs `i < j`, row by row (a condensed matrix). Rows are computed in
 /// parallel for large swarms; every entry is the same whatever the thread count.
 pub(crate) fn pair_distances(positions: &[[f64; 2]], space: &Space) -> Vec<f64> {
-    condensed_of(positions.len(), |i, j| {
-        space.distance(positions[i], positions[j])
-    })
+    let mut pairs = Vec::new();
+    pair_distances_into(positions, space, &mut pairs);
+    pairs
 }
 
-/// The condensed matrix of `entry(i, j)` over the pairs `i < j` of `n`, filled in place row by
-/// row (in parallel for large `n`).
-fn condensed_of(n: usize, entry: impl Fn(usize, usize) -> f64 + Sync) -> Vec<f64> {
-    let mut out = vec![0.0; n * n.saturating_sub(1) / 2];
-    let fill = |(i, row): (usize, &mut [f64])| {
-        for (k, value) in row.iter_mut().enumerate() {
-            *value = entry(i, i + 1 + k);
+/// [`pair_distances`] into `pairs`, reusing its allocation.
+pub(crate) fn pair_distances_into(positions: &[[f64; 2]], space: &Space, pairs: &mut Vec<f64>) {
+    let n = positions.len();
+    pairs.clear();
+    pairs.resize(n * n.saturating_sub(1) / 2, 0.0);
+    for_each_row(pairs, n, |i, row| {
+        let a = positions[i];
+        let (mut dx, mut dy) = ([0.0; CHUNK], [0.0; CHUNK]);
+        for (c, out) in row.chunks_mut(CHUNK).enumerate() {
+            let first = i + 1 + c * CHUNK;
+            for (k, b) in positions[first..first + out.len()].iter().enumerate() {
+                [dx[k], dy[k]] = space.displacement(a, *b);
+            }
+            hypot_into(&dx[..out.len()], &dy[..out.len()], out);
         }
-    };
+    });
+}
+
+/// Calls `fill(i, row)` for every row `i` of the condensed matrix `condensed` of `n` (the
+/// entries `(i, j)`, `j > i`), in parallel for large `n`.
+fn for_each_row(condensed: &mut [f64], n: usize, fill: impl Fn(usize, &mut [f64]) + Sync) {
     let mut rows: Vec<(usize, &mut [f64])> = Vec::with_capacity(n);
-    let mut rest = out.as_mut_slice();
+    let mut rest = condensed;
     for i in 0..n {
         let (row, tail) = rest.split_at_mut(n - 1 - i);
         rows.push((i, row));
         rest = tail;
     }
     if n < PARALLEL_FROM {
-        rows.into_iter().for_each(fill);
+        rows.into_iter().for_each(|(i, row)| fill(i, row));
     } else {
-        rows.into_par_iter().for_each(fill);
+        rows.into_par_iter().for_each(|(i, row)| fill(i, row));
     }
-    out
 }
 
 /// The full `n x n` matrix (zero diagonal) of a condensed one.
@@ -208,35 +231,47 @@ fn rows_as_observations(dissimilarity: &[f64], n: usize) -> Vec<f64> {
     groups.concat()
 }
 
-/// The condensed dissimilarities of the pairs whose distances are `distances`.
-fn dissimilarities(
-    distances: &[f64],
+/// Turns the condensed distances `pairs` into the pairs' dissimilarities, in place.
+fn dissimilarities_in_place(
+    pairs: &mut [f64],
     headings: &[f64],
     space: &Space,
     kind: Dissimilarity,
-) -> Vec<f64> {
+) {
     let n = headings.len();
-    let units: Vec<[f64; 2]> = headings.iter().map(|h| [h.cos(), h.sin()]).collect();
+    let (cos, sin): (Vec<f64>, Vec<f64>) = headings.iter().map(|h| (h.cos(), h.sin())).unzip();
     let scale = match kind {
         Dissimilarity::Simulation(scale) => scale.of(space),
         Dissimilarity::Robot { r_max } => r_max,
     };
-    let value = |i: usize, j: usize, d: f64| {
-        let (a, b) = (units[i], units[j]);
+    for_each_row(pairs, n, |i, row| {
+        let (a0, a1) = (cos[i], sin[i]);
+        let (b0, b1) = (&cos[i + 1..], &sin[i + 1..]);
         match kind {
             Dissimilarity::Simulation(_) => {
-                let pair_polarization = (a[0] + b[0]).hypot(a[1] + b[1]) / 2.0;
-                ((1.0 - pair_polarization) + d / scale) / 2.0
+                let (mut sx, mut sy, mut length) = ([0.0; CHUNK], [0.0; CHUNK], [0.0; CHUNK]);
+                for (c, out) in row.chunks_mut(CHUNK).enumerate() {
+                    let (from, len) = (c * CHUNK, out.len());
+                    for k in 0..len {
+                        sx[k] = a0 + b0[from + k];
+                        sy[k] = a1 + b1[from + k];
+                    }
+                    hypot_into(&sx[..len], &sy[..len], &mut length[..len]);
+                    for (d, l) in out.iter_mut().zip(&length[..len]) {
+                        let pair_polarization = l / 2.0;
+                        *d = ((1.0 - pair_polarization) + *d / scale) / 2.0;
+                    }
+                }
             }
             Dissimilarity::Robot { .. } => {
-                let dot = a[0] * b[0] + a[1] * b[1];
-                let closeness = (1.0 - d / scale).max(0.0);
-                1.0 - (closeness * (dot + 1.0) / 2.0).max(0.0).sqrt()
+                for ((d, &c), &s) in row.iter_mut().zip(b0).zip(b1) {
+                    let dot = a0 * c + a1 * s;
+                    let closeness = (1.0 - *d / scale).max(0.0);
+                    *d = 1.0 - (closeness * (dot + 1.0) / 2.0).max(0.0).sqrt();
+                }
             }
         }
-    };
-    let starts: Vec<usize> = (0..n).map(|i| i * (2 * n - i - 1) / 2).collect();
-    condensed_of(n, |i, j| value(i, j, distances[starts[i] + j - i - 1]))
+    });
 }
 
 /// Largest flat cluster of a Ward dendrogram cut at `threshold` (scipy's `fcluster` with the
@@ -267,7 +302,8 @@ mod tests {
         space: &Space,
         kind: Dissimilarity,
     ) -> Vec<f64> {
-        let condensed = dissimilarities(&pair_distances(positions, space), headings, space, kind);
+        let mut condensed = pair_distances(positions, space);
+        dissimilarities_in_place(&mut condensed, headings, space, kind);
         square_of(&condensed, positions.len())
     }
 

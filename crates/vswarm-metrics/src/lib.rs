@@ -9,6 +9,7 @@
 
 mod background;
 mod cluster;
+mod hypot;
 mod space;
 mod stand_off;
 mod summary;
@@ -16,6 +17,7 @@ mod swarm;
 
 pub use background::SeriesOnThread;
 pub use cluster::{ClusterConfig, Dissimilarity, DistanceScale, WardInput, largest_cluster};
+pub use hypot::{hypot, hypot_into};
 pub use space::Space;
 pub use stand_off::{StandOffRule, StandOffSample, stand_off_percent};
 pub use summary::{MetricSeries, Stat, SwarmSummary};

@@ -26,7 +26,7 @@ impl Space {
     /// The distance between `a` and `b`.
     pub fn distance(&self, a: [f64; 2], b: [f64; 2]) -> f64 {
         let [dx, dy] = self.displacement(a, b);
-        dx.hypot(dy)
+        crate::hypot::hypot(dx, dy)
     }
 
     /// The largest possible distance: the diagonal, or half of it on the torus.

@@ -2,7 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::cluster::{ClusterConfig, largest_cluster_of, pair_distances};
+use crate::cluster::{ClusterConfig, largest_cluster_of, pair_distances_into};
 use crate::space::Space;
 use crate::stand_off::{StandOffRule, StandOffSample, stand_off_percent};
 use crate::swarm::{circularity, mean_of_pairs, overlap_fraction, polarization};
@@ -69,6 +69,19 @@ pub struct MetricSeries {
     pub circularity: Vec<f64>,
     pub largest_cluster: Vec<f64>,
     pub stand_off_percent: Vec<f64>,
+    /// Samples whose pairwise metrics wait until a summary covers them (NaN until then).
+    deferred: Vec<Deferred>,
+    /// The pairs' distances of the latest sample, kept for its allocation.
+    pairs: Vec<f64>,
+}
+
+/// The snapshot a sample's pairwise metrics (mean distance, circularity, largest cluster) are
+/// worked out from, kept until a summary asks for them.
+#[derive(Clone, Debug)]
+struct Deferred {
+    index: usize,
+    positions: Vec<[f64; 2]>,
+    headings: Vec<f64>,
 }
 
 impl MetricSeries {
@@ -86,6 +99,8 @@ impl MetricSeries {
             circularity: Vec::new(),
             largest_cluster: Vec::new(),
             stand_off_percent: Vec::new(),
+            deferred: Vec::new(),
+            pairs: Vec::new(),
         }
     }
 
@@ -111,7 +126,7 @@ impl MetricSeries {
             headings,
             avoiding: &avoiding,
         };
-        self.record_with(&sample, overlap);
+        self.record_with(&sample, overlap, false);
     }
 
     /// Keeps `positions` at `time` as the snapshot the next [`record`](Self::record) (at
@@ -127,12 +142,23 @@ impl MetricSeries {
     /// Records one snapshot of robots at `sample.time`; overlap is R_o^exp, the percent of robots
     /// in collision avoidance caused by another robot.
     pub fn record_robots(&mut self, sample: &StandOffSample, avoiding_robots: &[bool]) {
-        let n = avoiding_robots.len().max(1) as f64;
-        let avoiding = avoiding_robots.iter().filter(|&&a| a).count() as f64;
-        self.record_with(sample, 100.0 * avoiding / n);
+        self.record_with(sample, Self::robot_overlap(avoiding_robots), false);
     }
 
-    fn record_with(&mut self, sample: &StandOffSample, overlap: f64) {
+    /// [`record_robots`](Self::record_robots), leaving the sample's pairwise metrics (mean
+    /// distance, circularity, largest cluster, the costly ones) to the first summary that covers
+    /// it: for samples that a summary is not expected to cover, such as those of the transient.
+    pub fn record_robots_pairs_later(&mut self, sample: &StandOffSample, avoiding_robots: &[bool]) {
+        self.record_with(sample, Self::robot_overlap(avoiding_robots), true);
+    }
+
+    fn robot_overlap(avoiding_robots: &[bool]) -> f64 {
+        let n = avoiding_robots.len().max(1) as f64;
+        let avoiding = avoiding_robots.iter().filter(|&&a| a).count() as f64;
+        100.0 * avoiding / n
+    }
+
+    fn record_with(&mut self, sample: &StandOffSample, overlap: f64, pairs_later: bool) {
         let (positions, headings) = (sample.positions, sample.headings);
         let previous = self.previous.as_ref().map(|(t, p)| (*t, p.as_slice()));
         self.stand_off_percent.push(stand_off_percent(
@@ -146,25 +172,64 @@ impl MetricSeries {
         kept.clear();
         kept.extend_from_slice(positions);
         self.polarization.push(polarization(headings));
-        let distances = pair_distances(positions, &self.space);
-        self.mean_distance.push(mean_of_pairs(&distances));
         self.overlap_percent.push(overlap);
-        self.circularity.push(circularity(positions, &self.space));
-        self.largest_cluster.push(largest_cluster_of(
-            &distances,
-            headings,
-            &self.space,
-            &self.cluster,
-        ) as f64);
+        let [mean_distance, circularity, largest_cluster] = if pairs_later {
+            self.deferred.push(Deferred {
+                index: self.mean_distance.len(),
+                positions: positions.to_vec(),
+                headings: headings.to_vec(),
+            });
+            [f64::NAN; 3]
+        } else {
+            self.pairwise(positions, headings)
+        };
+        self.mean_distance.push(mean_distance);
+        self.circularity.push(circularity);
+        self.largest_cluster.push(largest_cluster);
+    }
+
+    /// Mean distance, circularity and largest cluster of one snapshot.
+    fn pairwise(&mut self, positions: &[[f64; 2]], headings: &[f64]) -> [f64; 3] {
+        pair_distances_into(positions, &self.space, &mut self.pairs);
+        let mean_distance = mean_of_pairs(&self.pairs);
+        let circularity = circularity(positions, &self.space);
+        let largest =
+            largest_cluster_of(&mut self.pairs, headings, &self.space, &self.cluster) as f64;
+        [mean_distance, circularity, largest]
+    }
+
+    /// Works out the pairwise metrics of the deferred samples among `steps`.
+    fn settle(&mut self, steps: impl Iterator<Item = usize>) {
+        if self.deferred.is_empty() {
+            return;
+        }
+        let len = self.len();
+        let mut wanted = vec![false; len];
+        for i in steps.filter(|&i| i < len) {
+            wanted[i] = true;
+        }
+        for sample in std::mem::take(&mut self.deferred) {
+            if !wanted[sample.index] {
+                self.deferred.push(sample);
+                continue;
+            }
+            let [mean_distance, circularity, largest] =
+                self.pairwise(&sample.positions, &sample.headings);
+            self.mean_distance[sample.index] = mean_distance;
+            self.circularity[sample.index] = circularity;
+            self.largest_cluster[sample.index] = largest;
+        }
     }
 
     /// The summary over the steps from `transient` to the end.
-    pub fn summary_after(&self, transient: usize) -> SwarmSummary {
+    pub fn summary_after(&mut self, transient: usize) -> SwarmSummary {
         self.summary_of(transient..self.len())
     }
 
-    /// The summary over the given steps.
-    pub fn summary_of(&self, steps: impl Iterator<Item = usize> + Clone) -> SwarmSummary {
+    /// The summary over the given steps (working out the pairwise metrics of any of them that
+    /// were recorded with those left for later).
+    pub fn summary_of(&mut self, steps: impl Iterator<Item = usize> + Clone) -> SwarmSummary {
+        self.settle(steps.clone());
         let stat = |series: &[f64]| Stat::of(steps.clone().filter_map(|i| series.get(i).copied()));
         SwarmSummary {
             polarization: stat(&self.polarization),
@@ -250,6 +315,50 @@ mod tests {
         series.record(&positions, &headings);
         assert_eq!(series.stand_off_percent, [0.0, 200.0 / 3.0]);
         assert_eq!(series.len(), 2);
+    }
+
+    #[test]
+    fn pairwise_metrics_left_for_later_give_the_same_summaries() {
+        let (mut now, mut later) = (robots_in_the_arena(), robots_in_the_arena());
+        for step in 0..40 {
+            let t = step as f64 * 0.1;
+            let positions: Vec<[f64; 2]> = (0..9)
+                .map(|i| {
+                    let i = i as f64;
+                    [1.0 + 0.7 * i + 0.05 * t, 3.0 + (0.9 * t + i).sin()]
+                })
+                .collect();
+            let headings: Vec<f64> = (0..9).map(|i| 0.4 * i as f64 + t).collect();
+            let avoiding: Vec<bool> = (0..9).map(|i| (step + i) % 5 == 0).collect();
+            let sample = StandOffSample {
+                time: t,
+                positions: &positions,
+                headings: &headings,
+                avoiding: &avoiding,
+            };
+            now.record_robots(&sample, &avoiding);
+            if step < 25 {
+                later.record_robots_pairs_later(&sample, &avoiding);
+            } else {
+                later.record_robots(&sample, &avoiding);
+            }
+        }
+        assert!(later.mean_distance[..25].iter().all(|d| d.is_nan()));
+        let bits = |s: SwarmSummary| format!("{s:?}");
+        // The expected window, then earlier ones (a run stopped early), then a window with gaps.
+        assert_eq!(bits(later.summary_after(25)), bits(now.summary_after(25)));
+        assert!(later.mean_distance[..25].iter().all(|d| d.is_nan()));
+        assert_eq!(bits(later.summary_after(12)), bits(now.summary_after(12)));
+        assert!(later.mean_distance[..12].iter().all(|d| d.is_nan()));
+        let gaps = (0..40).filter(|i| i % 3 == 0);
+        assert_eq!(
+            bits(later.summary_of(gaps.clone())),
+            bits(now.summary_of(gaps))
+        );
+        assert_eq!(bits(later.summary_after(0)), bits(now.summary_after(0)));
+        assert_eq!(later.mean_distance, now.mean_distance);
+        assert_eq!(later.largest_cluster, now.largest_cluster);
+        assert_eq!(later.circularity, now.circularity);
     }
 
     #[test]

@@ -203,14 +203,20 @@ impl Oracle {
     }
 
     /// The unoccluded, image-clipped box of `target` seen from `viewer`, if any of it is in view.
+    #[cfg(test)]
     fn raw_box(&self, eye: &Eye, target: &Body) -> Option<[f64; 4]> {
         if self.certainly_out_of_view(eye, target) {
             return None;
         }
-        if let (Projection::Cylindrical { fx, fy, cx, cy }, 0.0) =
-            (self.camera.projection, self.mount.pitch_deg)
-        {
-            return self.cylindrical_box(eye, target, [fx, fy, cx, cy]);
+        self.box_unless_culled(eye, target)
+    }
+
+    /// The unoccluded, image-clipped box of a `target` that
+    /// [`certainly_out_of_view`](Self::certainly_out_of_view) did not cull, if any of it is in
+    /// view.
+    fn box_unless_culled(&self, eye: &Eye, target: &Body) -> Option<[f64; 4]> {
+        if let Some(intrinsics) = self.level_cylinder() {
+            return self.cylindrical_box(eye, target, intrinsics);
         }
         // Columns of a cylindrical frame repeat every turn: keep every corner on the turn of the
         // robot's centre so that a robot behind the camera does not span the whole frame.
@@ -252,7 +258,47 @@ impl Oracle {
         (b[2] > b[0] && b[3] > b[1]).then_some(b)
     }
 
-    /// [`raw_box`](Self::raw_box) for a level cylindrical camera: a corner's column depends on
+    /// The intrinsics `[fx, fy, cx, cy]` of a level camera whose unwarped frame is cylindrical
+    /// (columns are azimuths, rows height over range), the case with closed-form boxes.
+    fn level_cylinder(&self) -> Option<[f64; 4]> {
+        match (self.camera.projection, self.mount.pitch_deg) {
+            (Projection::Cylindrical { fx, fy, cx, cy }, 0.0) => Some([fx, fy, cx, cy]),
+            _ => None,
+        }
+    }
+
+    /// Columns that certainly hold every column of `target`'s box, from its bounding circle
+    /// (clipped to the frame, widened by a margin far beyond rounding); `None` where no such
+    /// bound is cheap: cameras that are not level cylinders, or an eye within the circle.
+    fn column_bound(&self, eye: &Eye, target: &Body) -> Option<(f64, f64)> {
+        let [fx, _, cx, _] = self.level_cylinder()?;
+        let centre = self.camera_point(eye, [target.pose.x, target.pose.y, self.mount.height_m]);
+        let range = centre.x.hypot(centre.z);
+        let sine = self.radius / range;
+        // Also refuses a NaN (an eye at the target's centre).
+        if sine.is_nan() || sine >= 0.999 {
+            return None;
+        }
+        // tan(asin(s)) = s / sqrt(1 - s^2) exceeds asin(s): the circle's half-width, rounded up.
+        let half_width = sine / (1.0 - sine * sine).sqrt() * (1.0 + 1e-9) + 1e-12;
+        let azimuth = centre.x.atan2(centre.z);
+        let margin = 1e-6;
+        let from = (cx + fx * (azimuth - half_width) - margin).max(0.0);
+        let to = (cx + fx * (azimuth + half_width) + margin).min(self.camera.width as f64);
+        Some((from, to))
+    }
+
+    /// Whether `target` certainly images within one span of `covered` (sorted, disjoint): then
+    /// it has no visible stretch and covers nothing new, so its box need not be worked out.
+    fn certainly_hidden(&self, eye: &Eye, target: &Body, covered: &[(f64, f64)]) -> bool {
+        let Some((from, to)) = self.column_bound(eye, target) else {
+            return false;
+        };
+        let k = covered.partition_point(|c| c.1 < to);
+        covered.get(k).is_some_and(|c| c.0 <= from)
+    }
+
+    /// [`box_unless_culled`](Self::box_unless_culled) for a level cylindrical camera: a corner's column depends on
     /// its azimuth only and its rows on its range only, so each footprint corner is projected
     /// once for both heights.
     fn cylindrical_box(
@@ -419,21 +465,28 @@ impl Oracle {
     ) -> Vec<OracleBox> {
         let (viewer, at) = robots[k];
         let eye = self.eye(&at);
-        let mut candidates: Vec<(f64, usize, [f64; 4])> = candidates
+        // Nearest first, so that each robot is judged against the columns nearer ones cover; a
+        // robot imaging within one covered span is skipped before its box is worked out.
+        let mut candidates: Vec<(f64, usize, usize)> = candidates
             .into_iter()
-            .filter(|&j| robots[j].0 != viewer)
-            .filter_map(|j| {
+            .filter(|&j| robots[j].0 != viewer && !self.certainly_out_of_view(&eye, &bodies[j]))
+            .map(|j| {
                 let (id, pose) = robots[j];
-                let b = self.raw_box(&eye, &bodies[j])?;
-                Some(((pose.x - at.x).hypot(pose.y - at.y), id, b))
+                ((pose.x - at.x).hypot(pose.y - at.y), id, j)
             })
             .collect();
-        candidates.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        candidates.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
 
         let (w, h) = (self.camera.width as f64, self.camera.height as f64);
         let mut covered: Vec<(f64, f64)> = Vec::new();
         let mut out = Vec::new();
-        for (distance, id, b) in candidates {
+        for (distance, id, j) in candidates {
+            if self.certainly_hidden(&eye, &bodies[j], &covered) {
+                continue;
+            }
+            let Some(b) = self.box_unless_culled(&eye, &bodies[j]) else {
+                continue;
+            };
             let truncated = b[0] <= 0.0 || b[1] <= 0.0 || b[2] >= w || b[3] >= h;
             for (from, to) in visible_stretches((b[0], b[2]), &covered) {
                 out.push(OracleBox {
@@ -721,6 +774,91 @@ mod tests {
                 (id, pose)
             })
             .collect()
+    }
+
+    /// [`Oracle::truth`] as it was before robots were skipped behind nearer ones: every box worked
+    /// out, then occluded nearest first. Also counts the robots the skip test would have skipped,
+    /// checking that each of them indeed showed no stretch.
+    fn truth_box_by_box(
+        oracle: &Oracle,
+        k: usize,
+        robots: &[(usize, Pose2)],
+    ) -> (Vec<OracleBox>, usize) {
+        let (viewer, at) = robots[k];
+        let eye = oracle.eye(&at);
+        let mut candidates: Vec<(f64, usize, Body, [f64; 4])> = robots
+            .iter()
+            .filter(|(id, _)| *id != viewer)
+            .filter_map(|&(id, pose)| {
+                let body = Body::new(&pose);
+                let b = oracle.raw_box(&eye, &body)?;
+                Some(((pose.x - at.x).hypot(pose.y - at.y), id, body, b))
+            })
+            .collect();
+        candidates.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        let (w, h) = (oracle.camera.width as f64, oracle.camera.height as f64);
+        let (mut covered, mut out, mut skippable) = (Vec::new(), Vec::new(), 0);
+        for (distance, id, body, b) in candidates {
+            let hidden = oracle.certainly_hidden(&eye, &body, &covered);
+            let stretches = visible_stretches((b[0], b[2]), &covered);
+            if hidden {
+                skippable += 1;
+                assert!(
+                    stretches.is_empty(),
+                    "robot {id} judged hidden shows {stretches:?}"
+                );
+                let before = covered.clone();
+                cover(&mut covered, (b[0], b[2]));
+                assert_eq!(
+                    before, covered,
+                    "robot {id} judged hidden covers new columns"
+                );
+            }
+            let truncated = b[0] <= 0.0 || b[1] <= 0.0 || b[2] >= w || b[3] >= h;
+            for (from, to) in stretches {
+                out.push(OracleBox {
+                    robot: id,
+                    xmin: from,
+                    ymin: b[1],
+                    xmax: to,
+                    ymax: b[3],
+                    distance_m: distance,
+                    truncated,
+                    visible_fraction: (to - from) / (b[2] - b[0]),
+                });
+            }
+            cover(&mut covered, (b[0], b[2]));
+        }
+        (out, skippable)
+    }
+
+    #[test]
+    fn skipping_robots_hidden_behind_nearer_ones_changes_no_box() {
+        let mut pinhole = model();
+        pinhole.camera.unwarped = Projection::Pinhole {
+            fx: 150.0,
+            fy: 150.0,
+            cx: 140.0,
+            cy: 100.0,
+        };
+        for (model, skips) in [(model(), true), (pinhole, false)] {
+            let oracle = Oracle::new(&model);
+            let mut skipped = 0;
+            for (n, side, seed) in [(300, 6.0, 1), (400, 20.0, 2), (60, 3.0, 3)] {
+                let robots = crowd(n, side, seed);
+                for k in 0..robots.len() {
+                    let (want, skippable) = truth_box_by_box(&oracle, k, &robots);
+                    assert_eq!(
+                        oracle.truth(robots[k].0, &robots),
+                        want,
+                        "viewer {k} of {n}"
+                    );
+                    skipped += skippable;
+                }
+            }
+            // The dense crowds hide most robots behind nearer ones; only level cylinders skip.
+            assert_eq!(skipped > 10_000, skips, "{skipped} skipped");
+        }
     }
 
     #[test]

@@ -457,8 +457,17 @@ impl Simulation {
     }
 
     /// Calls `read` with the metrics recorded so far.
-    pub fn with_metrics<R>(&self, read: impl FnOnce(&MetricSeries) -> R) -> R {
+    pub fn with_metrics<R>(&self, read: impl FnOnce(&mut MetricSeries) -> R) -> R {
         self.metrics.with_series(read)
+    }
+
+    /// Tells the run that its summary is expected over the samples after `transient_s`: the
+    /// samples before it leave their costly pairwise metrics (mean distance, circularity,
+    /// largest cluster) until a summary asks for them, which then works them out. Every summary
+    /// comes out the same, asked for or not; a run that summarises from `transient_s` saves that
+    /// work.
+    pub fn expect_summary_after(&mut self, transient_s: f64) {
+        self.metrics.leave_pairs_before(transient_s);
     }
 
     /// The behavioural faults found so far in the robots' status samples (over the whole run).
@@ -790,7 +799,7 @@ impl Simulation {
 
     fn summary_of(
         &self,
-        metrics: &MetricSeries,
+        metrics: &mut MetricSeries,
         transient_s: f64,
         window_s: Option<f64>,
     ) -> RunSummary {

@@ -102,7 +102,7 @@ pub fn execute_observed(
                 window_steps,
             },
         ) => {
-            let series = run_recorded(config, steps, ClusterConfig::simulation(), |_, _| {})
+            let mut series = run_recorded(config, steps, ClusterConfig::simulation(), |_, _| {})
                 .map_err(|e| e.to_string())?;
             if stop.load(Ordering::SeqCst) {
                 return Ok(None);
@@ -124,6 +124,7 @@ pub fn execute_observed(
             },
         ) => {
             let mut simulation = build_twin(&twin.arena, &twin.robot, &twin.sim)?;
+            simulation.expect_summary_after(transient_s);
             simulation.run(observer, |_| stop.load(Ordering::SeqCst));
             if let Some(failure) = simulation.failure() {
                 return Err(failure.to_string());
