@@ -14,6 +14,7 @@ const SCALE: f64 = f64::from_bits(0x1a70_0000_0000_0000); // 2^-600
 const EPS: f64 = f64::from_bits(0x3c90_0000_0000_0000); // 2^-54
 
 /// The length of `(x, y)`, correctly rounded in all but rare cases (about 0.79 ulp at worst).
+#[inline(always)]
 pub fn hypot(x: f64, y: f64) -> f64 {
     if !x.is_finite() || !y.is_finite() {
         return if x.is_infinite() || y.is_infinite() {
@@ -63,10 +64,29 @@ fn corrected(a: f64, b: f64) -> f64 {
 /// `out[k] = hypot(dx[k], dy[k])` for slices of one length.
 ///
 /// The common case (finite inputs of moderate size) is computed without branches, lane by lane,
-/// which the compiler turns into vector instructions; any element outside it is computed again
-/// by [`hypot`].
+/// which the compiler turns into vector instructions (wider ones where the processor has AVX2:
+/// the same operations in the same order, so the same bits); any element outside it is computed
+/// again by [`hypot`].
 pub fn hypot_into(dx: &[f64], dy: &[f64], out: &mut [f64]) {
     assert!(dx.len() == dy.len() && dy.len() == out.len());
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the processor has AVX2, checked just above.
+        return unsafe { hypot_into_avx2(dx, dy, out) };
+    }
+    hypot_lanes(dx, dy, out);
+}
+
+/// [`hypot_lanes`] compiled for AVX2 (and not for fused multiply-adds, which would round
+/// differently).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn hypot_into_avx2(dx: &[f64], dy: &[f64], out: &mut [f64]) {
+    hypot_lanes(dx, dy, out);
+}
+
+#[inline(always)]
+fn hypot_lanes(dx: &[f64], dy: &[f64], out: &mut [f64]) {
     let mut unusual = false;
     for ((&x, &y), o) in dx.iter().zip(dy).zip(out.iter_mut()) {
         let (x, y) = (x.abs(), y.abs());
@@ -186,6 +206,12 @@ mod tests {
                 }
                 let mut out = vec![0.0; len];
                 hypot_into(&dx, &dy, &mut out);
+                let mut portable = vec![0.0; len];
+                hypot_lanes(&dx, &dy, &mut portable);
+                assert_eq!(
+                    out.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+                    portable.iter().map(|v| v.to_bits()).collect::<Vec<_>>()
+                );
                 for k in 0..len {
                     let want = hypot(dx[k], dy[k]);
                     assert!(

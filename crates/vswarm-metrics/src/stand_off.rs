@@ -78,7 +78,7 @@ pub fn stand_off_percent(
             let someone_ahead = || {
                 (0..n).filter(|&j| j != i).any(|j| {
                     let offset = space.displacement(now.positions[i], now.positions[j]);
-                    let distance = offset[0].hypot(offset[1]);
+                    let distance = crate::hypot::hypot(offset[0], offset[1]);
                     distance < rule.range && cosine_to([c, s], offset, distance) >= cos_half_angle
                 })
             };

@@ -7,6 +7,7 @@ use rand::Rng;
 use rand_distr::{Distribution, Normal, Poisson};
 use vswarm_camera::{FrameCamera, Vec3};
 use vswarm_controller::Detection;
+use vswarm_metrics::hypot;
 use vswarm_physics::{NeighbourGrid, Pose2};
 use vswarm_spec::{
     CameraMount, DetectorErrorSpec, DetectorReachSpec, FittedPerception, Projection, RobotModel,
@@ -153,10 +154,16 @@ impl Oracle {
         Vec3::new(-left, -up, depth)
     }
 
-    /// Whether `target` lies certainly outside the camera's horizontal view, judged from its
-    /// bounding circle. Exact for a level camera whose columns are azimuths (pinhole,
-    /// cylindrical); other cameras cull nothing.
-    fn certainly_out_of_view(&self, eye: &Eye, target: &Body) -> bool {
+    /// The centre of `target` at the camera's height, in the camera frame of `eye`.
+    fn centre_of(&self, eye: &Eye, target: &Body) -> Vec3 {
+        self.camera_point(eye, [target.pose.x, target.pose.y, self.mount.height_m])
+    }
+
+    /// Whether the target whose centre is at camera point `p` ([`centre_of`](Self::centre_of))
+    /// lies certainly outside the camera's horizontal view, judged from its bounding circle.
+    /// Exact for a level camera whose columns are azimuths (pinhole, cylindrical); other cameras
+    /// cull nothing.
+    fn certainly_out_of_view(&self, p: Vec3) -> bool {
         let columns_are_azimuths = matches!(
             self.camera.projection,
             Projection::Pinhole { .. } | Projection::Cylindrical { .. }
@@ -164,7 +171,6 @@ impl Oracle {
         if self.mount.pitch_deg != 0.0 || !columns_are_azimuths {
             return false;
         }
-        let p = self.camera_point(eye, [target.pose.x, target.pose.y, self.mount.height_m]);
         match self.view_by_edges(p) {
             Some(in_view) => !in_view,
             None => self.out_of_view_by_angles(p),
@@ -174,7 +180,7 @@ impl Oracle {
     /// [`certainly_out_of_view`](Self::certainly_out_of_view) for a bounding circle centred at
     /// camera point `p`, told by its azimuth and angular size.
     fn out_of_view_by_angles(&self, p: Vec3) -> bool {
-        let range = p.x.hypot(p.z);
+        let range = hypot(p.x, p.z);
         if range <= self.radius {
             return false;
         }
@@ -205,25 +211,25 @@ impl Oracle {
     /// The unoccluded, image-clipped box of `target` seen from `viewer`, if any of it is in view.
     #[cfg(test)]
     fn raw_box(&self, eye: &Eye, target: &Body) -> Option<[f64; 4]> {
-        if self.certainly_out_of_view(eye, target) {
+        let centre = self.centre_of(eye, target);
+        if self.certainly_out_of_view(centre) {
             return None;
         }
-        self.box_unless_culled(eye, target)
+        match self.level_cylinder() {
+            Some(intrinsics) => {
+                let azimuth = centre.x.atan2(centre.z);
+                self.cylindrical_box(eye, target, centre, azimuth, intrinsics)
+            }
+            None => self.projected_box(eye, target, centre),
+        }
     }
 
-    /// The unoccluded, image-clipped box of a `target` that
-    /// [`certainly_out_of_view`](Self::certainly_out_of_view) did not cull, if any of it is in
-    /// view.
-    fn box_unless_culled(&self, eye: &Eye, target: &Body) -> Option<[f64; 4]> {
-        if let Some(intrinsics) = self.level_cylinder() {
-            return self.cylindrical_box(eye, target, intrinsics);
-        }
+    /// The unoccluded, image-clipped box of `target`, centred at camera point `centre`, if any of
+    /// it is in view: each corner of its prism projected through any camera.
+    fn projected_box(&self, eye: &Eye, target: &Body, centre: Vec3) -> Option<[f64; 4]> {
         // Columns of a cylindrical frame repeat every turn: keep every corner on the turn of the
         // robot's centre so that a robot behind the camera does not span the whole frame.
-        let centre_u = self
-            .camera
-            .project(self.camera_point(eye, [target.pose.x, target.pose.y, self.mount.height_m]))
-            .map(|p| p[0]);
+        let centre_u = self.camera.project(centre).map(|p| p[0]);
         let (mut u0, mut v0, mut u1, mut v1) = (f64::MAX, f64::MAX, f64::MIN, f64::MIN);
         let mut imaged = false;
         for corner in &self.footprint {
@@ -267,13 +273,13 @@ impl Oracle {
         }
     }
 
-    /// Columns that certainly hold every column of `target`'s box, from its bounding circle
+    /// Columns that certainly hold every column of the box of the target centred at camera point
+    /// `centre`, at `azimuth`, from its bounding circle
     /// (clipped to the frame, widened by a margin far beyond rounding); `None` where no such
     /// bound is cheap: cameras that are not level cylinders, or an eye within the circle.
-    fn column_bound(&self, eye: &Eye, target: &Body) -> Option<(f64, f64)> {
+    fn column_bound(&self, centre: Vec3, azimuth: f64) -> Option<(f64, f64)> {
         let [fx, _, cx, _] = self.level_cylinder()?;
-        let centre = self.camera_point(eye, [target.pose.x, target.pose.y, self.mount.height_m]);
-        let range = centre.x.hypot(centre.z);
+        let range = hypot(centre.x, centre.z);
         let sine = self.radius / range;
         // Also refuses a NaN (an eye at the target's centre).
         if sine.is_nan() || sine >= 0.999 {
@@ -281,34 +287,34 @@ impl Oracle {
         }
         // tan(asin(s)) = s / sqrt(1 - s^2) exceeds asin(s): the circle's half-width, rounded up.
         let half_width = sine / (1.0 - sine * sine).sqrt() * (1.0 + 1e-9) + 1e-12;
-        let azimuth = centre.x.atan2(centre.z);
         let margin = 1e-6;
         let from = (cx + fx * (azimuth - half_width) - margin).max(0.0);
         let to = (cx + fx * (azimuth + half_width) + margin).min(self.camera.width as f64);
         Some((from, to))
     }
 
-    /// Whether `target` certainly images within one span of `covered` (sorted, disjoint): then
-    /// it has no visible stretch and covers nothing new, so its box need not be worked out.
-    fn certainly_hidden(&self, eye: &Eye, target: &Body, covered: &[(f64, f64)]) -> bool {
-        let Some((from, to)) = self.column_bound(eye, target) else {
+    /// Whether the target centred at camera point `centre`, at `azimuth`, certainly images
+    /// within one span of `covered` (sorted, disjoint): then it has no visible stretch and covers
+    /// nothing new, so its box need not be worked out.
+    fn certainly_hidden(&self, centre: Vec3, azimuth: f64, covered: &[(f64, f64)]) -> bool {
+        let Some((from, to)) = self.column_bound(centre, azimuth) else {
             return false;
         };
         let k = covered.partition_point(|c| c.1 < to);
         covered.get(k).is_some_and(|c| c.0 <= from)
     }
 
-    /// [`box_unless_culled`](Self::box_unless_culled) for a level cylindrical camera: a corner's column depends on
-    /// its azimuth only and its rows on its range only, so each footprint corner is projected
-    /// once for both heights.
+    /// [`projected_box`](Self::projected_box) for a level cylindrical camera, given the centre's
+    /// azimuth: a corner's column depends on its azimuth only and its rows on its range only, so
+    /// each footprint corner is projected once for both heights.
     fn cylindrical_box(
         &self,
         eye: &Eye,
         target: &Body,
+        centre: Vec3,
+        centre_azimuth: f64,
         [fx, fy, cx, cy]: [f64; 4],
     ) -> Option<[f64; 4]> {
-        let centre = self.camera_point(eye, [target.pose.x, target.pose.y, self.mount.height_m]);
-        let centre_azimuth = centre.x.atan2(centre.z);
         // Corners are compared by the tangent of their azimuth relative to the centre's, which is
         // monotone while every corner lies less than a quarter turn from the centre (always so when
         // the camera is outside the robot's bounding circle); two arctangents then suffice.
@@ -319,7 +325,12 @@ impl Oracle {
             let q = self.camera_point(eye, [p[0], p[1], self.mount.height_m]);
             let along = centre.x * q.x + centre.z * q.z;
             if along <= 0.0 {
-                return self.cylindrical_box_by_corner_azimuths(eye, target, [fx, fy, cx, cy]);
+                return self.cylindrical_box_by_corner_azimuths(
+                    eye,
+                    target,
+                    centre_azimuth,
+                    [fx, fy, cx, cy],
+                );
             }
             let tangent = (centre.z * q.x - centre.x * q.z) / along;
             t0 = t0.min(tangent);
@@ -339,15 +350,14 @@ impl Oracle {
         &self,
         eye: &Eye,
         target: &Body,
+        centre_azimuth: f64,
         intrinsics: [f64; 4],
     ) -> Option<[f64; 4]> {
-        let centre = self.camera_point(eye, [target.pose.x, target.pose.y, self.mount.height_m]);
-        let centre_azimuth = centre.x.atan2(centre.z);
         let (mut a0, mut a1, mut near, mut far) = (f64::MAX, f64::MIN, f64::MAX, 0.0f64);
         for corner in &self.footprint {
             let p = target.transform_point(*corner);
             let q = self.camera_point(eye, [p[0], p[1], self.mount.height_m]);
-            let range = q.x.hypot(q.z);
+            let range = hypot(q.x, q.z);
             let mut azimuth = q.x.atan2(q.z) - centre_azimuth;
             azimuth -= std::f64::consts::TAU * (azimuth / std::f64::consts::TAU).round();
             a0 = a0.min(azimuth);
@@ -466,25 +476,52 @@ impl Oracle {
         let (viewer, at) = robots[k];
         let eye = self.eye(&at);
         // Nearest first, so that each robot is judged against the columns nearer ones cover; a
-        // robot imaging within one covered span is skipped before its box is worked out.
-        let mut candidates: Vec<(f64, usize, usize)> = candidates
-            .into_iter()
-            .filter(|&j| robots[j].0 != viewer && !self.certainly_out_of_view(&eye, &bodies[j]))
-            .map(|j| {
-                let (id, pose) = robots[j];
-                ((pose.x - at.x).hypot(pose.y - at.y), id, j)
-            })
-            .collect();
-        candidates.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        // robot imaging within one covered span is skipped before its box is worked out. The
+        // order is by distance, then id, packed in one integer key: distances are positive, so
+        // their bits order as they do, and ids and slots stay below 2^32.
+        let mut in_view: Vec<(usize, Vec3)> = Vec::new();
+        let mut order: Vec<u128> = Vec::new();
+        for j in candidates {
+            let (id, pose) = robots[j];
+            if id == viewer {
+                continue;
+            }
+            let centre = self.centre_of(&eye, &bodies[j]);
+            if self.certainly_out_of_view(centre) {
+                continue;
+            }
+            let distance = hypot(pose.x - at.x, pose.y - at.y);
+            let key = ((distance.to_bits() as u128) << 64)
+                | ((id as u32 as u128) << 32)
+                | in_view.len() as u32 as u128;
+            in_view.push((j, centre));
+            order.push(key);
+        }
+        order.sort_unstable();
 
         let (w, h) = (self.camera.width as f64, self.camera.height as f64);
         let mut covered: Vec<(f64, f64)> = Vec::new();
         let mut out = Vec::new();
-        for (distance, id, j) in candidates {
-            if self.certainly_hidden(&eye, &bodies[j], &covered) {
-                continue;
+        let cylinder = self.level_cylinder();
+        for key in order {
+            let distance = f64::from_bits((key >> 64) as u64);
+            let (j, centre) = in_view[key as u32 as usize];
+            let id = robots[j].0;
+            if covered.len() == 1 && covered[0].0 <= 0.0 && covered[0].1 >= w {
+                // The whole frame is covered: every farther robot is hidden.
+                break;
             }
-            let Some(b) = self.box_unless_culled(&eye, &bodies[j]) else {
+            let b = match cylinder {
+                Some(intrinsics) => {
+                    let azimuth = centre.x.atan2(centre.z);
+                    if self.certainly_hidden(centre, azimuth, &covered) {
+                        continue;
+                    }
+                    self.cylindrical_box(&eye, &bodies[j], centre, azimuth, intrinsics)
+                }
+                None => self.projected_box(&eye, &bodies[j], centre),
+            };
+            let Some(b) = b else {
                 continue;
             };
             let truncated = b[0] <= 0.0 || b[1] <= 0.0 || b[2] >= w || b[3] >= h;
@@ -704,8 +741,12 @@ mod tests {
                 rng.random_range(-3.2..3.2),
             );
             let (eye, target) = (oracle.eye(&viewer), Body::new(&target));
-            let fast = oracle.cylindrical_box(&eye, &target, [fx, fy, cx, cy]);
-            let exact = oracle.cylindrical_box_by_corner_azimuths(&eye, &target, [fx, fy, cx, cy]);
+            let centre = oracle.centre_of(&eye, &target);
+            let azimuth = centre.x.atan2(centre.z);
+            let intrinsics = [fx, fy, cx, cy];
+            let fast = oracle.cylindrical_box(&eye, &target, centre, azimuth, intrinsics);
+            let exact =
+                oracle.cylindrical_box_by_corner_azimuths(&eye, &target, azimuth, intrinsics);
             match (fast, exact) {
                 (Some(a), Some(b)) => {
                     for k in 0..4 {
@@ -792,14 +833,15 @@ mod tests {
             .filter_map(|&(id, pose)| {
                 let body = Body::new(&pose);
                 let b = oracle.raw_box(&eye, &body)?;
-                Some(((pose.x - at.x).hypot(pose.y - at.y), id, body, b))
+                Some((hypot(pose.x - at.x, pose.y - at.y), id, body, b))
             })
             .collect();
         candidates.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
         let (w, h) = (oracle.camera.width as f64, oracle.camera.height as f64);
         let (mut covered, mut out, mut skippable) = (Vec::new(), Vec::new(), 0);
         for (distance, id, body, b) in candidates {
-            let hidden = oracle.certainly_hidden(&eye, &body, &covered);
+            let centre = oracle.centre_of(&eye, &body);
+            let hidden = oracle.certainly_hidden(centre, centre.x.atan2(centre.z), &covered);
             let stretches = visible_stretches((b[0], b[2]), &covered);
             if hidden {
                 skippable += 1;

@@ -701,27 +701,36 @@ impl Simulation {
                 .collect();
             return remote.step_all(&inputs);
         }
-        due.iter()
-            .map(|(id, ready)| {
-                let robot = self.robots[*id].as_mut().expect("present");
-                let step = robot.controller.step(
-                    time,
-                    &robot.prox,
-                    ready.as_ref().map(|p| p.detections.as_slice()),
-                );
-                let field = if step.diagnostics.vision_cycle {
-                    robot.controller.field().to_vec()
-                } else {
-                    Vec::new()
-                };
-                Ok(BrainOutput {
-                    step,
-                    detections: None,
-                    field,
-                    log: Vec::new(),
-                })
+        // The due robots (ids ascending), each with its delivery, to step side by side: each
+        // controller's step depends on its own state only.
+        let mut robots = self.robots.iter_mut().enumerate();
+        let mut paired: Vec<(&mut SimRobot, Option<&[Detection]>)> = Vec::with_capacity(due.len());
+        for (id, ready) in due {
+            let robot = robots
+                .find_map(|(k, robot)| (k == *id).then_some(robot))
+                .and_then(|robot| robot.as_mut())
+                .expect("due robots are present, in id order");
+            paired.push((robot, ready.as_ref().map(|p| p.detections.as_slice())));
+        }
+        let step = |(robot, detections): &mut (&mut SimRobot, Option<&[Detection]>)| {
+            let step = robot.controller.step(time, &robot.prox, *detections);
+            let field = if step.diagnostics.vision_cycle {
+                robot.controller.field().to_vec()
+            } else {
+                Vec::new()
+            };
+            Ok(BrainOutput {
+                step,
+                detections: None,
+                field,
+                log: Vec::new(),
             })
-            .collect()
+        };
+        if paired.len() < vswarm_physics::PARALLEL_FROM {
+            paired.iter_mut().map(step).collect()
+        } else {
+            paired.par_iter_mut().map(step).collect()
+        }
     }
 
     fn record(&mut self, observer: &mut dyn Observer) {
