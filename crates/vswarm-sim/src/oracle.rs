@@ -279,14 +279,17 @@ impl Oracle {
     /// bound is cheap: cameras that are not level cylinders, or an eye within the circle.
     fn column_bound(&self, centre: Vec3, azimuth: f64) -> Option<(f64, f64)> {
         let [fx, _, cx, _] = self.level_cylinder()?;
-        let range = hypot(centre.x, centre.z);
-        let sine = self.radius / range;
-        // Also refuses a NaN (an eye at the target's centre).
-        if sine.is_nan() || sine >= 0.999 {
+        let range_squared = centre.x * centre.x + centre.z * centre.z;
+        let radius_squared = self.radius * self.radius;
+        // Only where the circle's sine r / range stays below 0.999; also refuses a NaN (an eye at
+        // the target's centre).
+        if range_squared.is_nan() || range_squared * 0.998 <= radius_squared {
             return None;
         }
-        // tan(asin(s)) = s / sqrt(1 - s^2) exceeds asin(s): the circle's half-width, rounded up.
-        let half_width = sine / (1.0 - sine * sine).sqrt() * (1.0 + 1e-9) + 1e-12;
+        // tan(asin(s)) = r / sqrt(range^2 - r^2) exceeds asin(s): the circle's half-width,
+        // rounded up (the difference of squares loses at most a few hundred ulps here).
+        let half_width =
+            self.radius / (range_squared - radius_squared).sqrt() * (1.0 + 1e-9) + 1e-12;
         let margin = 1e-6;
         let from = (cx + fx * (azimuth - half_width) - margin).max(0.0);
         let to = (cx + fx * (azimuth + half_width) + margin).min(self.camera.width as f64);
@@ -501,6 +504,7 @@ impl Oracle {
 
         let (w, h) = (self.camera.width as f64, self.camera.height as f64);
         let mut covered: Vec<(f64, f64)> = Vec::new();
+        let mut stretches: Vec<(f64, f64)> = Vec::new();
         let mut out = Vec::new();
         let cylinder = self.level_cylinder();
         for key in order {
@@ -525,7 +529,8 @@ impl Oracle {
                 continue;
             };
             let truncated = b[0] <= 0.0 || b[1] <= 0.0 || b[2] >= w || b[3] >= h;
-            for (from, to) in visible_stretches((b[0], b[2]), &covered) {
+            visible_stretches_into((b[0], b[2]), &covered, &mut stretches);
+            for &(from, to) in &stretches {
                 out.push(OracleBox {
                     robot: id,
                     xmin: from,
@@ -660,9 +665,17 @@ fn cover(covered: &mut Vec<(f64, f64)>, span: (f64, f64)) {
 
 /// The parts of `[from, to]` not covered by `covered` (sorted, disjoint), each at least a pixel
 /// wide.
+#[cfg(test)]
 fn visible_stretches(span: (f64, f64), covered: &[(f64, f64)]) -> Vec<(f64, f64)> {
-    let (mut a, b) = span;
     let mut parts = Vec::new();
+    visible_stretches_into(span, covered, &mut parts);
+    parts
+}
+
+/// [`visible_stretches`] into `parts` (emptied first), so that one buffer serves a whole frame.
+fn visible_stretches_into(span: (f64, f64), covered: &[(f64, f64)], parts: &mut Vec<(f64, f64)>) {
+    let (mut a, b) = span;
+    parts.clear();
     let first = covered.partition_point(|c| c.1 <= a);
     for &(c0, c1) in &covered[first..] {
         if c0 >= b {
@@ -680,7 +693,6 @@ fn visible_stretches(span: (f64, f64), covered: &[(f64, f64)]) -> Vec<(f64, f64)
         parts.push((a, b));
     }
     parts.retain(|(a, b)| b - a >= 1.0);
-    parts
 }
 
 #[cfg(test)]
