@@ -13,6 +13,10 @@ mod values;
 
 use std::process::ExitCode;
 
+/// mimalloc instead of glibc's malloc: the run loop allocates many small, short-lived buffers.
+#[global_allocator]
+static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 fn main() -> ExitCode {
     let cli: cli::Cli = parse_errors::parse_or_exit();
     match cli.command.run() {
