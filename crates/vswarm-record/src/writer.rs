@@ -441,6 +441,9 @@ impl McapRecorder {
                 }
             });
         }
+        if let Some(worker) = &self.worker {
+            worker.send_pending();
+        }
     }
 
     /// Whether nothing would take a message: no file and no live client (an unwatched live run
