@@ -129,9 +129,24 @@ fn sigkill_leaves_a_partial_recording_that_recover_and_analyze_read() {
         .and_then(|s| s.split_whitespace().next())
         .and_then(|n| n.parse().ok())
         .unwrap_or_else(|| panic!("{said}"));
+    // The kill lands between records or inside one, as it happens: both are read.
     assert!(
-        said.contains("up to t = ") && said.contains("cut off"),
+        said.contains("up to t = ")
+            && (said.contains("cut off") || said.contains("the file ends there")),
         "{said}"
+    );
+    // A record cut in the middle, made sure of by cutting the file short.
+    let bytes = std::fs::read(&partial).unwrap();
+    std::fs::write(d.join("cut.mcap.partial"), &bytes[..bytes.len() - 100]).unwrap();
+    let o = vswarm(
+        &["recover", "cut.mcap.partial", "--out", "cut_fixed.mcap"],
+        d,
+    );
+    common::assert_ok(&o);
+    let said_cut = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        said_cut.contains("up to t = ") && said_cut.contains("cut off"),
+        "{said_cut}"
     );
     let refused = vswarm(&["recover", "t.mcap.partial", "--out", "fixed.mcap"], d);
     assert_eq!(refused.status.code(), Some(2));

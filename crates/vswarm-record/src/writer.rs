@@ -354,20 +354,7 @@ impl McapRecorder {
     {
         let (channel, errors) = (channel.clone(), self.errors());
         self.messages += 1;
-        self.submit(move || {
-            JSON_BUFFER.with_borrow_mut(|bytes| {
-                bytes.clear();
-                match serde_json::to_writer(&mut *bytes, &msg) {
-                    Ok(()) => channel.log_with_meta(
-                        bytes,
-                        PartialMetadata {
-                            log_time: Some(nanos(time)),
-                        },
-                    ),
-                    Err(e) => note_error(&errors, format!("encoding a message: {e}")),
-                }
-            })
-        });
+        self.submit(move || log_json_now(&channel, time, &msg, &errors));
     }
 
     /// Writes the record that says how the run ended ([`RUN_END_METADATA`]): call it once, just
@@ -491,6 +478,28 @@ thread_local! {
     static JSON_BUFFER: std::cell::RefCell<Vec<u8>> = const { std::cell::RefCell::new(Vec::new()) };
 }
 
+/// Encodes `msg` as JSON and logs it on `channel` at `time` (s), here and now; an encoding
+/// error goes to `errors`.
+fn log_json_now<T: serde::Serialize>(
+    channel: &RawChannel,
+    time: f64,
+    msg: &T,
+    errors: &Mutex<Option<String>>,
+) {
+    JSON_BUFFER.with_borrow_mut(|bytes| {
+        bytes.clear();
+        match serde_json::to_writer(&mut *bytes, msg) {
+            Ok(()) => channel.log_with_meta(
+                bytes,
+                PartialMetadata {
+                    log_time: Some(nanos(time)),
+                },
+            ),
+            Err(e) => note_error(errors, format!("encoding a message: {e}")),
+        }
+    })
+}
+
 /// Keeps `error` unless an earlier one is kept.
 fn note_error(slot: &Mutex<Option<String>>, error: String) {
     if let Ok(mut slot) = slot.lock() {
@@ -562,32 +571,40 @@ impl Observer for McapRecorder {
         if self.unheard() {
             return;
         }
+        // The sample's four messages are built on the writer thread, from a copy of the poses.
         let (tf, poses) = (self.tf.clone(), self.poses.clone());
-        let transforms = FrameTransforms {
-            transforms: scene::transforms(sample.robots, t),
-        };
-        self.log(&tf, t, transforms);
-        self.log(&poses, t, scene::poses(sample.robots, t));
+        let (avoidance_channel, swarm_channel) = (self.avoidance.clone(), self.swarm.clone());
+        let errors = self.errors();
+        let (time, robots, causes) = (
+            sample.time,
+            sample.robots.to_vec(),
+            sample.avoidance.to_vec(),
+        );
+        self.messages += 4;
         self.samples += 1;
-        let avoidance = AvoidanceMessage {
-            time: sample.time,
-            robots: sample.robots.iter().map(|(id, _)| *id).collect(),
-            causes: sample
-                .avoidance
-                .iter()
-                .map(|c| c.map(|c| cause_name(c).to_string()))
-                .collect(),
-        };
-        let channel = self.avoidance.clone();
-        self.log_json(&channel, sample.time, avoidance);
-        let headings: Vec<f64> = sample.robots.iter().map(|(_, p)| p.theta).collect();
-        let swarm = SwarmMessage {
-            time: sample.time,
-            polarization: millionths(vswarm_metrics::polarization(&headings)),
-            avoiding: sample.avoidance.iter().filter(|c| c.is_some()).count(),
-        };
-        let channel = self.swarm.clone();
-        self.log_json(&channel, sample.time, swarm);
+        self.submit(move || {
+            let transforms = FrameTransforms {
+                transforms: scene::transforms(&robots, t),
+            };
+            tf.log_with_time(&transforms, t);
+            poses.log_with_time(&scene::poses(&robots, t), t);
+            let avoidance = AvoidanceMessage {
+                time,
+                robots: robots.iter().map(|(id, _)| *id).collect(),
+                causes: causes
+                    .iter()
+                    .map(|c| c.map(|c| cause_name(c).to_string()))
+                    .collect(),
+            };
+            log_json_now(&avoidance_channel, time, &avoidance, &errors);
+            let headings: Vec<f64> = robots.iter().map(|(_, p)| p.theta).collect();
+            let swarm = SwarmMessage {
+                time,
+                polarization: millionths(vswarm_metrics::polarization(&headings)),
+                avoiding: causes.iter().filter(|c| c.is_some()).count(),
+            };
+            log_json_now(&swarm_channel, time, &swarm, &errors);
+        });
         self.close_chunk_if_due(sample.time);
     }
 
