@@ -21,6 +21,10 @@ use vswarm_record::{Compression, McapRecorder, RecordingOptions, RunMetadata};
 use vswarm_sim::{NoObserver, SimConfig, Simulation};
 use vswarm_spec::{load_arena, load_robot_model};
 
+/// The `vswarm-twin` binary's allocator, so that the in-process hour measures what the binary does.
+#[global_allocator]
+static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
 }
