@@ -528,20 +528,8 @@ impl Oracle {
             let Some(b) = b else {
                 continue;
             };
-            let truncated = b[0] <= 0.0 || b[1] <= 0.0 || b[2] >= w || b[3] >= h;
             visible_stretches_into((b[0], b[2]), &covered, &mut stretches);
-            for &(from, to) in &stretches {
-                out.push(OracleBox {
-                    robot: id,
-                    xmin: from,
-                    ymin: b[1],
-                    xmax: to,
-                    ymax: b[3],
-                    distance_m: distance,
-                    truncated,
-                    visible_fraction: (to - from) / (b[2] - b[0]),
-                });
-            }
+            push_stretch_boxes(&mut out, id, distance, b, &stretches, (w, h));
             cover(&mut covered, (b[0], b[2]));
         }
         out
@@ -647,6 +635,32 @@ impl Oracle {
             }
         }
         out
+    }
+}
+
+/// Pushes onto `out` one truth box of robot `robot` at `distance` per visible stretch of its
+/// unoccluded box `b` in a frame of `(width, height)`; each keeps `b`'s rows and says what
+/// fraction of `b`'s width it shows.
+fn push_stretch_boxes(
+    out: &mut Vec<OracleBox>,
+    robot: usize,
+    distance: f64,
+    b: [f64; 4],
+    stretches: &[(f64, f64)],
+    (w, h): (f64, f64),
+) {
+    let truncated = b[0] <= 0.0 || b[1] <= 0.0 || b[2] >= w || b[3] >= h;
+    for &(from, to) in stretches {
+        out.push(OracleBox {
+            robot,
+            xmin: from,
+            ymin: b[1],
+            xmax: to,
+            ymax: b[3],
+            distance_m: distance,
+            truncated,
+            visible_fraction: (to - from) / (b[2] - b[0]),
+        });
     }
 }
 
@@ -868,19 +882,7 @@ mod tests {
                     "robot {id} judged hidden covers new columns"
                 );
             }
-            let truncated = b[0] <= 0.0 || b[1] <= 0.0 || b[2] >= w || b[3] >= h;
-            for (from, to) in stretches {
-                out.push(OracleBox {
-                    robot: id,
-                    xmin: from,
-                    ymin: b[1],
-                    xmax: to,
-                    ymax: b[3],
-                    distance_m: distance,
-                    truncated,
-                    visible_fraction: (to - from) / (b[2] - b[0]),
-                });
-            }
+            push_stretch_boxes(&mut out, id, distance, b, &stretches, (w, h));
             cover(&mut covered, (b[0], b[2]));
         }
         (out, skippable)
