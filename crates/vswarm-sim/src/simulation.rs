@@ -726,7 +726,10 @@ impl Simulation {
                 log: Vec::new(),
             })
         };
-        if paired.len() < vswarm_physics::PARALLEL_FROM {
+        // A tick without deliveries steps only timers and avoidance, a fraction of a microsecond
+        // per robot: waking the thread pool for it would cost more than the steps.
+        let deliveries = paired.iter().filter(|(_, d)| d.is_some()).count();
+        if deliveries < vswarm_physics::PARALLEL_FROM {
             paired.iter_mut().map(step).collect()
         } else {
             paired.par_iter_mut().map(step).collect()
