@@ -2,8 +2,9 @@
 //! the thread records the samples one after the other in the order given, so the series is the
 //! one recorded on the run's thread, value for value.
 
-use std::sync::Mutex;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc::{SyncSender, sync_channel};
+use std::sync::{Arc, Mutex};
 use std::thread::JoinHandle;
 
 use crate::stand_off::StandOffSample;
@@ -15,7 +16,7 @@ use crate::summary::MetricSeries;
 const BATCH_ROBOTS: usize = 4096;
 
 /// Batches that may wait for the thread; the run blocks beyond that.
-const QUEUE_BATCHES: usize = 16;
+const QUEUE_BATCHES: usize = 256;
 
 /// One sample of robots, owned so that it can cross to the thread.
 struct OwnedSample {
@@ -29,14 +30,15 @@ struct OwnedSample {
 }
 
 impl OwnedSample {
-    fn record_into(&self, series: &mut MetricSeries) {
+    /// Records the sample; `hurry` leaves its pairwise metrics for later whatever its time.
+    fn record_into(&self, series: &mut MetricSeries, hurry: bool) {
         let sample = StandOffSample {
             time: self.time,
             positions: &self.positions,
             headings: &self.headings,
             avoiding: &self.avoiding,
         };
-        if self.pairs_later {
+        if self.pairs_later || hurry {
             series.record_robots_pairs_later(&sample, &self.avoiding_robots);
         } else {
             series.record_robots(&sample, &self.avoiding_robots);
@@ -61,6 +63,9 @@ pub struct SeriesOnThread {
     state: Mutex<Option<State>>,
     /// Samples before this time leave their pairwise metrics for later.
     pairs_from: f64,
+    /// Set when the series is asked for: the thread then leaves the pairwise metrics of the
+    /// samples still queued to the summary, which works them out several at a time.
+    hurry: Arc<AtomicBool>,
 }
 
 impl SeriesOnThread {
@@ -69,11 +74,13 @@ impl SeriesOnThread {
     pub fn new(series: MetricSeries) -> Self {
         let (batches, queue) = sync_channel::<Vec<OwnedSample>>(QUEUE_BATCHES);
         let mut on_thread = series.clone();
+        let hurry = Arc::new(AtomicBool::new(false));
+        let hurried = Arc::clone(&hurry);
         let spawned = std::thread::Builder::new()
             .name("vswarm-metrics".into())
             .spawn(move || {
                 for sample in queue.into_iter().flatten() {
-                    sample.record_into(&mut on_thread);
+                    sample.record_into(&mut on_thread, hurried.load(Ordering::Relaxed));
                 }
                 on_thread
             });
@@ -89,6 +96,7 @@ impl SeriesOnThread {
         Self {
             state: Mutex::new(Some(state)),
             pairs_from: f64::NEG_INFINITY,
+            hurry,
         }
     }
 
@@ -125,13 +133,14 @@ impl SeriesOnThread {
                     let _ = batches.send(std::mem::take(batch));
                 }
             }
-            Some(State::Here(series)) => owned.record_into(series),
+            Some(State::Here(series)) => owned.record_into(series, false),
             None => {}
         }
     }
 
     /// Calls `read` with the series of every sample recorded so far (waiting for the thread to
-    /// record them and ending it: later samples are recorded on the caller's thread).
+    /// record them and ending it: later samples are recorded on the caller's thread). Samples
+    /// still queued then leave their pairwise metrics (NaN in the series) to the summaries.
     ///
     /// # Panics
     /// If the thread panicked while recording (a bug in a metric), with its message.
@@ -145,6 +154,7 @@ impl SeriesOnThread {
                 ..
             }) = state.take()
         {
+            self.hurry.store(true, Ordering::Relaxed);
             let _ = batches.send(batch);
             drop(batches);
             match thread.join() {

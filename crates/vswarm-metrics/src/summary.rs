@@ -1,5 +1,6 @@
 //! Per-step metric series and their summaries over a window.
 
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::cluster::{ClusterConfig, largest_cluster_of, pair_distances_into};
@@ -52,6 +53,25 @@ pub struct SwarmSummary {
     /// [`StandOffRule`]). Absent from summaries written before the measure: read as 0.
     #[serde(default)]
     pub stand_off_percent: Stat,
+}
+
+/// Swarms from this size on have their deferred samples worked out side by side: a sample's
+/// clustering alone takes milliseconds then.
+const SETTLE_IN_PARALLEL_FROM: usize = 128;
+
+/// Mean distance, circularity and largest cluster of one snapshot; `pairs` is scratch space.
+fn pairwise_metrics(
+    space: &Space,
+    cluster: &ClusterConfig,
+    positions: &[[f64; 2]],
+    headings: &[f64],
+    pairs: &mut Vec<f64>,
+) -> [f64; 3] {
+    pair_distances_into(positions, space, pairs);
+    let mean_distance = mean_of_pairs(pairs);
+    let circularity = circularity(positions, space);
+    let largest = largest_cluster_of(pairs, headings, space, cluster) as f64;
+    [mean_distance, circularity, largest]
 }
 
 /// Metrics recorded step by step.
@@ -190,15 +210,17 @@ impl MetricSeries {
 
     /// Mean distance, circularity and largest cluster of one snapshot.
     fn pairwise(&mut self, positions: &[[f64; 2]], headings: &[f64]) -> [f64; 3] {
-        pair_distances_into(positions, &self.space, &mut self.pairs);
-        let mean_distance = mean_of_pairs(&self.pairs);
-        let circularity = circularity(positions, &self.space);
-        let largest =
-            largest_cluster_of(&mut self.pairs, headings, &self.space, &self.cluster) as f64;
-        [mean_distance, circularity, largest]
+        pairwise_metrics(
+            &self.space,
+            &self.cluster,
+            positions,
+            headings,
+            &mut self.pairs,
+        )
     }
 
-    /// Works out the pairwise metrics of the deferred samples among `steps`.
+    /// Works out the pairwise metrics of the deferred samples among `steps`, several samples
+    /// side by side for large swarms (each sample's values are the same either way).
     fn settle(&mut self, steps: impl Iterator<Item = usize>) {
         if self.deferred.is_empty() {
             return;
@@ -208,13 +230,23 @@ impl MetricSeries {
         for i in steps.filter(|&i| i < len) {
             wanted[i] = true;
         }
-        for sample in std::mem::take(&mut self.deferred) {
-            if !wanted[sample.index] {
-                self.deferred.push(sample);
-                continue;
-            }
-            let [mean_distance, circularity, largest] =
-                self.pairwise(&sample.positions, &sample.headings);
+        let (due, kept): (Vec<Deferred>, Vec<Deferred>) = std::mem::take(&mut self.deferred)
+            .into_iter()
+            .partition(|sample| wanted[sample.index]);
+        self.deferred = kept;
+        let (space, cluster) = (&self.space, &self.cluster);
+        let work_out = |pairs: &mut Vec<f64>, sample: &Deferred| {
+            pairwise_metrics(space, cluster, &sample.positions, &sample.headings, pairs)
+        };
+        let large = due.len() > 1 && due[0].positions.len() >= SETTLE_IN_PARALLEL_FROM;
+        let values: Vec<[f64; 3]> = if large {
+            due.par_iter().map_init(Vec::new, work_out).collect()
+        } else {
+            due.iter()
+                .map(|sample| work_out(&mut self.pairs, sample))
+                .collect()
+        };
+        for (sample, [mean_distance, circularity, largest]) in due.iter().zip(values) {
             self.mean_distance[sample.index] = mean_distance;
             self.circularity[sample.index] = circularity;
             self.largest_cluster[sample.index] = largest;
@@ -359,6 +391,50 @@ mod tests {
         assert_eq!(later.mean_distance, now.mean_distance);
         assert_eq!(later.largest_cluster, now.largest_cluster);
         assert_eq!(later.circularity, now.circularity);
+    }
+
+    /// Deferred samples of a swarm large enough to be settled side by side get the values
+    /// recorded one by one, bit for bit.
+    #[test]
+    fn deferred_samples_of_a_large_swarm_settle_to_the_same_bits() {
+        let n = SETTLE_IN_PARALLEL_FROM + 7;
+        let (mut now, mut later) = (robots_in_the_arena(), robots_in_the_arena());
+        for step in 0..9 {
+            let t = step as f64 * 0.1;
+            let positions: Vec<[f64; 2]> = (0..n)
+                .map(|i| {
+                    let i = i as f64;
+                    [
+                        0.5 + (0.61 * i + t) % 8.0,
+                        0.5 + (0.37 * i * i + 0.3 * t) % 5.0,
+                    ]
+                })
+                .collect();
+            let headings: Vec<f64> = (0..n).map(|i| (0.05 * i as f64).sin() + t).collect();
+            let avoiding = vec![false; n];
+            let sample = StandOffSample {
+                time: t,
+                positions: &positions,
+                headings: &headings,
+                avoiding: &avoiding,
+            };
+            now.record_robots(&sample, &avoiding);
+            later.record_robots_pairs_later(&sample, &avoiding);
+        }
+        let bits = |s: SwarmSummary| format!("{s:?}");
+        assert_eq!(bits(later.summary_after(2)), bits(now.summary_after(2)));
+        assert!(later.largest_cluster[..2].iter().all(|c| c.is_nan()));
+        let bits_of = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert_eq!(
+            bits_of(&later.mean_distance[2..]),
+            bits_of(&now.mean_distance[2..])
+        );
+        assert_eq!(
+            bits_of(&later.circularity[2..]),
+            bits_of(&now.circularity[2..])
+        );
+        assert_eq!(later.largest_cluster[2..], now.largest_cluster[2..]);
+        assert!(now.largest_cluster.iter().any(|&c| c > 1.0 && c < n as f64));
     }
 
     #[test]
