@@ -11,6 +11,7 @@
 //! loop with its clock (`vswarm-sim`).
 
 mod drive;
+mod first_hit;
 mod ir;
 mod neighbours;
 mod pose;

@@ -5,6 +5,7 @@ use rayon::prelude::*;
 use vswarm_spec::{Arena, RobotModel};
 
 use crate::drive::{self, FrictionWarmStart, MotorState, WheelState};
+use crate::first_hit::{Undecided, first_hit_among};
 use crate::ir::{IrHit, IrModel, IrReading, IrTarget};
 use crate::neighbours::NeighbourGrid;
 use crate::pose::Pose2;
@@ -40,6 +41,21 @@ struct RobotBody {
     collider: ColliderHandle,
     motors: MotorState,
     friction: FrictionWarmStart,
+}
+
+/// Finds what a ray hits first within a range: the scene query and the candidates a ray can hit.
+type RayCaster = fn(&QueryPipeline, &[ColliderHandle], &Ray, f64) -> Option<(ColliderHandle, f64)>;
+
+/// The first hit among the candidates, through the whole arena's tree where the candidates
+/// alone cannot tell: always the tree's answer.
+fn first_hit(
+    query: &QueryPipeline,
+    candidates: &[ColliderHandle],
+    ray: &Ray,
+    range: f64,
+) -> Option<(ColliderHandle, f64)> {
+    first_hit_among(query, candidates, ray, range)
+        .unwrap_or_else(|Undecided| query.cast_ray(ray, range, true))
 }
 
 /// The physical world of one run.
@@ -278,9 +294,23 @@ impl World {
         self.ir.spec().range_m + 2.0 * self.bounding_radius
     }
 
+    /// How far from a robot's origin its IR rays certainly end, wherever its sensors sit, with a
+    /// margin far beyond rounding.
+    fn ir_ray_reach(&self) -> f64 {
+        let sensors = self.ir.spec().sensors.iter();
+        let origin_to_sensor = sensors
+            .map(|s| s.x_m.hypot(s.y_m))
+            .fold(self.bounding_radius, f64::max);
+        (self.ir.spec().range_m + origin_to_sensor) * (1.0 + 1e-9) + 1e-9
+    }
+
     /// Whether a wall face is close enough to a robot at `pose` for an IR ray to reach it.
     fn wall_in_ir_range(&self, pose: &Pose2) -> bool {
-        let reach = self.ir.spec().range_m + self.bounding_radius;
+        self.wall_within(pose, self.ir.spec().range_m + self.bounding_radius)
+    }
+
+    /// Whether a wall face is within `reach` of `pose`.
+    fn wall_within(&self, pose: &Pose2, reach: f64) -> bool {
         let [w, d] = self.floor;
         self.wall_gaps.iter().any(|g| {
             let to_face = (pose.x + g)
@@ -291,16 +321,29 @@ impl World {
         })
     }
 
-    /// Whether another robot is close enough to `id` for an IR ray to reach it.
-    fn robot_in_ir_range(&self, id: RobotId, pose: &Pose2) -> bool {
-        let reach = self.ir_robot_reach();
-        self.robots.iter().enumerate().any(|(other, robot)| {
-            other != id
-                && robot.as_ref().is_some_and(|r| {
-                    let t = self.physics.bodies[r.body].translation();
-                    (t.x - pose.x).powi(2) + (t.y - pose.y).powi(2) <= reach * reach
-                })
-        })
+    /// The other robots any IR ray of `id` at `pose` can hit (by id), and whether one is within
+    /// [`ir_robot_reach`](Self::ir_robot_reach), the test for casting rays at all.
+    fn robots_in_ir_range(&self, id: RobotId, pose: &Pose2) -> (Vec<RobotId>, bool) {
+        let (reach, candidate_reach) = (self.ir_robot_reach(), self.ir_candidate_reach());
+        let mut robot_near = false;
+        let mut near = Vec::new();
+        for (other, robot) in self.robots.iter().enumerate() {
+            let Some(robot) = robot.as_ref().filter(|_| other != id) else {
+                continue;
+            };
+            let t = self.physics.bodies[robot.body].translation();
+            let d2 = (t.x - pose.x).powi(2) + (t.y - pose.y).powi(2);
+            robot_near |= d2 <= reach * reach;
+            if d2 <= candidate_reach * candidate_reach {
+                near.push(other);
+            }
+        }
+        (near, robot_near)
+    }
+
+    /// How far from a robot's origin another robot's origin can be for any IR ray to hit it.
+    fn ir_candidate_reach(&self) -> f64 {
+        self.ir_ray_reach() + self.bounding_radius * (1.0 + 1e-9)
     }
 
     /// Makes the IR sensors blind to other robots (`false`): an ablation in which robots avoid
@@ -312,8 +355,8 @@ impl World {
     /// Casts the three rays of each of a robot's IR sensors and returns the noise-free readings.
     pub fn ir_readings(&self, id: RobotId) -> Vec<IrReading> {
         let pose = self.pose(id);
-        let robot_near = self.robot_in_ir_range(id, &pose);
-        self.cast_ir(id, &pose, robot_near)
+        let (near, robot_near) = self.robots_in_ir_range(id, &pose);
+        self.cast_ir(id, &pose, robot_near, &near)
     }
 
     /// [`ir_readings`](Self::ir_readings) of every robot, indexed by id (empty for ids no longer
@@ -327,15 +370,22 @@ impl World {
             .iter()
             .map(|p| p.map_or([f64::NAN, f64::NAN], |p| [p.x, p.y]))
             .collect();
-        let reach = self.ir_robot_reach();
-        let grid = NeighbourGrid::new(&points, reach);
+        let (reach, candidate_reach) = (self.ir_robot_reach(), self.ir_candidate_reach());
+        let grid = NeighbourGrid::new(&points, candidate_reach);
         let readings = |(id, pose): (usize, &Option<Pose2>)| {
             let Some(pose) = pose else {
                 return Vec::new();
             };
             let mut robot_near = false;
-            grid.for_each_within(points[id], reach, |other, _| robot_near |= other != id);
-            self.cast_ir(id, pose, robot_near)
+            let mut near = Vec::new();
+            grid.for_each_within(points[id], candidate_reach, |other, d2| {
+                if other != id {
+                    robot_near |= d2 <= reach * reach;
+                    near.push(other);
+                }
+            });
+            near.sort_unstable();
+            self.cast_ir(id, pose, robot_near, &near)
         };
         if poses.len() < PARALLEL_FROM {
             poses.iter().enumerate().map(readings).collect()
@@ -344,9 +394,28 @@ impl World {
         }
     }
 
-    /// The readings of robot `id` at `pose`; `robot_near` says whether another robot is within
-    /// the rays' reach.
-    fn cast_ir(&self, id: RobotId, pose: &Pose2, robot_near: bool) -> Vec<IrReading> {
+    /// The readings of robot `id` at `pose`: `robot_near` says whether another robot is within
+    /// [`ir_robot_reach`](Self::ir_robot_reach), `near` are all the robots a ray can hit.
+    fn cast_ir(
+        &self,
+        id: RobotId,
+        pose: &Pose2,
+        robot_near: bool,
+        near: &[RobotId],
+    ) -> Vec<IrReading> {
+        self.cast_ir_with(id, pose, robot_near, near, first_hit)
+    }
+
+    /// [`cast_ir`](Self::cast_ir) with `cast(query, candidates, ray, range)` finding what each
+    /// ray hits first.
+    fn cast_ir_with(
+        &self,
+        id: RobotId,
+        pose: &Pose2,
+        robot_near: bool,
+        near: &[RobotId],
+        cast: RayCaster,
+    ) -> Vec<IrReading> {
         let robot = self.robot(id);
         let sensors = self.ir.spec().sensors.len();
         if !(robot_near || self.wall_in_ir_range(pose)) {
@@ -363,6 +432,14 @@ impl World {
             &self.physics.colliders,
             filter,
         );
+        // Everything a ray can hit: the robots within reach and, near a wall, the walls.
+        let mut candidates: Vec<ColliderHandle> = near
+            .iter()
+            .filter_map(|&other| self.robots[other].as_ref().map(|r| r.collider))
+            .collect();
+        if self.wall_within(pose, self.ir_ray_reach()) {
+            candidates.extend(self.wall_reflectivity.iter().map(|(handle, _)| *handle));
+        }
         let range = self.ir.spec().range_m;
         let angles = self.ir.ray_angles();
         self.ir
@@ -377,8 +454,7 @@ impl World {
                         Vector::new(origin[0], origin[1]),
                         Vector::new(dir[0], dir[1]),
                     );
-                    query
-                        .cast_ray(&ray, range, true)
+                    cast(&query, &candidates, &ray, range)
                         .map(|(handle, toi)| self.hit(handle, toi))
                 });
                 IrReading {
@@ -409,5 +485,127 @@ impl World {
                 reflectivity: self.model.body.ir_reflectivity,
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use std::path::PathBuf;
+
+    use super::*;
+
+    fn load(kind: &str, name: &str) -> PathBuf {
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(format!("../../{kind}/{name}.toml"))
+    }
+
+    fn tree_only(
+        query: &QueryPipeline,
+        _: &[ColliderHandle],
+        ray: &Ray,
+        range: f64,
+    ) -> Option<(ColliderHandle, f64)> {
+        query.cast_ray(ray, range, true)
+    }
+
+    /// A crowd pressed together and against the walls of the 9 x 6 m arena, its bodies moved
+    /// since the tree's boxes were last fitted: every ray the candidates decide gets the tree's
+    /// collider and distance to the bit, and so does every reading, with and without robots seen.
+    #[test]
+    fn the_near_colliders_give_every_ray_the_trees_hit() {
+        let model = vswarm_spec::load_robot_model(&load("robot_models", "thymio2")).unwrap();
+        let arena = vswarm_spec::load_arena(&load("arenas", "vswarm_9x6")).unwrap();
+        let mut world = World::new(&arena, &model, 200.0);
+        for k in 0..240 {
+            // Rows 0.13 m apart along the bottom and left walls, headings all round.
+            let (row, column) = (k / 40, k % 40);
+            let x = 0.09 + 0.13 * column as f64 + 0.01 * (row % 2) as f64;
+            let pose = Pose2::new(x, 0.09 + 0.13 * row as f64, 0.7 * k as f64);
+            let id = world.add_robot(pose, 1.0);
+            world.set_motor_targets(id, 150 + (k % 7) as i32 * 20, 150 - (k % 5) as i32 * 40);
+        }
+        world.remove_robot(33);
+        let (mut decided, mut hits) = (0, 0);
+        for round in 0..6 {
+            for _ in 0..37 {
+                world.step();
+            }
+            world.set_ir_sees_robots(round % 3 != 2);
+            let all_colliders: Vec<ColliderHandle> =
+                world.physics.colliders.iter().map(|(h, _)| h).collect();
+            let range = world.ir.spec().range_m;
+            for id in world.robot_ids() {
+                let pose = world.pose(id);
+                let (near, robot_near) = world.robots_in_ir_range(id, &pose);
+                assert_eq!(
+                    world.cast_ir(id, &pose, robot_near, &near),
+                    world.cast_ir_with(id, &pose, robot_near, &near, tree_only),
+                    "robot {id} in round {round}"
+                );
+                // Rays from the robot's front sensor all round, every collider a candidate.
+                let query = world.physics.broad_phase.as_query_pipeline(
+                    world.physics.narrow_phase.query_dispatcher(),
+                    &world.physics.bodies,
+                    &world.physics.colliders,
+                    QueryFilter::default().exclude_rigid_body(world.robot(id).body),
+                );
+                let origin = pose.transform_point([0.0795, 0.0]);
+                for step in 0..24 {
+                    let dir = pose.direction(step as f64 * std::f64::consts::TAU / 24.0);
+                    let ray = Ray::new(
+                        Vector::new(origin[0], origin[1]),
+                        Vector::new(dir[0], dir[1]),
+                    );
+                    let tree = query.cast_ray(&ray, range, true);
+                    hits += usize::from(tree.is_some());
+                    if let Ok(hit) = first_hit_among(&query, &all_colliders, &ray, range) {
+                        assert_eq!(hit, tree, "robot {id}, ray {step}");
+                        decided += usize::from(hit.is_some());
+                    }
+                }
+            }
+        }
+        assert!(
+            decided * 100 >= hits * 99,
+            "{decided} of {hits} hits decided"
+        );
+    }
+
+    /// A body moved since the tree last fitted its box can be hit before the ray enters that
+    /// box: the candidates then leave the ray to the tree rather than answer for it.
+    #[test]
+    fn a_shape_hit_before_its_trees_box_leaves_the_ray_to_the_tree() {
+        let model = vswarm_spec::load_robot_model(&load("robot_models", "thymio2")).unwrap();
+        let arena = vswarm_spec::load_arena(&load("arenas", "open_30x30")).unwrap();
+        let mut world = World::new(&arena, &model, 200.0);
+        let range = world.ir.spec().range_m;
+        let front = 0.0795;
+        let back = model
+            .body
+            .footprint
+            .iter()
+            .map(|p| p[0])
+            .fold(0.0, f64::min);
+        let ahead = world.add_robot(Pose2::new(10.0, 10.0, 0.0), 1.0);
+        let at = |gap: f64| 10.0 + front + gap - back;
+        let other = world.add_robot(Pose2::new(at(0.8 * range), 10.0, 0.0), 1.0);
+        let collider = world.robot(other).collider;
+        world.physics.colliders[collider].set_translation(Vector::new(at(0.3 * range), 10.0));
+        let query = world.physics.broad_phase.as_query_pipeline(
+            world.physics.narrow_phase.query_dispatcher(),
+            &world.physics.bodies,
+            &world.physics.colliders,
+            QueryFilter::default().exclude_rigid_body(world.robot(ahead).body),
+        );
+        let ray = Ray::new(Vector::new(10.0 + front, 10.0), Vector::new(1.0, 0.0));
+        assert_eq!(
+            first_hit_among(&query, &[collider], &ray, range),
+            Err(Undecided)
+        );
+        let tree = query.cast_ray(&ray, range, true);
+        assert!(
+            tree.is_some_and(|(_, d)| (d - 0.3 * range).abs() < 1e-9),
+            "{tree:?}"
+        );
+        assert_eq!(first_hit(&query, &[collider], &ray, range), tree);
     }
 }
