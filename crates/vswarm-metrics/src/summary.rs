@@ -59,6 +59,10 @@ pub struct SwarmSummary {
 /// clustering alone takes milliseconds then.
 const SETTLE_IN_PARALLEL_FROM: usize = 128;
 
+/// Swarms up to this size only: each sample worked on at once needs its own matrix of pairs
+/// (64 MB at this size, 400 MB at 10,000 robots).
+const SETTLE_IN_PARALLEL_UP_TO: usize = 4096;
+
 /// Mean distance, circularity and largest cluster of one snapshot; `pairs` is scratch space.
 fn pairwise_metrics(
     space: &Space,
@@ -220,7 +224,8 @@ impl MetricSeries {
     }
 
     /// Works out the pairwise metrics of the deferred samples among `steps`, several samples
-    /// side by side for large swarms (each sample's values are the same either way).
+    /// side by side for swarms of hundreds to thousands (each sample's values are the same
+    /// either way).
     fn settle(&mut self, steps: impl Iterator<Item = usize>) {
         if self.deferred.is_empty() {
             return;
@@ -238,8 +243,10 @@ impl MetricSeries {
         let work_out = |pairs: &mut Vec<f64>, sample: &Deferred| {
             pairwise_metrics(space, cluster, &sample.positions, &sample.headings, pairs)
         };
-        let large = due.len() > 1 && due[0].positions.len() >= SETTLE_IN_PARALLEL_FROM;
-        let values: Vec<[f64; 3]> = if large {
+        let agents = due.first().map_or(0, |sample| sample.positions.len());
+        let side_by_side =
+            due.len() > 1 && (SETTLE_IN_PARALLEL_FROM..=SETTLE_IN_PARALLEL_UP_TO).contains(&agents);
+        let values: Vec<[f64; 3]> = if side_by_side {
             due.par_iter().map_init(Vec::new, work_out).collect()
         } else {
             due.iter()
