@@ -456,7 +456,10 @@ impl Simulation {
         &self.world
     }
 
-    /// Calls `read` with the metrics recorded so far.
+    /// Calls `read` with the metrics recorded so far. Some samples' pairwise metrics (mean
+    /// distance, circularity, largest cluster) may wait, NaN in the series, for a summary that
+    /// covers them: those before [`expect_summary_after`](Self::expect_summary_after)'s time and
+    /// those the metrics thread had not reached when first read.
     pub fn with_metrics<R>(&self, read: impl FnOnce(&mut MetricSeries) -> R) -> R {
         self.metrics.with_series(read)
     }
