@@ -515,7 +515,7 @@ mod tests {
         let model = vswarm_spec::load_robot_model(&load("robot_models", "thymio2")).unwrap();
         let arena = vswarm_spec::load_arena(&load("arenas", "vswarm_9x6")).unwrap();
         let mut world = World::new(&arena, &model, 200.0);
-        for k in 0..240 {
+        for k in 0..240usize {
             // Rows 0.13 m apart along the bottom and left walls, headings all round.
             let (row, column) = (k / 40, k % 40);
             let x = 0.09 + 0.13 * column as f64 + 0.01 * (row % 2) as f64;
