@@ -54,16 +54,25 @@ impl MotorState {
 
     /// Advances the first-order speed regulation by `dt`.
     pub fn regulate(&mut self, model: &RobotModel, dt: f64) {
-        let tau = model.motors.time_constant_s;
-        let blend = if tau > 0.0 {
-            1.0 - (-dt / tau).exp()
-        } else {
-            1.0
-        };
+        self.regulate_by(model, regulation_blend(model, dt));
+    }
+
+    /// [`regulate`](Self::regulate) with the step's [`regulation_blend`] worked out already.
+    pub(crate) fn regulate_by(&mut self, model: &RobotModel, blend: f64) {
         for side in 0..2 {
             let goal = self.commanded_speed(model, self.targets[side]);
             self.regulated[side] += (goal - self.regulated[side]) * blend;
         }
+    }
+}
+
+/// The fraction of the way to its goal a regulated speed moves in `dt` (the lag's step response).
+pub(crate) fn regulation_blend(model: &RobotModel, dt: f64) -> f64 {
+    let tau = model.motors.time_constant_s;
+    if tau > 0.0 {
+        1.0 - (-dt / tau).exp()
+    } else {
+        1.0
     }
 }
 
@@ -139,35 +148,58 @@ pub struct FrictionWarmStart {
     skids: [[f64; 2]; MAX_SKIDS],
 }
 
+/// What the floor friction of one substep takes from the robot model alone: the same for every
+/// robot and substep.
+pub(crate) struct FloorGrip {
+    /// The largest impulses a wheel's and a skid's contact take in a substep (`mu N dt`).
+    wheel_limit: f64,
+    skid_limit: f64,
+    inv_mass: f64,
+    inv_inertia: f64,
+}
+
+impl FloorGrip {
+    /// The grip of `model`'s robots in substeps of `dt`.
+    pub(crate) fn of(model: &RobotModel, dt: f64) -> Self {
+        let w = &model.wheels;
+        let weight = model.body.mass_kg * GRAVITY;
+        Self {
+            wheel_limit: w.friction * weight * w.load_fraction / 2.0 * dt,
+            skid_limit: if w.skids.is_empty() {
+                0.0
+            } else {
+                w.skid_friction * weight * (1.0 - w.load_fraction) / w.skids.len() as f64 * dt
+            },
+            inv_mass: 1.0 / model.body.mass_kg,
+            inv_inertia: 1.0 / model.body.inertia_kg_m2,
+        }
+    }
+}
+
 /// Applies one substep of floor friction: each wheel drives its contact towards the regulated speed
 /// along the wheel and towards zero sideways, each skid resists sliding, all within the friction
 /// circle `mu N dt` of the contact.
 ///
 /// The solve works on a copy of the body's velocity with the model's mass and inertia (rapier
 /// computes the body's own only during its first step) and writes the result back once.
+/// `grip` is the substep's [`FloorGrip`].
 pub(crate) fn apply_floor_friction(
     body: &mut RigidBody,
     model: &RobotModel,
+    grip: &FloorGrip,
     motors: &MotorState,
     warm: &mut FrictionWarmStart,
-    dt: f64,
 ) {
     let w = &model.wheels;
-    let weight = model.body.mass_kg * GRAVITY;
-    let wheel_limit = w.friction * weight * w.load_fraction / 2.0 * dt;
-    let skid_limit = if w.skids.is_empty() {
-        0.0
-    } else {
-        w.skid_friction * weight * (1.0 - w.load_fraction) / w.skids.len() as f64 * dt
-    };
+    let (wheel_limit, skid_limit) = (grip.wheel_limit, grip.skid_limit);
     let forward = heading_vector(body);
     let lateral = Vector::new(-forward.y, forward.x);
     let com = world_point(body, model.body.centre_of_mass);
     let mut motion = Motion {
         linear: body.linvel(),
         angular: body.angvel(),
-        inv_mass: 1.0 / model.body.mass_kg,
-        inv_inertia: 1.0 / model.body.inertia_kg_m2,
+        inv_mass: grip.inv_mass,
+        inv_inertia: grip.inv_inertia,
     };
     let wheels = wheel_points(model).map(|p| {
         let lever = world_point(body, p) - com;

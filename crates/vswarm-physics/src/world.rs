@@ -219,12 +219,15 @@ impl World {
     /// Advances the world by one substep.
     pub fn step(&mut self) {
         let dt = self.dt;
+        let blend = drive::regulation_blend(&self.model, dt);
+        let grip = drive::FloorGrip::of(&self.model, dt);
         for robot in self.robots.iter_mut().flatten() {
-            robot.motors.regulate(&self.model, dt);
+            robot.motors.regulate_by(&self.model, blend);
             let Some(body) = self.physics.bodies.get_mut(robot.body) else {
                 continue;
             };
-            drive::apply_floor_friction(body, &self.model, &robot.motors, &mut robot.friction, dt);
+            let (motors, warm) = (&robot.motors, &mut robot.friction);
+            drive::apply_floor_friction(body, &self.model, &grip, motors, warm);
         }
         self.physics.step();
     }
