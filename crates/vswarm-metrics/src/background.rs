@@ -15,7 +15,10 @@ use crate::summary::MetricSeries;
 /// the thread costs next to nothing.
 const BATCH_ROBOTS: usize = 4096;
 
-/// Batches that may wait for the thread; the run blocks beyond that.
+/// Batches that may wait for the thread; the run blocks beyond that. A batch holds about 4096
+/// robots' 26 bytes (one sample, for larger swarms), so the queue holds at most about 27 MB, or
+/// 256 samples: 67 MB at 10,000 robots. A thousand-robot run ends with about a hundred samples
+/// queued, which the summary then works out side by side.
 const QUEUE_BATCHES: usize = 256;
 
 /// One sample of robots, owned so that it can cross to the thread.
