@@ -58,6 +58,18 @@ fn first_hit(
         .unwrap_or_else(|Undecided| query.cast_ray(ray, range, true))
 }
 
+/// How far from a robot's origin (whose footprint reaches `bounding_radius`) the rays of `ir`
+/// certainly end, wherever its sensors sit, with a margin far beyond rounding.
+fn ir_ray_reach(ir: &IrModel, bounding_radius: f64) -> f64 {
+    let origin_to_sensor = ir
+        .spec()
+        .sensors
+        .iter()
+        .map(|s| s.x_m.hypot(s.y_m))
+        .fold(bounding_radius, f64::max);
+    (ir.spec().range_m + origin_to_sensor) * (1.0 + 1e-9) + 1e-9
+}
+
 /// The physical world of one run.
 pub struct World {
     physics: PhysicsWorld,
@@ -68,6 +80,8 @@ pub struct World {
     floor: [f64; 2],
     wall_gaps: Vec<f64>,
     bounding_radius: f64,
+    /// How far from a robot's origin its IR rays certainly end ([`ir_ray_reach`]).
+    ir_ray_reach: f64,
     robots: Vec<Option<RobotBody>>,
     dt: f64,
     /// Whether IR rays stop at other robots (false only in ablations).
@@ -83,14 +97,17 @@ impl World {
         // Slow, light robots with gentle contacts at >= 200 Hz: two solver iterations hold the
         // contacts (the wall and head-on tests check penetration) at half the default's cost.
         physics.integration_parameters.num_solver_iterations = SOLVER_ITERATIONS;
+        let ir = IrModel::new(&model.ir);
+        let bounding_radius = model.bounding_radius();
         let mut world = Self {
             physics,
             model: model.clone(),
-            ir: IrModel::new(&model.ir),
+            ir_ray_reach: ir_ray_reach(&ir, bounding_radius),
+            ir,
             wall_reflectivity: Vec::new(),
             floor: [arena.floor.width_m, arena.floor.depth_m],
             wall_gaps: arena.walls().map(|w| w.gap_m).collect(),
-            bounding_radius: model.bounding_radius(),
+            bounding_radius,
             robots: Vec::new(),
             ir_sees_robots: true,
             dt: 1.0 / substep_hz,
@@ -297,16 +314,6 @@ impl World {
         self.ir.spec().range_m + 2.0 * self.bounding_radius
     }
 
-    /// How far from a robot's origin its IR rays certainly end, wherever its sensors sit, with a
-    /// margin far beyond rounding.
-    fn ir_ray_reach(&self) -> f64 {
-        let sensors = self.ir.spec().sensors.iter();
-        let origin_to_sensor = sensors
-            .map(|s| s.x_m.hypot(s.y_m))
-            .fold(self.bounding_radius, f64::max);
-        (self.ir.spec().range_m + origin_to_sensor) * (1.0 + 1e-9) + 1e-9
-    }
-
     /// Whether a wall face is close enough to a robot at `pose` for an IR ray to reach it.
     fn wall_in_ir_range(&self, pose: &Pose2) -> bool {
         self.wall_within(pose, self.ir.spec().range_m + self.bounding_radius)
@@ -346,7 +353,7 @@ impl World {
 
     /// How far from a robot's origin another robot's origin can be for any IR ray to hit it.
     fn ir_candidate_reach(&self) -> f64 {
-        self.ir_ray_reach() + self.bounding_radius * (1.0 + 1e-9)
+        self.ir_ray_reach + self.bounding_radius * (1.0 + 1e-9)
     }
 
     /// Makes the IR sensors blind to other robots (`false`): an ablation in which robots avoid
@@ -440,7 +447,7 @@ impl World {
             .iter()
             .filter_map(|&other| self.robots[other].as_ref().map(|r| r.collider))
             .collect();
-        if self.wall_within(pose, self.ir_ray_reach()) {
+        if self.wall_within(pose, self.ir_ray_reach) {
             candidates.extend(self.wall_reflectivity.iter().map(|(handle, _)| *handle));
         }
         let range = self.ir.spec().range_m;
