@@ -52,13 +52,9 @@ impl MotorState {
         units * per_unit * self.gain / 1000.0
     }
 
-    /// Advances the first-order speed regulation by `dt`.
-    pub fn regulate(&mut self, model: &RobotModel, dt: f64) {
-        self.regulate_by(model, regulation_blend(model, dt));
-    }
-
-    /// [`regulate`](Self::regulate) with the step's [`regulation_blend`] worked out already.
-    pub(crate) fn regulate_by(&mut self, model: &RobotModel, blend: f64) {
+    /// Advances the first-order speed regulation by one substep, whose [`regulation_blend`] is
+    /// `blend`.
+    pub(crate) fn regulate(&mut self, model: &RobotModel, blend: f64) {
         for side in 0..2 {
             let goal = self.commanded_speed(model, self.targets[side]);
             self.regulated[side] += (goal - self.regulated[side]) * blend;

@@ -239,7 +239,7 @@ impl World {
         let blend = drive::regulation_blend(&self.model, dt);
         let grip = drive::FloorGrip::of(&self.model, dt);
         for robot in self.robots.iter_mut().flatten() {
-            robot.motors.regulate_by(&self.model, blend);
+            robot.motors.regulate(&self.model, blend);
             let Some(body) = self.physics.bodies.get_mut(robot.body) else {
                 continue;
             };
