@@ -7,6 +7,11 @@
 //! the samples per radian instead of divided by the sample width. Within a relative 1e-9 of a
 //! tabled distance, or of a rounding boundary of the centre, the pair takes the exact path instead,
 //! so every blob is the one the reference draws.
+//!
+//! The centre sample needs no `atan2` either: the displacement is turned into the viewer's frame
+//! (one `sin_cos` per viewer), a polynomial guesses its angle to about 1e-5 rad, and two cross
+//! products with the tabled directions of the guessed sample's edges confirm it, with a margin of
+//! 1e-9 rad; a guess that fails (a pair about a thousandth of the time) takes the path with `atan2`.
 
 use crate::agent::Agent;
 use crate::boundary::Boundary;
@@ -15,6 +20,9 @@ use crate::retina::{Blob, Retina};
 
 /// Relative distance to a tabled width change within which a pair takes the exact path.
 const EXACT_WITHIN: f64 = 1e-9;
+
+/// Angle, rad, to an edge between samples within which a pair's centre is left to `atan2`.
+const EDGE_MARGIN: f64 = 1e-9;
 
 /// A retina with the distances at which a disc of the agents' radius changes width.
 #[derive(Clone, Debug)]
@@ -31,6 +39,9 @@ pub struct Sight {
     first_change: f32,
     /// `1 / bin_width`.
     samples_per_radian: f64,
+    /// `edges[k]` and `edges[k + 1]`: unit vectors, in the viewer's frame, along the edges of the
+    /// directions whose centre sample is `k` (the first at `-pi`, the last at `pi`).
+    edges: Vec<[f64; 2]>,
 }
 
 impl Sight {
@@ -42,7 +53,20 @@ impl Sight {
             .map(|k| (radius / (std::f64::consts::TAU * k as f64 / n as f64).tan()).powi(2))
             .collect();
         let range = retina.vision_range(radius);
+        let edges = (0..=n)
+            .map(|k| {
+                use std::f64::consts::PI;
+                let angle = match k {
+                    0 => -PI,
+                    k if k == n => PI,
+                    k => (k as f64 - 0.5) * retina.bin_width() - PI,
+                };
+                let (sin, cos) = angle.sin_cos();
+                [cos, sin]
+            })
+            .collect();
         Self {
+            edges,
             range,
             range_squared: range * range,
             first_change: (radius * n as f64 / std::f64::consts::TAU) as f32,
@@ -68,6 +92,7 @@ impl Sight {
         field: &mut BitField,
     ) {
         let me = agents[viewer];
+        let facing = Facing::of(me.heading);
         let reach = self.range * (1.0 + EXACT_WITHIN);
         let reach_squared = reach * reach;
         field.clear();
@@ -80,25 +105,43 @@ impl Sight {
             if squared > reach_squared {
                 continue;
             }
-            if let Some(blob) = self.blob(dx, dy, squared, me.heading) {
+            if let Some(blob) = self.blob(dx, dy, squared, facing) {
                 field.draw(blob);
             }
         }
     }
 
     /// The blob of an agent at displacement `(dx, dy)` (`squared` its square length) from a viewer
-    /// heading `heading`: the same as the exact path's for every input.
-    fn blob(&self, dx: f64, dy: f64, squared: f64, heading: f64) -> Option<Blob> {
+    /// facing `facing`: the same as the exact path's for every input.
+    fn blob(&self, dx: f64, dy: f64, squared: f64, facing: Facing) -> Option<Blob> {
         let Some(half) = self.half_width(squared) else {
-            return self.exact_blob(dx, dy, heading);
+            return self.exact_blob(dx, dy, facing.heading);
         };
         if half == 0 {
             return None;
         }
-        let Some(centre) = self.centre_sample(dy.atan2(dx) - heading) else {
-            return self.exact_blob(dx, dy, heading);
+        let centre = match self.centre_in_frame(facing.turn(dx, dy)) {
+            Some(centre) => centre,
+            None => match self.centre_sample(dy.atan2(dx) - facing.heading) {
+                Some(centre) => centre,
+                None => return self.exact_blob(dx, dy, facing.heading),
+            },
         };
         self.retina.blob_around(centre, half)
+    }
+
+    /// The centre sample of the direction `(u, v)` in the viewer's frame, or `None` when it lies
+    /// within [`EDGE_MARGIN`] of the guessed sample's edges (or the guess is wrong).
+    fn centre_in_frame(&self, [u, v]: [f64; 2]) -> Option<usize> {
+        use std::f64::consts::PI;
+        let n = self.retina.len();
+        let relative = approximate_atan2(v, u) + PI;
+        let guess = ((relative * self.samples_per_radian + 0.5) as usize).min(n - 1);
+        let ([lo_x, lo_y], [hi_x, hi_y]) = (self.edges[guess], self.edges[guess + 1]);
+        let margin = EDGE_MARGIN * (u.abs() + v.abs());
+        let past_low = lo_x * v - lo_y * u;
+        let before_high = u * hi_y - v * hi_x;
+        (past_low > margin && before_high > margin).then_some(guess)
     }
 
     /// The half width at square distance `squared` from the table, or `None` when it lies too
@@ -168,6 +211,42 @@ impl Sight {
     }
 }
 
+/// A viewer's heading with its sine and cosine, to turn displacements into its frame.
+#[derive(Clone, Copy, Debug)]
+struct Facing {
+    heading: f64,
+    sin: f64,
+    cos: f64,
+}
+
+impl Facing {
+    fn of(heading: f64) -> Self {
+        let (sin, cos) = heading.sin_cos();
+        Self { heading, sin, cos }
+    }
+
+    /// The displacement `(dx, dy)` in the viewer's frame (x ahead, y to the left).
+    fn turn(self, dx: f64, dy: f64) -> [f64; 2] {
+        [dx * self.cos + dy * self.sin, dy * self.cos - dx * self.sin]
+    }
+}
+
+/// `y.atan2(x)` to within about 1e-5 rad (a cubic in the octant's tangent); NaN at the origin.
+fn approximate_atan2(y: f64, x: f64) -> f64 {
+    use std::f64::consts::{FRAC_PI_2, PI};
+    let (ax, ay) = (x.abs(), y.abs());
+    let t = ax.min(ay) / ax.max(ay);
+    let t2 = t * t;
+    let mut angle = ((-0.046_496_474_9 * t2 + 0.159_314_22) * t2 - 0.327_622_764) * t2 * t + t;
+    if ay > ax {
+        angle = FRAC_PI_2 - angle;
+    }
+    if x < 0.0 {
+        angle = PI - angle;
+    }
+    if y < 0.0 { -angle } else { angle }
+}
+
 #[cfg(test)]
 mod tests {
     use std::f64::consts::{PI, TAU};
@@ -211,6 +290,52 @@ mod tests {
     }
 
     #[test]
+    fn the_centre_in_the_viewers_frame_is_the_retinas_or_left_to_it() {
+        for (fov, px) in [(1.0, 320), (0.5, 320), (0.25, 100)] {
+            let sight = Sight::new(Retina::new(fov, px), 5.5);
+            let retina = sight.retina();
+            let (w, n) = (retina.bin_width(), retina.len());
+            // Whether the frame decided the centre; when it did, it must be the retina's.
+            let decides = |dx: f64, dy: f64, heading: f64| {
+                let facing = Facing::of(heading);
+                sight
+                    .centre_in_frame(facing.turn(dx, dy))
+                    .inspect(|&centre| {
+                        let bearing = dy.atan2(dx) - heading;
+                        assert_eq!(centre, retina.centre_of(bearing), "{dx} {dy} {heading}");
+                    })
+                    .is_some()
+            };
+            let random_left = (0..200_000u32)
+                .filter(|&k| {
+                    let angle = f64::from(k) * 0.000_731 - 3.0;
+                    let distance = 0.5 + f64::from(k % 97) * 3.1;
+                    let heading = (f64::from(k) * 0.618_034).rem_euclid(TAU);
+                    !decides(distance * angle.cos(), distance * angle.sin(), heading)
+                })
+                .count();
+            assert!(
+                random_left < 2_000,
+                "fov {fov}: {random_left} of 200000 left to atan2"
+            );
+            // Directions on the edges between samples and on either side of them, and the axes.
+            for k in 0..=n {
+                let heading = (k as f64 * 0.37).rem_euclid(TAU);
+                let edge = heading + (k as f64 - 0.5) * w - PI;
+                for angle in [edge, edge.next_up(), edge.next_down(), edge + 1e-12] {
+                    decides(7.0 * angle.cos(), 7.0 * angle.sin(), heading);
+                }
+            }
+            for heading in [0.0, PI, TAU.next_down(), 1e-300] {
+                for (dx, dy) in [(3.0, 0.0), (-3.0, 0.0), (-3.0, -0.0), (0.0, -2.0)] {
+                    decides(dx, dy, heading);
+                }
+                assert!(!decides(0.0, 0.0, heading), "the origin has no direction");
+            }
+        }
+    }
+
+    #[test]
     fn every_blob_is_the_exact_paths_even_at_the_width_changes() {
         for (fov, px) in [(1.0, 320), (0.5, 320), (0.25, 100)] {
             let sight = Sight::new(Retina::new(fov, px), 5.5);
@@ -224,7 +349,7 @@ mod tests {
                 let (dx, dy) = (d * angle.cos(), d * angle.sin());
                 let heading = (k as f64 * 0.37).rem_euclid(TAU);
                 assert_eq!(
-                    sight.blob(dx, dy, dx * dx + dy * dy, heading),
+                    sight.blob(dx, dy, dx * dx + dy * dy, Facing::of(heading)),
                     sight.exact_blob(dx, dy, heading),
                     "fov {fov}, d {d}"
                 );
