@@ -326,8 +326,14 @@ impl McapRecorder {
     /// Runs `job` on the writer thread, after every job submitted before it, or here when there
     /// is none.
     fn submit(&self, job: impl FnOnce() + Send + 'static) {
+        self.submit_carrying(job, 0);
+    }
+
+    /// [`submit`](Self::submit) for a job that holds `bytes` of payload (a camera frame), which
+    /// counts towards the bound of the writer's queue.
+    fn submit_carrying(&self, job: impl FnOnce() + Send + 'static, bytes: usize) {
         match &self.worker {
-            Some(worker) => worker.submit(Box::new(job) as Job),
+            Some(worker) => worker.submit(Box::new(job) as Job, bytes),
             None => job(),
         }
     }
@@ -774,8 +780,11 @@ impl Observer for McapRecorder {
             let (w, h) = (f.frame.raw.width(), f.frame.raw.height());
             self.log(&calibration, t, frames::calibration(&lens, w, h, frame_id));
         }
-        self.log(&raw_image, t, raw);
-        self.log(&unwarped_image, t, unwarped);
+        for (channel, image) in [(raw_image, raw), (unwarped_image, unwarped)] {
+            let bytes = image.data.len();
+            self.messages += 1;
+            self.submit_carrying(move || channel.log_with_time(&image, t), bytes);
+        }
         self.log(&annotations, t, notes);
         let robot = &mut self.robots[f.robot];
         robot.next_frame = f.time + interval;
