@@ -197,7 +197,7 @@ pub(crate) fn apply_floor_friction(
         inv_mass: grip.inv_mass,
         inv_inertia: grip.inv_inertia,
     };
-    let wheels = wheel_points(model).map(|p| {
+    let contact = |p: [f64; 2]| {
         let lever = world_point(body, p) - com;
         Contact {
             effective_mass: [
@@ -206,7 +206,11 @@ pub(crate) fn apply_floor_friction(
             ],
             lever,
         }
-    });
+    };
+    // Two calls rather than `array::map`, which left each wheel to an out-of-line call (2 % of
+    // a ten-robot run).
+    let [left, right] = wheel_points(model);
+    let wheels = [contact(left), contact(right)];
     // Skids resist sliding in whatever direction; their effective mass is taken for the direction
     // of the largest inverse mass (across the lever arm), which under-corrects rather than
     // overshoots.
