@@ -84,6 +84,10 @@ pub struct World {
     ir_ray_reach: f64,
     robots: Vec<Option<RobotBody>>,
     dt: f64,
+    /// The motor lag's step response over one substep ([`drive::regulation_blend`]).
+    regulation_blend: f64,
+    /// The floor's grip in one substep, the same for every robot.
+    grip: drive::FloorGrip,
     /// Whether IR rays stop at other robots (false only in ablations).
     ir_sees_robots: bool,
 }
@@ -111,6 +115,8 @@ impl World {
             robots: Vec::new(),
             ir_sees_robots: true,
             dt: 1.0 / substep_hz,
+            regulation_blend: drive::regulation_blend(model, 1.0 / substep_hz),
+            grip: drive::FloorGrip::of(model, 1.0 / substep_hz),
         };
         world.add_walls(arena);
         world
@@ -235,16 +241,13 @@ impl World {
 
     /// Advances the world by one substep.
     pub fn step(&mut self) {
-        let dt = self.dt;
-        let blend = drive::regulation_blend(&self.model, dt);
-        let grip = drive::FloorGrip::of(&self.model, dt);
         for robot in self.robots.iter_mut().flatten() {
-            robot.motors.regulate(&self.model, blend);
+            robot.motors.regulate(&self.model, self.regulation_blend);
             let Some(body) = self.physics.bodies.get_mut(robot.body) else {
                 continue;
             };
             let (motors, warm) = (&robot.motors, &mut robot.friction);
-            drive::apply_floor_friction(body, &self.model, &grip, motors, warm);
+            drive::apply_floor_friction(body, &self.model, &self.grip, motors, warm);
         }
         self.physics.step();
     }
