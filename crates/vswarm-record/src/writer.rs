@@ -13,7 +13,7 @@ use foxglove::{
     Channel, ChannelBuilder, Context, McapCompression, McapWriteOptions, McapWriter,
     McapWriterHandle, PartialMetadata, RawChannel, Schema,
 };
-use vswarm_controller::PixelBox;
+use vswarm_controller::{Detection, PixelBox};
 use vswarm_faults::{FaultEvent, precision};
 use vswarm_output::PartialFile;
 use vswarm_sim::{
@@ -521,6 +521,55 @@ fn close(writer: Arc<McapWriterHandle<PartialFile>>) -> Result<PartialFile, Stri
     }
 }
 
+/// A [`VisionSample`]'s parts, copied for the writer thread.
+struct OwnedVision {
+    capture_time: f64,
+    time: f64,
+    detections: Vec<Detection>,
+    truth: Vec<[f64; 4]>,
+    field: Vec<bool>,
+    dv: f64,
+    dpsi: f64,
+}
+
+impl OwnedVision {
+    /// The recorded message, boxes in pixels of a frame `(width, height)`.
+    fn message(&self, (w, h): (f64, f64)) -> VisionMessage {
+        VisionMessage {
+            capture_time: self.capture_time,
+            time: self.time,
+            detections: self
+                .detections
+                .iter()
+                .map(|d| PixelBox {
+                    xmin: thousandths(d.xmin * w),
+                    ymin: thousandths(d.ymin * h),
+                    xmax: thousandths(d.xmax * w),
+                    ymax: thousandths(d.ymax * h),
+                    score: d.score,
+                    class: d.class,
+                })
+                .collect(),
+            truth: self
+                .truth
+                .iter()
+                .map(|b| PixelBox {
+                    xmin: thousandths(b[0]),
+                    ymin: thousandths(b[1]),
+                    xmax: thousandths(b[2]),
+                    ymax: thousandths(b[3]),
+                    score: 1.0,
+                    class: 0,
+                })
+                .collect(),
+            field_runs: vswarm_controller::vpf::set_runs(&self.field),
+            field_len: self.field.len(),
+            dv: millionths(self.dv),
+            dpsi: millionths(self.dpsi),
+        }
+    }
+}
+
 fn cause_name(cause: AvoidanceCause) -> &'static str {
     match cause {
         AvoidanceCause::Robot => "robot",
@@ -706,41 +755,22 @@ impl Observer for McapRecorder {
         if self.unheard() {
             return;
         }
-        let (w, h) = self.frame_size;
-        let msg = VisionMessage {
+        // The message is built on the writer thread, from a copy of the sample.
+        let sample = OwnedVision {
             capture_time: v.capture_time,
             time: v.time,
-            detections: v
-                .detections
-                .iter()
-                .map(|d| PixelBox {
-                    xmin: thousandths(d.xmin * w),
-                    ymin: thousandths(d.ymin * h),
-                    xmax: thousandths(d.xmax * w),
-                    ymax: thousandths(d.ymax * h),
-                    score: d.score,
-                    class: d.class,
-                })
-                .collect(),
-            truth: v
-                .truth
-                .iter()
-                .map(|b| PixelBox {
-                    xmin: thousandths(b[0]),
-                    ymin: thousandths(b[1]),
-                    xmax: thousandths(b[2]),
-                    ymax: thousandths(b[3]),
-                    score: 1.0,
-                    class: 0,
-                })
-                .collect(),
-            field_runs: vswarm_controller::vpf::set_runs(v.field),
-            field_len: v.field.len(),
-            dv: millionths(v.dv),
-            dpsi: millionths(v.dpsi),
+            detections: v.detections.to_vec(),
+            truth: v.truth.to_vec(),
+            field: v.field.to_vec(),
+            dv: v.dv,
+            dpsi: v.dpsi,
         };
-        let channel = self.robot(v.robot).vision.clone();
-        self.log_json(&channel, v.time, msg);
+        let frame_size = self.frame_size;
+        let (channel, errors) = (self.robot(v.robot).vision.clone(), self.errors());
+        self.messages += 1;
+        self.submit(move || {
+            log_json_now(&channel, sample.time, &sample.message(frame_size), &errors)
+        });
     }
 
     fn frame(&mut self, f: &FrameSample) {
