@@ -348,9 +348,17 @@ impl McapRecorder {
     where
         T: foxglove::Encode + Send + Sync + 'static,
     {
+        self.log_carrying(channel, time, msg, 0);
+    }
+
+    /// [`log`](Self::log) for a message that holds `bytes` of payload (a camera frame).
+    fn log_carrying<T>(&mut self, channel: &Arc<Channel<T>>, time: u64, msg: T, bytes: usize)
+    where
+        T: foxglove::Encode + Send + Sync + 'static,
+    {
         let channel = channel.clone();
         self.messages += 1;
-        self.submit(move || channel.log_with_time(&msg, time));
+        self.submit_carrying(move || channel.log_with_time(&msg, time), bytes);
     }
 
     /// Logs `msg` as JSON on `channel` at `time` (s).
@@ -358,9 +366,21 @@ impl McapRecorder {
     where
         T: serde::Serialize + Send + 'static,
     {
+        self.log_json_built(channel, time, move || msg);
+    }
+
+    /// [`log_json`](Self::log_json) of the message `build` makes, built on the writer thread.
+    fn log_json_built<T>(
+        &mut self,
+        channel: &Arc<RawChannel>,
+        time: f64,
+        build: impl FnOnce() -> T + Send + 'static,
+    ) where
+        T: serde::Serialize,
+    {
         let (channel, errors) = (channel.clone(), self.errors());
         self.messages += 1;
-        self.submit(move || log_json_now(&channel, time, &msg, &errors));
+        self.submit(move || log_json_now(&channel, time, &build(), &errors));
     }
 
     /// Writes the record that says how the run ended ([`RUN_END_METADATA`]): call it once, just
@@ -766,11 +786,8 @@ impl Observer for McapRecorder {
             dpsi: v.dpsi,
         };
         let frame_size = self.frame_size;
-        let (channel, errors) = (self.robot(v.robot).vision.clone(), self.errors());
-        self.messages += 1;
-        self.submit(move || {
-            log_json_now(&channel, sample.time, &sample.message(frame_size), &errors)
-        });
+        let channel = self.robot(v.robot).vision.clone();
+        self.log_json_built(&channel, v.time, move || sample.message(frame_size));
     }
 
     fn frame(&mut self, f: &FrameSample) {
@@ -810,11 +827,9 @@ impl Observer for McapRecorder {
             let (w, h) = (f.frame.raw.width(), f.frame.raw.height());
             self.log(&calibration, t, frames::calibration(&lens, w, h, frame_id));
         }
-        for (channel, image) in [(raw_image, raw), (unwarped_image, unwarped)] {
-            let bytes = image.data.len();
-            self.messages += 1;
-            self.submit_carrying(move || channel.log_with_time(&image, t), bytes);
-        }
+        let (raw_bytes, unwarped_bytes) = (raw.data.len(), unwarped.data.len());
+        self.log_carrying(&raw_image, t, raw, raw_bytes);
+        self.log_carrying(&unwarped_image, t, unwarped, unwarped_bytes);
         self.log(&annotations, t, notes);
         let robot = &mut self.robots[f.robot];
         robot.next_frame = f.time + interval;
