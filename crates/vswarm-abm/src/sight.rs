@@ -120,12 +120,11 @@ impl Sight {
         if half == 0 {
             return None;
         }
-        let centre = match self.centre_in_frame(facing.turn(dx, dy)) {
-            Some(centre) => centre,
-            None => match self.centre_sample(dy.atan2(dx) - facing.heading) {
-                Some(centre) => centre,
-                None => return self.exact_blob(dx, dy, facing.heading),
-            },
+        let centre = self
+            .centre_in_frame(facing.turn(dx, dy))
+            .or_else(|| self.centre_sample(dy.atan2(dx) - facing.heading));
+        let Some(centre) = centre else {
+            return self.exact_blob(dx, dy, facing.heading);
         };
         self.retina.blob_around(centre, half)
     }

@@ -97,7 +97,8 @@ impl World {
     pub fn new(arena: &Arena, model: &RobotModel, substep_hz: f64) -> Self {
         let mut physics = PhysicsWorld::new();
         physics.gravity = Vector::ZERO;
-        physics.integration_parameters.dt = 1.0 / substep_hz;
+        let dt = 1.0 / substep_hz;
+        physics.integration_parameters.dt = dt;
         // Slow, light robots with gentle contacts at >= 200 Hz: two solver iterations hold the
         // contacts (the wall and head-on tests check penetration) at half the default's cost.
         physics.integration_parameters.num_solver_iterations = SOLVER_ITERATIONS;
@@ -114,9 +115,9 @@ impl World {
             bounding_radius,
             robots: Vec::new(),
             ir_sees_robots: true,
-            dt: 1.0 / substep_hz,
-            regulation_blend: drive::regulation_blend(model, 1.0 / substep_hz),
-            grip: drive::FloorGrip::of(model, 1.0 / substep_hz),
+            dt,
+            regulation_blend: drive::regulation_blend(model, dt),
+            grip: drive::FloorGrip::of(model, dt),
         };
         world.add_walls(arena);
         world
