@@ -243,7 +243,18 @@ fn the_report_gives_each_optimum_and_shift_a_bootstrap_interval() {
     );
     assert!(md.contains("| twin | twin | 2 | 0 | paired |"), "{md}");
     assert!(md.contains("**Twin against idealised model.**"), "{md}");
-    assert!(md.contains("95 % interval ["), "{md}");
+    // The optima are compared only where both studies show an effect of the gain.
+    let figures: serde_json::Value =
+        serde_json::from_slice(&read(&dir.path().join("r.json"))).unwrap();
+    let detected = |k: usize| !figures["studies"][k]["headline_optimum"].is_null();
+    if detected(0) && detected(1) {
+        assert!(md.contains("95 % interval ["), "{md}");
+    } else {
+        assert!(
+            md.contains("**Twin against idealised model.** Not compared:"),
+            "{md}"
+        );
+    }
     // The ablation is the twin itself: every paired shift is 0.
     let row = md
         .lines()

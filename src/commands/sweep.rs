@@ -490,7 +490,9 @@ fn run_one(
     }
     .map_err(CliError::failed)?
     .ok_or_else(|| CliError::failed("the run was interrupted"))?;
-    let row = RunRow::new(study, run, outcome.summary, outcome.samples).with_faults(outcome.faults);
+    let row = RunRow::new(study, run, outcome.summary, outcome.samples)
+        .with_faults(outcome.faults)
+        .with_unfiltered(outcome.unfiltered);
     println!(
         "{}",
         serde_json::to_string(&row).map_err(|e| CliError::failed(e.to_string()))?

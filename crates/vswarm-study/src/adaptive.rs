@@ -1,7 +1,7 @@
 //! Enough repetitions, adaptively: the fitted optimum's interval of a 1-D sweep from the runs done
 //! so far, and how many repetitions the next batch asks for.
 
-use crate::bootstrap::{RESAMPLES, fitted_optimum, interval, resampled_fitted_optima};
+use crate::stats::bootstrap::{RESAMPLES, fitted_optimum, interval, resampled_fitted_optima};
 use crate::store::RunRow;
 use crate::study::{Study, value_text};
 

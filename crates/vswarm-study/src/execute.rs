@@ -9,7 +9,7 @@ use vswarm_sim::{NoObserver, Observer, SimConfig, Simulation};
 use vswarm_spec::{Arena, RobotModel};
 
 use crate::params::{RunSetup, TwinSetup};
-use crate::store::RunFaults;
+use crate::store::{RunFaults, Unfiltered};
 use crate::study::{ModelKind, RunLength, RunSpec, Study};
 
 /// Builds a twin simulation for a run; the caller's choice, since rendered vision needs cameras
@@ -26,6 +26,8 @@ pub struct RunOutcome {
     pub samples: usize,
     /// The twin run's behavioural faults, over the whole run.
     pub faults: Option<RunFaults>,
+    /// The twin run's P over every time point of the window, before the wall-avoidance filter.
+    pub unfiltered: Option<Unfiltered>,
 }
 
 /// The base configuration of a study's runs, with its fixed parameters set.
@@ -113,6 +115,7 @@ pub fn execute_observed(
                 summary: Some(series.summary_of(first..end)),
                 samples: end.saturating_sub(first),
                 faults: None,
+                unfiltered: None,
             }))
         }
         (
@@ -134,17 +137,23 @@ pub fn execute_observed(
             }
             let summary = simulation.summary_window(transient_s, window_s);
             let faults = Some(RunFaults::of(&simulation.faults()));
+            let unfiltered = Some(Unfiltered {
+                polarization: summary.all.polarization.mean,
+                samples: summary.samples,
+            });
             Ok(Some(if study.exclude_wall_avoidance {
                 RunOutcome {
                     summary: summary.without_wall_avoidance,
                     samples: summary.samples_without_wall_avoidance,
                     faults,
+                    unfiltered,
                 }
             } else {
                 RunOutcome {
                     summary: Some(summary.all),
                     samples: summary.samples,
                     faults,
+                    unfiltered,
                 }
             }))
         }

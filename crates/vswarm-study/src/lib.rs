@@ -6,11 +6,11 @@
 //! all cores and keeps each finished one in a [`RunStore`], so an interrupted sweep resumes where
 //! it stopped; [`shards`] splits the runs for a Slurm job array and merges what the array tasks
 //! wrote. [`curve`] fits a sweep's curve for its optimum. [`tables`] writes the tidy results (CSV and Parquet) and their aggregate over
-//! repetitions, [`plot`] draws them, and [`report`] compares the optima of two studies with
-//! [`bootstrap`] intervals.
+//! repetitions, [`plot`] draws them, and [`report`] tests whether each study's metric depends on the
+//! swept gain, compares pre-registered contrasts and the optima between studies, with [`stats`]
+//! doing every test and interval.
 
 pub mod adaptive;
-pub mod bootstrap;
 pub mod curve;
 mod error;
 pub mod execute;
@@ -19,6 +19,7 @@ pub mod params;
 pub mod plot;
 pub mod report;
 pub mod shards;
+pub mod stats;
 pub mod store;
 pub mod study;
 pub mod sweep;

@@ -25,6 +25,19 @@ pub struct RunRow {
     /// (and runs stored before faults were counted).
     #[serde(default)]
     pub faults: Option<RunFaults>,
+    /// The twin run's P before the wall-avoidance filter; `None` for the idealised model (which
+    /// has no filter) and runs stored before it was kept.
+    #[serde(default)]
+    pub unfiltered: Option<Unfiltered>,
+}
+
+/// A twin run's polarization over every time point of its metric window, wall avoidance or not.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Unfiltered {
+    /// P's time mean.
+    pub polarization: f64,
+    /// The time points of the window, before the filter.
+    pub samples: usize,
 }
 
 /// How much of a twin run its behavioural faults took.
@@ -79,12 +92,19 @@ impl RunRow {
             summary,
             samples,
             faults: None,
+            unfiltered: None,
         }
     }
 
     /// The row with the run's faults.
     pub fn with_faults(mut self, faults: Option<RunFaults>) -> Self {
         self.faults = faults;
+        self
+    }
+
+    /// The row with the run's P before the wall-avoidance filter.
+    pub fn with_unfiltered(mut self, unfiltered: Option<Unfiltered>) -> Self {
+        self.unfiltered = unfiltered;
         self
     }
 

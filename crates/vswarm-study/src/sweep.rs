@@ -110,6 +110,7 @@ pub fn sweep(
                     return Ok(());
                 };
                 let row = RunRow::new(study, run, outcome.summary, outcome.samples)
+                    .with_unfiltered(outcome.unfiltered)
                     .with_faults(outcome.faults);
                 store.put(run, &row)?;
                 finished.lock().expect("no panics").push((i, row));

@@ -7,7 +7,8 @@ use vswarm_faults::FaultKind;
 use vswarm_metrics::{Stat, SwarmSummary};
 pub use vswarm_output::{Column, Table, read_csv};
 
-use crate::store::{RunFaults, RunRow};
+use crate::stats::mean_and_sd;
+use crate::store::{RunFaults, RunRow, Unfiltered};
 use crate::study::{Study, value_text};
 
 /// The metrics in table order, with their column stem.
@@ -51,7 +52,8 @@ fn fault_columns() -> Vec<FaultColumn> {
 }
 
 /// The runs' table: parameters, repetition, seed, each metric's time mean and time standard
-/// deviation within the run, and the samples summarised.
+/// deviation within the run, the samples summarised, the twin's P and samples before the
+/// wall-avoidance filter (NaN for the idealised model), and the faults.
 pub fn results(study: &Study, rows: &[RunRow]) -> Table {
     let mut columns = parameter_columns(study, rows.iter().map(|r| &r.values));
     columns.push((
@@ -74,6 +76,19 @@ pub fn results(study: &Study, rows: &[RunRow]) -> Table {
     columns.push((
         "samples".into(),
         Column::Counts(rows.iter().map(|r| r.samples as u64).collect()),
+    ));
+    let unfiltered = |f: fn(&Unfiltered) -> f64| {
+        rows.iter()
+            .map(|r| r.unfiltered.as_ref().map_or(f64::NAN, f))
+            .collect()
+    };
+    columns.push((
+        "polarization_unfiltered".into(),
+        Column::Numbers(unfiltered(|u| u.polarization)),
+    ));
+    columns.push((
+        "samples_unfiltered".into(),
+        Column::Numbers(unfiltered(|u| u.samples as f64)),
     ));
     for (name, value) in fault_columns() {
         let values = rows
@@ -110,7 +125,7 @@ pub fn aggregate(study: &Study, rows: &[RunRow]) -> Table {
     for (k, metric) in METRICS.iter().enumerate() {
         let (means, stds): (Vec<f64>, Vec<f64>) = summaries
             .iter()
-            .map(|runs| mean_and_sample_std(runs.iter().map(|s| stats(s)[k].mean)))
+            .map(|runs| mean_and_sd(runs.iter().map(|s| stats(s)[k].mean)))
             .unzip();
         columns.push((format!("{metric}_mean"), Column::Numbers(means)));
         columns.push((format!("{metric}_std"), Column::Numbers(stds)));
@@ -119,7 +134,7 @@ pub fn aggregate(study: &Study, rows: &[RunRow]) -> Table {
         let (means, stds): (Vec<f64>, Vec<f64>) = cells
             .iter()
             .map(|(_, members)| {
-                mean_and_sample_std(members.iter().filter_map(|r| r.faults.as_ref().map(&value)))
+                mean_and_sd(members.iter().filter_map(|r| r.faults.as_ref().map(&value)))
             })
             .unzip();
         columns.push((format!("{name}_mean"), Column::Numbers(means)));
@@ -156,39 +171,10 @@ fn parameter_columns<'a>(
     columns
 }
 
-/// Mean and sample standard deviation (n - 1), NaN-free inputs assumed; NaN std below two.
-fn mean_and_sample_std(values: impl Iterator<Item = f64>) -> (f64, f64) {
-    let values: Vec<f64> = values.filter(|v| !v.is_nan()).collect();
-    let n = values.len();
-    if n == 0 {
-        return (f64::NAN, f64::NAN);
-    }
-    let mean = values.iter().sum::<f64>() / n as f64;
-    if n < 2 {
-        return (mean, f64::NAN);
-    }
-    let var = values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1) as f64;
-    (mean, var.sqrt())
-}
-
 /// Writes `results.csv`, `results.parquet` and `aggregate.csv` into `dir`.
 pub fn write_tables(study: &Study, rows: &[RunRow], dir: &Path) -> Result<(), String> {
     let results = results(study, rows);
     results.write_csv(&dir.join("results.csv"))?;
     results.write_parquet(&dir.join("results.parquet"), "results")?;
     aggregate(study, rows).write_csv(&dir.join("aggregate.csv"))
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn sample_std_over_repetitions() {
-        let (m, s) = mean_and_sample_std([1.0, 3.0].into_iter());
-        assert_eq!((m, s), (2.0, 2f64.sqrt()));
-        let (m, s) = mean_and_sample_std([5.0, f64::NAN].into_iter());
-        assert_eq!(m, 5.0);
-        assert!(s.is_nan());
-    }
 }

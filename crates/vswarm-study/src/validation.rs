@@ -12,7 +12,8 @@ use std::path::{Path, PathBuf};
 use serde::Deserialize;
 use vswarm_metrics::SwarmSummary;
 
-use crate::bootstrap::{Resampler, interval, mean_intervals};
+use crate::stats::bootstrap::{Resampler, interval, mean_intervals};
+use crate::stats::{mean, sd};
 
 /// The compared metrics: (field of the run's summary, name in the report).
 pub const VALIDATED: [(&str, &str); 5] = [
@@ -137,24 +138,6 @@ fn with_interval(mean: f64, ci: Option<(f64, f64)>) -> String {
     }
 }
 
-fn mean(values: &[f64]) -> f64 {
-    let finite: Vec<f64> = values.iter().copied().filter(|v| v.is_finite()).collect();
-    if finite.is_empty() {
-        f64::NAN
-    } else {
-        finite.iter().sum::<f64>() / finite.len() as f64
-    }
-}
-
-fn sd(values: &[f64]) -> f64 {
-    let finite: Vec<f64> = values.iter().copied().filter(|v| v.is_finite()).collect();
-    if finite.len() < 2 {
-        return f64::NAN;
-    }
-    let m = mean(&finite);
-    (finite.iter().map(|v| (v - m).powi(2)).sum::<f64>() / (finite.len() - 1) as f64).sqrt()
-}
-
 /// Writes the validation report to `out`: `reference` against every one of `others` on the seeds
 /// they share, with `check` (a `perception-check --json` file) for the detection level.
 pub fn write_validation(
@@ -176,7 +159,7 @@ pub fn write_validation(
          seeds with their 95 % bootstrap interval ({} resamples of the seeds); the metrics are \
          each run's means over its summary window.\n",
         reference.label,
-        crate::bootstrap::RESAMPLES
+        crate::stats::bootstrap::RESAMPLES
     );
     let _ = writeln!(md, "## Swarm metrics\n");
     let mut header = String::from("| source | runs |");
@@ -282,7 +265,7 @@ fn resampled_distance(diffs: &[Vec<f64>], reference_sd: &[f64]) -> Vec<f64> {
         return Vec::new();
     }
     let mut resampler = Resampler::new(diffs, SEED ^ 1);
-    (0..crate::bootstrap::RESAMPLES)
+    (0..crate::stats::bootstrap::RESAMPLES)
         .map(|_| {
             let means = resampler.resampled_means();
             let standardised: Vec<f64> = means

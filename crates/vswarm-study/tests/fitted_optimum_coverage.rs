@@ -4,8 +4,8 @@
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
-use vswarm_study::bootstrap::{fitted_optimum, interval, resampled_fitted_optima};
 use vswarm_study::curve::GainScale;
+use vswarm_study::stats::bootstrap::{fitted_optimum, interval, resampled_fitted_optima};
 
 const GRID: [f64; 10] = [0.0, 0.1, 0.25, 0.5, 0.75, 1.0, 1.25, 1.75, 2.5, 4.0];
 const REPETITIONS: usize = 30;

@@ -5,9 +5,9 @@ use std::path::Path;
 
 use plotters::prelude::*;
 
-use crate::bootstrap::mean_intervals;
 use crate::curve::GainScale;
 use crate::report::sweep::Sweep1d;
+use crate::stats::bootstrap::mean_intervals;
 
 pub fn draw_png(path: &Path, parameter: &str, sweeps: &[&Sweep1d]) -> Result<(), String> {
     draw(

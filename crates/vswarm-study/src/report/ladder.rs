@@ -1,7 +1,13 @@
 //! The embodiment ladder file: the rungs from the idealised model to the twin, each a study's
-//! output directory, what changed and which rung it is compared with.
+//! output directory, what changed and which rung it is compared with, and the pre-registered
+//! contrast every rung is judged by: P at the high gains minus P at the low gains, differenced
+//! between each rung and the rung it is compared with.
 //!
 //! ```toml
+//! [contrast]
+//! low = [0.1, 0.25]                # gains of every rung's grid
+//! high = [1.75, 2.5, 4]
+//!
 //! [[rung]]
 //! name = "idealised model"
 //! study = "abm"                    # output directory, relative to this file
@@ -16,7 +22,7 @@
 
 use std::path::{Path, PathBuf};
 
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 
 /// One rung as written in the file.
 #[derive(Debug, Deserialize)]
@@ -31,7 +37,23 @@ struct RungEntry {
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct LadderFile {
+    contrast: Option<ContrastSets>,
     rung: Vec<RungEntry>,
+}
+
+/// The pre-registered contrast: P at the `high` gains minus P at the `low` gains.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ContrastSets {
+    pub low: Vec<f64>,
+    pub high: Vec<f64>,
+}
+
+/// A ladder file, read and checked.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Ladder {
+    pub rungs: Vec<Rung>,
+    pub contrast: Option<ContrastSets>,
 }
 
 /// One rung, resolved.
@@ -44,8 +66,9 @@ pub struct Rung {
     pub against: Option<usize>,
 }
 
-/// Reads the ladder file; the error names the file, the rung and the key.
-pub fn read_ladder(path: &Path) -> Result<Vec<Rung>, String> {
+/// Reads the ladder file; the error names the file, the rung or set and the key. That the
+/// contrast's gains are on each rung's grid is checked when the rungs' results are read.
+pub fn read_ladder(path: &Path) -> Result<Ladder, String> {
     let at = |e: String| format!("{}: {e}", path.display());
     let text = std::fs::read_to_string(path).map_err(|e| at(e.to_string()))?;
     let file: LadderFile = toml::from_str(&text).map_err(|e| at(e.message().trim().to_string()))?;
@@ -78,18 +101,44 @@ pub fn read_ladder(path: &Path) -> Result<Vec<Rung>, String> {
     if rungs.is_empty() {
         return Err(at("no [[rung]]".into()));
     }
-    Ok(rungs)
+    if let Some(sets) = &file.contrast {
+        for (key, set) in [("low", &sets.low), ("high", &sets.high)] {
+            if set.is_empty() {
+                return Err(at(format!(
+                    "contrast.{key} = []: list at least one gain of the rungs' grid"
+                )));
+            }
+            if let Some(bad) = set.iter().find(|g| !g.is_finite() || **g < 0.0) {
+                return Err(at(format!(
+                    "contrast.{key}: {bad} is not a gain; expected finite numbers >= 0"
+                )));
+            }
+        }
+        if let Some(both) = sets.low.iter().find(|g| sets.high.contains(g)) {
+            return Err(at(format!(
+                "contrast: {both} is in both low and high; the two sets must not overlap"
+            )));
+        }
+    }
+    Ok(Ladder {
+        rungs,
+        contrast: file.contrast,
+    })
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
 
-    fn parse(text: &str) -> Result<Vec<Rung>, String> {
+    fn parse_ladder(text: &str) -> Result<Ladder, String> {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("ladder.toml");
         std::fs::write(&path, text).unwrap();
         read_ladder(&path).map_err(|e| e.replace(&path.display().to_string(), "FILE"))
+    }
+
+    fn parse(text: &str) -> Result<Vec<Rung>, String> {
+        parse_ladder(text).map(|l| l.rungs)
     }
 
     #[test]
@@ -117,5 +166,37 @@ mod tests {
         assert!(err.contains("missing field `change`"), "{err}");
         let err = parse("rung = []\n").unwrap_err();
         assert!(err.contains("no [[rung]]"), "{err}");
+    }
+
+    #[test]
+    fn the_contrast_is_read_and_bad_sets_are_named() {
+        let rung = "[[rung]]\nname = \"a\"\nstudy = \"x\"\nchange = \"s\"\n";
+        let ladder =
+            parse_ladder(&format!("[contrast]\nlow = [0.1]\nhigh = [2, 4]\n{rung}")).unwrap();
+        assert_eq!(
+            ladder.contrast,
+            Some(ContrastSets {
+                low: vec![0.1],
+                high: vec![2.0, 4.0]
+            })
+        );
+        assert_eq!(parse_ladder(rung).unwrap().contrast, None);
+        let err = parse_ladder(&format!("[contrast]\nlow = []\nhigh = [4]\n{rung}")).unwrap_err();
+        assert!(
+            err.starts_with("FILE: contrast.low = []: list at least one gain"),
+            "{err}"
+        );
+        let err = parse_ladder(&format!("[contrast]\nlow = [1]\nhigh = []\n{rung}")).unwrap_err();
+        assert!(err.contains("contrast.high = []"), "{err}");
+        let err =
+            parse_ladder(&format!("[contrast]\nlow = [1]\nhigh = [1, 2]\n{rung}")).unwrap_err();
+        assert!(err.contains("contrast: 1 is in both low and high"), "{err}");
+        let err = parse_ladder(&format!("[contrast]\nlow = [-1]\nhigh = [2]\n{rung}")).unwrap_err();
+        assert!(err.contains("contrast.low: -1 is not a gain"), "{err}");
+        let err = parse_ladder(&format!(
+            "[contrast]\nlow = [1]\nmid = [2]\nhigh = [3]\n{rung}"
+        ))
+        .unwrap_err();
+        assert!(err.contains("unknown field `mid`"), "{err}");
     }
 }

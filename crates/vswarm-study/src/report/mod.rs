@@ -1,11 +1,20 @@
-//! The sim-to-real report: where a swept gain (beta0 by default) is optimal in the idealised
-//! model, in the twin, along the embodiment ladder between them and in ablated twins, each with
-//! its bootstrap interval; how flat each curve is; the shifts between them (paired where studies
-//! share their seeds); and the paper's robot findings as named checks. Markdown with a plot, and
-//! the same figures as JSON. It reads only each study's `results.csv`.
+//! The sim-to-real report: first whether P depends on the swept gain (beta0 by default) at all
+//! in each study (a permutation test blocked by repetition, and the blocked ANOVA), and the
+//! pre-registered contrast of high against low gains with its difference between each ladder rung
+//! and the rung it is compared with; then, where an effect is detected, where the gain is optimal
+//! in the idealised model, in the twin, along the embodiment ladder between them and in ablated
+//! twins, each with its bootstrap interval; how flat each curve is; the shifts between them
+//! (paired where studies share their seeds); each figure again without the repetitions that lost
+//! a run, and P before the wall-avoidance filter; the paper's robot findings as named checks.
+//! Markdown with a plot, and the same figures as JSON. It reads only each study's `results.csv`,
+//! and every resampling's seed derives from the data resampled and its purpose, so no figure
+//! depends on the order the studies are given in.
 
 mod chart;
+pub mod effects;
+mod format;
 pub mod ladder;
+mod markdown;
 mod summary;
 pub mod sweep;
 
@@ -14,14 +23,13 @@ use std::path::Path;
 
 use serde::Serialize;
 
-use crate::bootstrap::RESAMPLES;
-use crate::curve::{FINE_POINTS, SPAN};
-use crate::report::ladder::{Rung, read_ladder};
+use crate::report::effects::{Contrasted, RungContrast, contrast_indices, rung_contrast};
+use crate::report::ladder::{ContrastSets, Ladder, read_ladder};
 use crate::report::summary::{
-    Check, FLAT_WITHIN, Interval, LadderRow, Shift, StudySummary, claim, end_below_optimum, shift,
-    summarise,
+    Check, LadderRow, Shift, StudySummary, end_below_optimum, shift, summarise,
 };
 use crate::report::sweep::{Sweep1d, read_sweep};
+use crate::stats::Verdict;
 
 /// What the report is written from.
 pub struct ReportInputs<'a> {
@@ -47,6 +55,8 @@ pub struct ReportInputs<'a> {
 #[derive(Debug, Serialize)]
 pub struct Report {
     pub parameter: String,
+    /// The ladder's pre-registered contrast, when it names one.
+    pub contrast: Option<ContrastSets>,
     pub studies: Vec<StudySummary>,
     pub shifts: Vec<Shift>,
     pub ladder: Vec<LadderRow>,
@@ -61,29 +71,63 @@ struct Variant {
     shift: usize,
 }
 
-/// The studies read so far, each once, with its resampling stream (its index).
-struct Studies {
+/// The studies read so far, each once, with the contrast's grid indices on each.
+struct Studies<'a> {
     sweeps: Vec<Sweep1d>,
     summaries: Vec<StudySummary>,
+    indices: Vec<Option<(Vec<usize>, Vec<usize>)>>,
+    /// The contrast every study of the swept gain is judged by, and the ladder file naming it.
+    contrast: Option<(&'a ContrastSets, String)>,
 }
 
-impl Studies {
+impl<'a> Studies<'a> {
+    fn new(contrast: Option<(&'a ContrastSets, String)>) -> Self {
+        Self {
+            sweeps: Vec::new(),
+            summaries: Vec::new(),
+            indices: Vec::new(),
+            contrast,
+        }
+    }
+
     fn add(&mut self, label: &str, dir: &Path, parameter: &str) -> Result<usize, String> {
         if let Some(k) = self.sweeps.iter().position(|s| same_dir(&s.dir, dir)) {
             return Ok(k);
         }
         let sweep = read_sweep(label, dir, parameter)?;
-        let stream = self.sweeps.len() as u64;
-        self.summaries.push(summarise(&sweep, stream));
+        let indices = match &self.contrast {
+            Some((sets, ladder)) => Some(contrast_indices(&sweep, sets, parameter, ladder)?),
+            None => None,
+        };
+        let ix = indices.as_ref().map(|(l, h)| (l.as_slice(), h.as_slice()));
+        self.summaries.push(summarise(&sweep, ix));
         self.sweeps.push(sweep);
+        self.indices.push(indices);
         Ok(self.sweeps.len() - 1)
     }
 
     fn shift(&self, a: usize, b: usize) -> Shift {
         shift(
-            (&self.sweeps[a], &self.summaries[a], a as u64),
-            (&self.sweeps[b], &self.summaries[b], b as u64),
+            (&self.sweeps[a], &self.summaries[a]),
+            (&self.sweeps[b], &self.summaries[b]),
         )
+    }
+
+    /// Study `k` with its contrast indices, when there is a contrast.
+    fn with_indices(&self, k: usize) -> Option<Contrasted<'_>> {
+        self.indices[k]
+            .as_ref()
+            .map(|(l, h)| (&self.sweeps[k], (l.as_slice(), h.as_slice())))
+    }
+
+    /// The contrast of rung `a` against rung `b`, when the ladder names one.
+    fn rung_contrast(&self, a: usize, b: Option<usize>) -> Option<RungContrast> {
+        let (sets, _) = self.contrast.as_ref()?;
+        let against = match b {
+            Some(b) => Some(self.with_indices(b)?),
+            None => None,
+        };
+        Some(rung_contrast(sets, self.with_indices(a)?, against))
     }
 }
 
@@ -95,19 +139,18 @@ fn same_dir(a: &Path, b: &Path) -> bool {
 }
 
 /// Writes the report (Markdown at `inputs.out`, the plot beside it, JSON if asked); returns the
-/// Markdown and the figures.
+/// Markdown and the figures. Every input is read and checked before anything is written.
 pub fn write_report(inputs: &ReportInputs) -> Result<(String, Report), String> {
     let parameter = inputs.parameter;
-    let mut studies = Studies {
-        sweeps: Vec::new(),
-        summaries: Vec::new(),
-    };
+    let ladder: Option<Ladder> = inputs.ladder.map(read_ladder).transpose()?;
+    let contrast = ladder.as_ref().and_then(|l| {
+        let file = inputs.ladder.expect("read from it").display().to_string();
+        l.contrast.as_ref().map(|c| (c, file))
+    });
+    let mut studies = Studies::new(contrast);
     let ideal = studies.add("idealised model", inputs.idealised, parameter)?;
     let twin = studies.add("twin", inputs.twin, parameter)?;
-    let rungs: Vec<Rung> = match inputs.ladder {
-        Some(path) => read_ladder(path)?,
-        None => Vec::new(),
-    };
+    let rungs = ladder.as_ref().map_or(&[][..], |l| l.rungs.as_slice());
     let rung_ids: Vec<usize> = rungs
         .iter()
         .map(|r| studies.add(&r.name, &r.dir, parameter))
@@ -149,14 +192,17 @@ pub fn write_report(inputs: &ReportInputs) -> Result<(String, Report), String> {
                 rung: rung.name.clone(),
                 change: rung.change.clone(),
                 optimum: summary.optimum.fitted,
+                headline_optimum: summary.headline_optimum,
                 ci: summary.optimum.ci,
+                contrast: studies.rung_contrast(id, base.as_ref().map(|&(_, b)| b)),
                 against: base.map(|(name, _)| name),
                 shift: step.as_ref().map(|s| s.shift),
                 shift_ci: step.as_ref().and_then(|s| s.ci),
                 paired: step.as_ref().is_some_and(|s| s.paired),
                 shift_independent_ci: step.as_ref().and_then(|s| s.independent_ci),
                 verdict: step.map_or("the ladder's first rung".into(), |s| {
-                    summary::verdict(s.ci, "this rung's optimum", "the rung it is compared with")
+                    Verdict::of_interval(s.ci)
+                        .comparison("this rung's optimum", "the rung it is compared with")
                 }),
             }
         })
@@ -169,6 +215,13 @@ pub fn write_report(inputs: &ReportInputs) -> Result<(String, Report), String> {
             sweep.values.last().copied().unwrap_or(f64::NAN),
         )
     };
+    let end_checks = |checks: &mut Vec<Check>, sweep: &Sweep1d, parameter: &str| {
+        let (lo, hi) = ends(sweep);
+        for end in [lo, hi] {
+            let stream = sweep.stream(&format!("{parameter} = {end} below the optimum"));
+            checks.push(end_below_optimum(sweep, parameter, end, stream));
+        }
+    };
     // The curve's ends on the twin, the idealised model and every other rung of the ladder.
     let mut ended = vec![twin, ideal];
     for &k in &rung_ids {
@@ -177,20 +230,12 @@ pub fn write_report(inputs: &ReportInputs) -> Result<(String, Report), String> {
         }
     }
     for &k in &ended {
-        let (lo, hi) = ends(&studies.sweeps[k]);
-        for end in [lo, hi] {
-            checks.push(end_below_optimum(
-                &studies.sweeps[k],
-                parameter,
-                end,
-                k as u64,
-            ));
-        }
+        end_checks(&mut checks, &studies.sweeps[k], parameter);
     }
     let twin_vs_ideal = &shifts[0];
     checks.push(Check {
         name: "the twin's optimum is larger than the idealised model's".into(),
-        verdict: claim(twin_vs_ideal.ci),
+        verdict: Verdict::of_interval(twin_vs_ideal.ci).claim(),
         ci: twin_vs_ideal.ci,
         estimate: twin_vs_ideal.shift,
     });
@@ -199,35 +244,25 @@ pub fn write_report(inputs: &ReportInputs) -> Result<(String, Report), String> {
     }
     let mut alpha0_studies = Vec::new();
     if let Some((alpha_ideal, alpha_twin)) = inputs.alpha0 {
-        let mut alpha = Studies {
-            sweeps: Vec::new(),
-            summaries: Vec::new(),
-        };
+        let mut alpha = Studies::new(None);
         let t = alpha.add("twin, alpha0 sweep", alpha_twin, "alpha0")?;
         let i = alpha.add("idealised model, alpha0 sweep", alpha_ideal, "alpha0")?;
         for &k in &[t, i] {
-            let (lo, hi) = ends(&alpha.sweeps[k]);
-            for end in [lo, hi] {
-                checks.push(end_below_optimum(
-                    &alpha.sweeps[k],
-                    "alpha0",
-                    end,
-                    100 + k as u64,
-                ));
-            }
+            end_checks(&mut checks, &alpha.sweeps[k], "alpha0");
         }
         alpha0_studies = alpha.summaries;
     }
 
     let report = Report {
         parameter: parameter.to_string(),
+        contrast: studies.contrast.as_ref().map(|(c, _)| (*c).clone()),
         studies: studies.summaries.clone(),
         shifts,
         ladder,
         checks,
         alpha0_studies,
     };
-    let mut md = markdown(&report, &ablated, &perceived);
+    let mut md = markdown::markdown(&report, &ablated, &perceived);
     let stem = inputs
         .out
         .file_stem()
@@ -293,254 +328,6 @@ fn carrying_rung(ladder: &[LadderRow]) -> Option<Check> {
         ci: row.shift_ci,
         estimate: row.shift.unwrap_or(f64::NAN),
     })
-}
-
-fn bracket(interval: Interval) -> String {
-    interval.map_or("-".into(), |(lo, hi)| format!("[{}, {}]", num(lo), num(hi)))
-}
-
-/// A gain or shift to three significant places.
-fn num(x: f64) -> String {
-    if !x.is_finite() {
-        return "-".into();
-    }
-    if x == 0.0 {
-        return "0".into();
-    }
-    let digits = (2 - x.abs().log10().floor() as i32).clamp(0, 6) as usize;
-    let text = format!("{x:.digits$}");
-    if text.contains('.') {
-        text.trim_end_matches('0').trim_end_matches('.').to_string()
-    } else {
-        text
-    }
-}
-
-fn signed(x: f64) -> String {
-    if x > 0.0 {
-        format!("+{}", num(x))
-    } else {
-        num(x)
-    }
-}
-
-fn markdown(report: &Report, ablated: &[Variant], perceived: &[Variant]) -> String {
-    let parameter = &report.parameter;
-    let mut md = String::new();
-    let _ = writeln!(
-        md,
-        "# Where `{parameter}` is optimal: idealised model, embodiment ladder and twin\n"
-    );
-    let _ = writeln!(
-        md,
-        "Each row is one study's sweep of `{parameter}` at alpha0 = 0.9. The grid optimum is the \
-         value with the best mean P over repetitions; the fitted optimum is the argmax of a local \
-         quadratic regression of P's means against asinh({parameter} / s), s the smallest \
-         positive grid value (each local fit on the nearest {:.0} % of the grid with tricube \
-         weights, the argmax on {FINE_POINTS} points between the grid's ends; docs/running.md \
-         says why). Intervals are 95 % bootstrap intervals ({RESAMPLES} resamples of the \
-         repetitions, with replacement). \"Largest difference\" is the largest difference of P's \
-         means across the grid, with its interval: a curve is \"flat within {FLAT_WITHIN}\" when \
-         that interval lies under {FLAT_WITHIN}. Seeds are \"paired\" when every cell of a \
-         repetition has the same seed (start placement, calibration spread and noise streams \
-         shared). \"Runs without P\" had no time point left after the filter (at every one a robot \
-         avoided a wall, as a robot held by the back-stop deadlock does); they are left out of the \
-         means. Stand-off is the percent of robot-time standing off at the grid optimum.\n",
-        SPAN * 100.0
-    );
-    study_table(&mut md, &report.studies);
-    let twin_vs_ideal = &report.shifts[0];
-    let (ideal, twin) = (&report.studies[0], &report.studies[1]);
-    let ratio = if ideal.optimum.fitted > 0.0 {
-        format!("{:.1}", twin.optimum.fitted / ideal.optimum.fitted)
-    } else {
-        "undefined (the idealised optimum is 0)".into()
-    };
-    let _ = writeln!(
-        md,
-        "**Twin against idealised model.** Fitted optima {} (twin) and {} (idealised), ratio {ratio}; \
-         shift {} with 95 % interval {}, the two resampled independently (equal seed numbers \
-         drive other random streams in another model). {}\n",
-        num(twin.optimum.fitted),
-        num(ideal.optimum.fitted),
-        signed(twin_vs_ideal.shift),
-        bracket(twin_vs_ideal.ci),
-        summary::verdict(
-            twin_vs_ideal.ci,
-            "the twin's optimum",
-            "the idealised model's"
-        ),
-    );
-    if !report.ladder.is_empty() {
-        let _ = writeln!(md, "## Embodiment ladder\n");
-        let _ = writeln!(
-            md,
-            "Each rung is one study; it differs from the rung it is compared with by the change \
-             named. The shift is its fitted optimum minus that rung's, paired where the two share \
-             seeds within one model, otherwise resampled independently.\n"
-        );
-        let _ = writeln!(
-            md,
-            "| rung | what changed | compared with | fitted optimum | its interval | shift | shift's interval | paired | verdict | independent resamples' interval |"
-        );
-        let _ = writeln!(md, "|---|---|---|---|---|---|---|---|---|---|");
-        for r in &report.ladder {
-            let _ = writeln!(
-                md,
-                "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
-                r.rung,
-                r.change,
-                r.against.as_deref().unwrap_or("-"),
-                num(r.optimum),
-                bracket(r.ci),
-                r.shift.map_or("-".into(), signed),
-                bracket(r.shift_ci),
-                if r.paired { "yes" } else { "no" },
-                r.verdict,
-                bracket(r.shift_independent_ci)
-            );
-        }
-        let _ = writeln!(md);
-    }
-    let _ = writeln!(md, "## The robots' findings, checked\n");
-    let _ = writeln!(
-        md,
-        "Each check in plain words, with the 95 % interval of the difference it rests on (P \
-         differences for the curve's ends, the shift of the optimum otherwise): \"reproduced\" \
-         when the interval lies above 0, \"not reproduced\" when below 0 (or when the optimum is \
-         at that end), \"not established\" when it includes 0.\n"
-    );
-    let _ = writeln!(md, "| check | estimate | 95 % interval | verdict |");
-    let _ = writeln!(md, "|---|---|---|---|");
-    for c in &report.checks {
-        let _ = writeln!(
-            md,
-            "| {} | {} | {} | **{}** |",
-            c.name,
-            signed(c.estimate),
-            bracket(c.ci),
-            c.verdict
-        );
-    }
-    let _ = writeln!(md);
-    let variants = |md: &mut String, title: &str, intro: &str, ids: &[Variant]| {
-        if ids.is_empty() {
-            return;
-        }
-        let _ = writeln!(md, "## {title}\n");
-        let _ = writeln!(
-            md,
-            "{intro}; the shift is its fitted optimum minus the twin's. Studies that share the \
-             twin's seeds are resampled together with it over the repetitions they share \
-             (paired); the last column is the interval the same repetitions give resampled \
-             independently: what pairing buys.\n"
-        );
-        let _ = writeln!(
-            md,
-            "| study | repetitions | fitted optimum | shift | shift's 95 % interval | paired (repetitions) | verdict | independent resamples' interval |"
-        );
-        let _ = writeln!(md, "|---|---|---|---|---|---|---|---|");
-        for v in ids {
-            let (s, k) = (&report.shifts[v.shift], v.study);
-            let _ = writeln!(
-                md,
-                "| {} | {} | {} | {} | {} | {} | {} | {} |",
-                s.label,
-                report.studies[k].repetitions,
-                num(report.studies[k].optimum.fitted),
-                signed(s.shift),
-                bracket(s.ci),
-                s.paired_repetitions
-                    .map_or("no".into(), |n| format!("yes ({n})")),
-                s.verdict,
-                bracket(s.independent_ci)
-            );
-        }
-        let _ = writeln!(md);
-    };
-    variants(
-        &mut md,
-        "Ablations",
-        "Each ablation is the twin's sweep with one physical parameter changed",
-        ablated,
-    );
-    variants(
-        &mut md,
-        "Perception models",
-        "Each row is the twin's sweep with the oracle's boxes drawn from another perception model \
-         (the twin's own rows use the robot model's estimated detector, which stands for the \
-         robots' own); a fitted model stands for the detector model it was fitted to, which need \
-         not be the robots'",
-        perceived,
-    );
-    if !report.alpha0_studies.is_empty() {
-        let _ = writeln!(md, "## The alpha0 sweep at beta0 = 1.25\n");
-        let _ = writeln!(
-            md,
-            "The paper's second robot sweep, with the same columns as above (its checks are in \
-             the table of findings).\n"
-        );
-        study_table(&mut md, &report.alpha0_studies);
-    }
-    let _ = writeln!(
-        md,
-        "Results: {}.\n",
-        report
-            .studies
-            .iter()
-            .chain(&report.alpha0_studies)
-            .map(|s| format!("`{}`", s.results))
-            .collect::<Vec<_>>()
-            .join(", ")
-    );
-    md
-}
-
-/// The studies' table: header, one row each, a blank line.
-fn study_table(md: &mut String, studies: &[StudySummary]) {
-    let _ = writeln!(
-        md,
-        "| study | model | repetitions | runs without P | seeds | grid optimum | its interval | fitted optimum | its interval | P there (mean ± sd) | largest difference | its interval | flat | sd of the repetitions' optima | largest-cluster optimum | mean-distance optimum | R_o optimum | stand-off (%) |"
-    );
-    let _ = writeln!(
-        md,
-        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
-    );
-    for s in studies {
-        study_row(md, s);
-    }
-    let _ = writeln!(md);
-}
-
-fn study_row(md: &mut String, s: &StudySummary) {
-    let other = |k: usize| s.other_optima.get(k).map_or("-".into(), |o| num(o.1));
-    let _ = writeln!(
-        md,
-        "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {:.3} ± {:.3} | {:.3} | {} | {} | {} | {} | {} | {} | {:.1} |",
-        s.label,
-        s.model,
-        s.repetitions,
-        s.runs_without_p,
-        s.seeds,
-        num(s.optimum.grid),
-        bracket(s.optimum.grid_ci),
-        num(s.optimum.fitted),
-        bracket(s.optimum.ci),
-        s.p_at_optimum.0,
-        s.p_at_optimum.1,
-        s.flat.largest_difference,
-        s.flat
-            .ci
-            .map_or("-".into(), |(lo, hi)| format!("[{lo:.3}, {hi:.3}]")),
-        s.flat
-            .within
-            .map_or("no".into(), |d| format!("flat within {d}")),
-        num(s.optima_by_repetition_sd),
-        other(0),
-        other(1),
-        other(2),
-        s.stand_off_at_optimum
-    );
 }
 
 #[cfg(test)]

@@ -4,12 +4,16 @@
 
 use serde::Serialize;
 
-use crate::bootstrap::{
+use crate::report::effects::{
+    CompleteCase, ContrastFigure, EffectTests, RungContrast, WallFilter, study_effects,
+};
+use crate::report::format::num;
+use crate::report::sweep::{BEST, ShiftDraws, Sweep1d, differences, shift_draws};
+use crate::stats::bootstrap::{
     RESAMPLES, Resampler, fitted_optimum, interval, largest_difference, means_and_counts,
     resampled_statistic,
 };
-use crate::report::num;
-use crate::report::sweep::{BEST, ShiftDraws, Sweep1d, differences, shift_draws};
+use crate::stats::{Verdict, sd};
 
 /// A P difference whose interval lies under this is "flat within" it.
 pub const FLAT_WITHIN: f64 = 0.05;
@@ -61,6 +65,19 @@ pub struct StudySummary {
     /// The standard deviation of the repetitions' own grid optima.
     pub optima_by_repetition_sd: f64,
     pub results: String,
+    /// Whether P depends on the gain at all: the permutation test (its verdict decides whether
+    /// an optimum is given) and the ANOVA.
+    #[serde(flatten)]
+    pub tests: EffectTests,
+    /// The fitted optimum when an effect is detected; `None` ("none detectable") otherwise, the
+    /// fitted figures staying in `optimum`.
+    pub headline_optimum: Option<f64>,
+    /// The pre-registered contrast, P(high gains) - P(low gains), when the ladder names one.
+    pub contrast: Option<ContrastFigure>,
+    /// The same figures without the repetitions that lost a run.
+    pub complete_case: CompleteCase,
+    /// P with and without the wall-avoidance filter.
+    pub wall_filter: WallFilter,
 }
 
 /// A shift of one study's fitted optimum from another's.
@@ -84,7 +101,12 @@ pub struct LadderRow {
     pub rung: String,
     pub change: String,
     pub optimum: f64,
+    /// The optimum when the rung's study has a detectable effect of the gain.
+    pub headline_optimum: Option<f64>,
     pub ci: Interval,
+    /// The pre-registered contrast and its difference from the compared rung's: the rung's
+    /// primary figure.
+    pub contrast: Option<RungContrast>,
     /// The rung it is compared with.
     pub against: Option<String>,
     pub shift: Option<f64>,
@@ -106,8 +128,13 @@ pub struct Check {
     pub estimate: f64,
 }
 
-/// Summarises `sweep`, resampled on `stream`.
-pub fn summarise(sweep: &Sweep1d, stream: u64) -> StudySummary {
+/// The stream of a study's fitted-optimum resamples, shared by every shift paired with it.
+pub const FITTED: &str = "fitted optimum";
+
+/// Summarises `sweep`, with the pre-registered contrast at the grid indices `contrast` (low,
+/// high) when given; every resampling on a stream of the study's own.
+pub fn summarise(sweep: &Sweep1d, contrast: Option<(&[usize], &[usize])>) -> StudySummary {
+    let stream = sweep.stream(FITTED);
     let p = sweep.polarization();
     let (grid, p_mean, p_sd) =
         sweep
@@ -115,7 +142,8 @@ pub fn summarise(sweep: &Sweep1d, stream: u64) -> StudySummary {
             .unwrap_or((f64::NAN, f64::NAN, f64::NAN));
     let fitted_draws = sweep.resampled_fitted_optima(stream);
     let (means, _) = means_and_counts(p);
-    let difference_draws = resampled_statistic(p, stream, largest_difference);
+    let difference_draws =
+        resampled_statistic(p, sweep.stream("largest difference"), largest_difference);
     let flat_ci = interval(&difference_draws);
     let stand_off = sweep
         .values
@@ -123,7 +151,14 @@ pub fn summarise(sweep: &Sweep1d, stream: u64) -> StudySummary {
         .position(|&v| v == grid)
         .map_or(f64::NAN, |i| sweep.mean_sd("stand_off_percent").0[i]);
     let by_repetition = sweep.optima_by_repetition();
+    let effects = study_effects(sweep, contrast);
+    let fitted = sweep.fitted_optimum().unwrap_or(f64::NAN);
     StudySummary {
+        headline_optimum: effects.tests.detected().then_some(fitted),
+        tests: effects.tests,
+        contrast: effects.contrast,
+        complete_case: effects.complete_case,
+        wall_filter: effects.wall_filter,
         label: sweep.label.clone(),
         repetitions: sweep.repetitions(),
         runs_without_p: sweep
@@ -141,9 +176,9 @@ pub fn summarise(sweep: &Sweep1d, stream: u64) -> StudySummary {
         model: if sweep.twin { "twin" } else { "idealised" },
         optimum: Optimum {
             grid,
-            fitted: sweep.fitted_optimum().unwrap_or(f64::NAN),
+            fitted,
             ci: interval(&fitted_draws),
-            grid_ci: interval(&sweep.resampled_grid_optima(stream)),
+            grid_ci: interval(&sweep.resampled_grid_optima(sweep.stream("grid optimum"))),
         },
         flat: Flatness {
             largest_difference: largest_difference(&means),
@@ -168,20 +203,12 @@ pub fn summarise(sweep: &Sweep1d, stream: u64) -> StudySummary {
     }
 }
 
-fn sd(x: &[f64]) -> f64 {
-    if x.len() < 2 {
-        return f64::NAN;
-    }
-    let n = x.len() as f64;
-    let mean = x.iter().sum::<f64>() / n;
-    (x.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt()
-}
-
 /// The shift of `a`'s fitted optimum from `b`'s, paired where they share repetitions.
 pub fn shift(
-    (a, a_summary, a_stream): (&Sweep1d, &StudySummary, u64),
-    (b, b_summary, b_stream): (&Sweep1d, &StudySummary, u64),
+    (a, a_summary): (&Sweep1d, &StudySummary),
+    (b, b_summary): (&Sweep1d, &StudySummary),
 ) -> Shift {
+    let (a_stream, b_stream) = (a.stream(FITTED), b.stream(FITTED));
     let ShiftDraws {
         draws,
         paired,
@@ -208,26 +235,8 @@ pub fn shift(
         paired: paired.is_some(),
         paired_repetitions: paired,
         independent_ci: independent.as_deref().and_then(interval),
-        verdict: verdict(ci, "its optimum", "that of the study it is compared with"),
-    }
-}
-
-/// Whether a difference's interval says `a` lies above or below `b`, in plain words.
-pub fn verdict(interval: Interval, a: &str, b: &str) -> String {
-    match interval {
-        Some((lo, _)) if lo > 0.0 => format!("Established: {a} is larger than {b}."),
-        Some((_, hi)) if hi < 0.0 => format!("Established: {a} is smaller than {b}."),
-        Some(_) => format!("Not established: the interval includes 0, so {a} may equal {b}."),
-        None => "No repetitions to resample.".into(),
-    }
-}
-
-/// The verdict on a claim that a difference is positive.
-pub fn claim(interval: Interval) -> &'static str {
-    match interval {
-        Some((lo, _)) if lo > 0.0 => "reproduced",
-        Some((_, hi)) if hi < 0.0 => "not reproduced",
-        _ => "not established",
+        verdict: Verdict::of_interval(ci)
+            .comparison("its optimum", "that of the study it is compared with"),
     }
 }
 
@@ -289,24 +298,9 @@ pub fn end_below_optimum(sweep: &Sweep1d, parameter: &str, end: f64, stream: u64
         verdict: if at_even == end_index && at_odd == end_index {
             "not reproduced"
         } else {
-            claim(ci)
+            Verdict::of_interval(ci).claim()
         },
         ci,
         estimate,
-    }
-}
-
-/// Found missing by cargo-mutants (docs/testing.md): the spread of the optima by repetition is
-/// the sample standard deviation.
-#[cfg(test)]
-mod tests {
-    use super::sd;
-
-    #[test]
-    fn sd_is_the_sample_standard_deviation() {
-        assert!((sd(&[1.0, 2.0, 3.0, 4.0]) - (5.0f64 / 3.0).sqrt()).abs() < 1e-15);
-        assert!((sd(&[2.0, 4.0]) - 2f64.sqrt()).abs() < 1e-15);
-        assert!(sd(&[5.0]).is_nan());
-        assert!(sd(&[]).is_nan());
     }
 }

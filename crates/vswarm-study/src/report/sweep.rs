@@ -5,9 +5,11 @@ use std::cell::RefCell;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-use crate::bootstrap::{
+use crate::hash::stable_hash;
+use crate::stats::bootstrap::{
     RESAMPLES, best, fitted_optimum, resampled_fitted_optima, resampled_optima,
 };
+use crate::stats::{self, mean_and_sd};
 use crate::tables::{METRICS, Table, read_csv};
 
 /// A 1-D sweep's outcome.
@@ -28,6 +30,22 @@ pub struct Sweep1d {
     /// The fitted optima of resamples already drawn, by (leading repetitions, stream): a study
     /// is compared with several others, and the same draws serve each comparison.
     pub fitted_draws: RefCell<BTreeMap<(usize, u64), Vec<f64>>>,
+    /// A stable hash of its `results.csv`: the identity every resampling stream of it derives
+    /// from (see [`Sweep1d::stream`]).
+    pub identity: String,
+    /// The twin's P before the wall-avoidance filter, per repetition and value index, with the
+    /// share of the window's time points the filter kept; `None` where `results.csv` has no such
+    /// columns (written before they were, or by the idealised model, which has no filter).
+    pub unfiltered: Option<UnfilteredP>,
+}
+
+/// P before the wall-avoidance filter.
+#[derive(Clone, Debug)]
+pub struct UnfilteredP {
+    /// Per repetition: P by value index (NaN where there is no run).
+    pub polarization: Vec<Vec<f64>>,
+    /// The time points kept by the filter over all runs, as a share of those before it.
+    pub kept: f64,
 }
 
 /// How each metric's optimum is chosen: stem, name, whether the largest is best.
@@ -42,6 +60,8 @@ pub const BEST: [(&str, &str, bool); 4] = [
 pub fn read_sweep(label: &str, dir: &Path, parameter: &str) -> Result<Sweep1d, String> {
     let file = dir.join("results.csv");
     let results = read_csv(&file)?;
+    let text = std::fs::read(&file).map_err(|e| format!("{}: {e}", file.display()))?;
+    let identity = format!("{:016x}", stable_hash(&[&String::from_utf8_lossy(&text)]));
     let column = |table: &Table, name: &str| -> Result<Vec<f64>, String> {
         table
             .column(name)
@@ -88,7 +108,37 @@ pub fn read_sweep(label: &str, dir: &Path, parameter: &str) -> Result<Sweep1d, S
         .column("fault_count")
         .and_then(|c| c.numbers())
         .is_some_and(|c| c.iter().any(|v| v.is_finite()));
+    let optional = |name: &str| {
+        results
+            .column(name)
+            .and_then(|c| c.numbers())
+            .filter(|c| c.iter().any(|v| v.is_finite()))
+    };
+    let unfiltered = match (
+        optional("polarization_unfiltered"),
+        optional("samples_unfiltered"),
+        optional("samples"),
+    ) {
+        (Some(p), Some(before), Some(after)) => {
+            let mut polarization = empty();
+            for i in 0..run_values.len() {
+                let k = values
+                    .iter()
+                    .position(|&v| v == run_values[i])
+                    .expect("from the same column");
+                polarization[reps[i] as usize][k] = p[i];
+            }
+            let total = |c: &[f64]| c.iter().filter(|v| v.is_finite()).sum::<f64>();
+            Some(UnfilteredP {
+                polarization,
+                kept: total(&after) / total(&before),
+            })
+        }
+        _ => None,
+    };
     Ok(Sweep1d {
+        identity,
+        unfiltered,
         label: label.to_string(),
         dir: dir.to_path_buf(),
         values,
@@ -120,22 +170,29 @@ impl Sweep1d {
     pub fn mean_sd(&self, stem: &str) -> (Vec<f64>, Vec<f64>) {
         let reps = &self.metrics[stem];
         (0..self.values.len())
-            .map(|i| {
-                let x: Vec<f64> = reps
-                    .iter()
-                    .map(|r| r[i])
-                    .filter(|v| v.is_finite())
-                    .collect();
-                let n = x.len() as f64;
-                let mean = x.iter().sum::<f64>() / n;
-                let sd = if x.len() > 1 {
-                    (x.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt()
-                } else {
-                    f64::NAN
-                };
-                (if x.is_empty() { f64::NAN } else { mean }, sd)
-            })
+            .map(|i| mean_and_sd(reps.iter().map(|r| r[i])))
             .unzip()
+    }
+
+    /// The seed of this study's resampling for `purpose`: the same whatever else the report
+    /// reads and in whatever order.
+    pub fn stream(&self, purpose: &str) -> u64 {
+        stats::stream(&self.identity, purpose)
+    }
+
+    /// The repetitions with a P in every cell: those that lost no run.
+    pub fn complete_repetitions(&self) -> Vec<usize> {
+        (0..self.repetitions())
+            .filter(|&r| self.polarization()[r].iter().all(|p| p.is_finite()))
+            .collect()
+    }
+
+    /// The grid indices of `gains`, or the first gain missing from the grid.
+    pub fn indices_of(&self, gains: &[f64]) -> Result<Vec<usize>, f64> {
+        gains
+            .iter()
+            .map(|&g| self.values.iter().position(|&v| v == g).ok_or(g))
+            .collect()
     }
 
     /// The grid value with the best mean of `stem`, with that mean and sd.

@@ -6,7 +6,7 @@ use rand_chacha::ChaCha8Rng;
 
 use super::summary::{end_below_optimum, summarise};
 use super::sweep::{Sweep1d, shared_repetitions, shift_draws};
-use crate::bootstrap::interval;
+use crate::stats::bootstrap::interval;
 use crate::tables::METRICS;
 
 /// A sweep over `values` whose repetition r has polarization `curve(r, i)` at value index i and
@@ -27,6 +27,7 @@ fn sweep(
         metrics.insert(stem, grid(&|_, _| 1.0));
     }
     metrics.insert("polarization", grid(&curve));
+    let identity = format!("{:?}", metrics["polarization"]);
     Sweep1d {
         label: "test".into(),
         dir: PathBuf::from("test"),
@@ -35,6 +36,8 @@ fn sweep(
         metrics,
         seeds: grid(&seed),
         fitted_draws: Default::default(),
+        identity,
+        unfiltered: None,
     }
 }
 
@@ -111,7 +114,7 @@ fn the_checks_and_the_flatness_answer_synthetic_curves_rightly() {
         |r, i| 0.6 - 0.02 * (i as f64 - 5.0).powi(2) + 0.05 * noise(100 * r + i),
         seeds,
     );
-    let summary = summarise(&peaked, 1);
+    let summary = summarise(&peaked, None);
     for end in [0.0, 4.0] {
         let check = end_below_optimum(&peaked, "beta0", end, 1);
         assert_eq!(check.verdict, "reproduced", "{check:?}");
@@ -135,7 +138,7 @@ fn the_checks_and_the_flatness_answer_synthetic_curves_rightly() {
     );
     // Flat with small noise: flat within 0.05, and no end established below another.
     let flat = sweep(&GRID, 20, |r, i| 0.5 + 0.04 * noise(31 * r + i), seeds);
-    let summary = summarise(&flat, 3);
+    let summary = summarise(&flat, None);
     assert_eq!(summary.flat.within, Some(0.05), "{:?}", summary.flat);
     for end in [0.0, 4.0] {
         let check = end_below_optimum(&flat, "beta0", end, 3);
@@ -200,12 +203,9 @@ fn the_shift_verdict_is_right_on_known_moves() {
     let up = sweep(&GRID, 20, |r, i| peak(r, i, 6.0), |r, _| r as f64);
     let down = sweep(&GRID, 20, |r, i| peak(r, i, 1.0), |r, _| r as f64);
     let same = sweep(&GRID, 20, |r, i| peak(r, i, 3.0), |r, _| r as f64);
-    let base_summary = summarise(&base, 1);
+    let base_summary = summarise(&base, None);
     let verdict_of = |variant: &Sweep1d| {
-        let s = shift(
-            (variant, &summarise(variant, 2), 2),
-            (&base, &base_summary, 1),
-        );
+        let s = shift((variant, &summarise(variant, None)), (&base, &base_summary));
         assert_eq!(s.paired_repetitions, Some(20));
         (s.shift, s.ci, s.verdict)
     };
@@ -216,7 +216,7 @@ fn the_shift_verdict_is_right_on_known_moves() {
                 .map(|i| 0.6 - 0.05 * (i as f64 - at).powi(2))
                 .collect(),
         ];
-        crate::bootstrap::fitted_optimum(&GRID, &reps).unwrap()
+        crate::stats::bootstrap::fitted_optimum(&GRID, &reps).unwrap()
     };
     let (rise, ci, verdict) = verdict_of(&up);
     let truth = clean(6.0) - clean(3.0);
@@ -267,7 +267,9 @@ fn the_carrying_rung_is_the_largest_established_rise() {
         rung: rung.into(),
         change: format!("{rung} on"),
         optimum: 1.0,
+        headline_optimum: Some(1.0),
         ci: Some((0.5, 1.5)),
+        contrast: None,
         against: shift.map(|_| "base".into()),
         shift,
         shift_ci: shift.map(|_| ci),
@@ -298,7 +300,9 @@ fn the_carrying_rung_is_the_largest_established_rise() {
 
 #[test]
 fn verdicts_read_the_interval_against_zero() {
-    use super::summary::{claim, verdict};
+    use crate::stats::Verdict;
+    let verdict = |ci, a, b| Verdict::of_interval(ci).comparison(a, b);
+    let claim = |ci| Verdict::of_interval(ci).claim();
     assert!(verdict(Some((0.1, 0.4)), "A", "B").starts_with("Established: A is larger than B"));
     assert!(verdict(Some((-0.4, -0.1)), "A", "B").starts_with("Established: A is smaller"));
     assert!(verdict(Some((-0.1, 0.4)), "A", "B").starts_with("Not established"));
@@ -320,7 +324,7 @@ fn the_summary_reads_the_optimum_counts_runs_without_p_and_bounds_flatness_stric
     let mut s = sweep(&values, 3, |r, i| curves[r][i], |r, i| (10 * r + i) as f64);
     let stand_off = vec![vec![5.0, 7.0, 9.0]; 3];
     s.metrics.insert("stand_off_percent", stand_off);
-    let summary = summarise(&s, 0);
+    let summary = summarise(&s, None);
     // Means 0.2, 0.767, 0.467: the optimum is the middle value, where the stand-off is 7 %.
     assert_eq!(summary.optimum.grid, 1.0);
     assert_eq!(summary.stand_off_at_optimum, 7.0);
@@ -333,7 +337,7 @@ fn the_summary_reads_the_optimum_counts_runs_without_p_and_bounds_flatness_stric
         |_, i| [0.0, 0.05, 0.0][i],
         |r, i| (10 * r + i) as f64,
     );
-    let flat = summarise(&edge, 0).flat;
+    let flat = summarise(&edge, None).flat;
     assert_eq!(flat.ci, Some((0.05, 0.05)));
     assert_eq!(flat.within, None);
     let flatter = sweep(
@@ -342,14 +346,14 @@ fn the_summary_reads_the_optimum_counts_runs_without_p_and_bounds_flatness_stric
         |_, i| [0.0, 0.04, 0.0][i],
         |r, i| (10 * r + i) as f64,
     );
-    assert_eq!(summarise(&flatter, 0).flat.within, Some(0.05));
+    assert_eq!(summarise(&flatter, None).flat.within, Some(0.05));
 }
 
 /// Found missing by cargo-mutants (docs/testing.md): a claim needs its interval clear of 0, and
 /// the end check's estimate is the mean of the two halves' cross-fitted rises.
 #[test]
 fn a_claim_needs_its_interval_clear_of_zero_and_the_end_estimate_averages_the_halves() {
-    use super::summary::claim;
+    let claim = |ci| crate::stats::Verdict::of_interval(ci).claim();
     assert_eq!(claim(Some((0.0, 1.0))), "not established");
     assert_eq!(claim(Some((-1.0, 0.0))), "not established");
     assert_eq!(claim(Some((1e-9, 1.0))), "reproduced");
