@@ -16,7 +16,8 @@ use super::summary_table::write_table;
 use super::vision_params::{vision_params, write_json};
 use crate::error::CliError;
 use crate::values::{
-    named, parse_count, parse_fov, parse_gain, parse_metres, parse_metres_or_zero, parse_whole,
+    named, parse_count, parse_fov, parse_gain, parse_metres, parse_metres_or_zero, parse_positive,
+    parse_whole,
 };
 
 /// The options of `abm`.
@@ -97,6 +98,11 @@ pub struct AbmArgs {
     /// proportional to speed, and wheels saturated at 500 units.
     #[arg(long)]
     pub robot_kinematics: bool,
+
+    /// The turn-rate multiplier k of the dose-response study: every turn (idealised or through
+    /// the robots' kinematics) times k.
+    #[arg(long, value_name = "K", default_value = "1", value_parser = parse_positive, allow_hyphen_values = true)]
+    pub turn_scale: f64,
 
     /// Input of Ward's method in the largest-cluster metric.
     #[arg(long, value_parser = named::<WardInput>(), default_value = "rows")]
@@ -215,6 +221,7 @@ fn config_from_args(args: &AbmArgs) -> Result<AbmConfig, CliError> {
         embodiment: Embodiment {
             timing: args.robot_timing.then(RobotTiming::default),
             kinematics: args.robot_kinematics.then(RobotKinematics::default),
+            turn_scale: args.turn_scale,
             ..Embodiment::default()
         },
         ..defaults

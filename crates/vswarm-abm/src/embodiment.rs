@@ -28,6 +28,14 @@ pub struct Embodiment {
     /// The robots' kinematics; `None` is the paper's: heading and speed change as commanded.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub kinematics: Option<RobotKinematics>,
+    /// The turn-rate multiplier k of the dose-response study: every turn, idealised or through
+    /// the kinematics, times k (1, the paper's, is left out of serialised configurations).
+    #[serde(skip_serializing_if = "is_one")]
+    pub turn_scale: f64,
+}
+
+fn is_one(x: &f64) -> bool {
+    *x == 1.0
 }
 
 impl Default for Embodiment {
@@ -36,6 +44,7 @@ impl Default for Embodiment {
             step_s: ROBOT_STEP_S,
             timing: None,
             kinematics: None,
+            turn_scale: 1.0,
         }
     }
 }
@@ -142,14 +151,18 @@ impl Embodiment {
         *self == Self::default()
     }
 
-    /// The motion commanded by speed `v` and turn `dpsi`.
+    /// The motion commanded by speed `v` and turn `dpsi`, its turn times [`Self::turn_scale`].
     pub fn motion(&self, v: f64, dpsi: f64) -> Motion {
-        match &self.kinematics {
+        let motion = match &self.kinematics {
             Some(k) => k.motion(v, dpsi, self.step_s),
             None => Motion {
                 speed: v,
                 turn: dpsi,
             },
+        };
+        Motion {
+            turn: motion.turn * self.turn_scale,
+            ..motion
         }
     }
 
@@ -157,6 +170,7 @@ impl Embodiment {
     pub fn validate(&self) -> Result<(), ConfigError> {
         let positive = |key: &'static str, v: f64| ConfigError::check(key, v, Range::POSITIVE);
         positive("embodiment.step_s", self.step_s)?;
+        positive("embodiment.turn_scale", self.turn_scale)?;
         if let Some(t) = &self.timing {
             positive("embodiment.timing.camera_period_s", t.camera_period_s)?;
             positive("embodiment.timing.max_speed", t.max_speed)?;
@@ -244,5 +258,18 @@ mod tests {
         );
         assert!(Embodiment::default().validate().is_ok());
         assert!(Embodiment::default().is_idealised_default());
+        let quarter = Embodiment {
+            turn_scale: 0.25,
+            ..Embodiment::default()
+        };
+        assert_eq!(quarter.motion(1.0, 0.4).turn, 0.1);
+        assert_eq!(quarter.motion(1.0, 0.4).speed, 1.0);
+        for bad in [0.0, -1.0, f64::NAN] {
+            let e = Embodiment {
+                turn_scale: bad,
+                ..Embodiment::default()
+            };
+            assert_eq!(e.validate().unwrap_err().key, "embodiment.turn_scale");
+        }
     }
 }

@@ -444,6 +444,7 @@ mod tests {
             step_s: 1.0,
             timing: Some(timing),
             kinematics: None,
+            turn_scale: 1.0,
         });
         let start = Abm::new(config.clone()).unwrap().agents().to_vec();
         let mut timed = Abm::with_agents(config.clone(), start.clone());

@@ -662,7 +662,14 @@ impl Simulation {
                     if out.mode == Mode::Vision
                         && out.command == Some([vision.left, vision.right]) =>
                 {
-                    ideal.targets([vision.left, vision.right], vision.dpsi, &self.model)
+                    let onboard = &self.config.controller.vision;
+                    let cruise = onboard.kap * onboard.v0;
+                    ideal.targets(
+                        [vision.left, vision.right],
+                        vision.dpsi,
+                        cruise,
+                        &self.model,
+                    )
                 }
                 _ => out.targets,
             };

@@ -36,7 +36,7 @@ pub struct TwinSetup {
 }
 
 const ABM_NAMES: &str =
-    "alpha0, beta0, N, fov, boundary, robot_timing, robot_kinematics or abm.<field>";
+    "alpha0, beta0, N, fov, boundary, robot_timing, robot_kinematics, turn_scale or abm.<field>";
 const TWIN_NAMES: &str = "alpha0, beta0, N, virtual_fov, ideal_turning, robot.<field>, \
                           controller.<field>, sim.<field> or arena.<field>";
 
@@ -65,6 +65,9 @@ impl RunSetup {
                 "robot_kinematics" => {
                     config.embodiment.kinematics = flag(name, value)?.then(RobotKinematics::default)
                 }
+                "turn_scale" => {
+                    config.embodiment.turn_scale = number(name, value, Range::POSITIVE)?
+                }
                 "ideal_turning" => {
                     return fail(&format!(
                         "a ladder option of the twin; the idealised model takes {ABM_NAMES}"
@@ -91,8 +94,12 @@ impl RunSetup {
                     "virtual_fov" => {
                         sim.controller.vpf.virtual_fov_rad = number(name, value, Range::POSITIVE)?
                     }
-                    "ideal_turning" => {
-                        sim.ideal_turning = flag(name, value)?.then(IdealTurning::default)
+                    "ideal_turning" => sim.ideal_turning = ideal_turning(name, value)?,
+                    "turn_scale" => {
+                        return fail(
+                            "the twin's turn-rate multiplier is a setting of ideal turning: \
+                             ideal_turning = { turn_scale = K }",
+                        );
                     }
                     "robot_timing" | "robot_kinematics" => {
                         return fail(&format!(
@@ -151,6 +158,28 @@ fn number(name: &str, value: &Value, range: Range) -> Result<f64, String> {
     range
         .check(x)
         .map_err(|e| format!("parameter `{name}`: {e}"))
+}
+
+/// Ideal turning from `true`/`false` or a table of its settings (`turn_scale`,
+/// `proportional_to_speed`, `step_s`), checked.
+fn ideal_turning(name: &str, value: &Value) -> Result<Option<IdealTurning>, String> {
+    if let Some(on) = value.as_bool() {
+        return Ok(on.then(IdealTurning::default));
+    }
+    let shown = value_text(value);
+    let Value::Table(_) = value else {
+        return Err(format!(
+            "parameter `{name}` = {shown}: expected true, false or a table of its settings \
+             (turn_scale, proportional_to_speed, step_s)"
+        ));
+    };
+    let ideal: IdealTurning = value.clone().try_into().map_err(|e: toml::de::Error| {
+        format!("parameter `{name}` = {shown}: {}", e.message().trim())
+    })?;
+    ideal
+        .validate()
+        .map_err(|e| format!("parameter `{name}` = {shown}: {e}"))?;
+    Ok(Some(ideal))
 }
 
 fn flag(name: &str, value: &Value) -> Result<bool, String> {
@@ -362,5 +391,49 @@ mod tests {
             unreachable!()
         };
         assert_eq!(twin.sim.ideal_turning, Some(IdealTurning::default()));
+    }
+
+    /// The dose-response study's multiplier: a number > 0 in the idealised model, a setting of
+    /// ideal turning in the twin; 0, negatives and unknown settings are refused by name.
+    #[test]
+    fn the_turn_rate_multiplier_is_set_and_checked_in_both_models() {
+        let mut abm = RunSetup::Abm(Box::default());
+        abm.set("turn_scale", &Value::Float(0.25)).unwrap();
+        for bad in [Value::Float(0.0), Value::Float(-1.0)] {
+            let err = abm.set("turn_scale", &bad).unwrap_err();
+            assert!(err.starts_with("parameter `turn_scale`"), "{err}");
+        }
+        let RunSetup::Abm(config) = abm else {
+            unreachable!()
+        };
+        assert_eq!(config.embodiment.turn_scale, 0.25);
+        let mut twin = twin();
+        let table = |text: &str| -> Value { toml::from_str::<toml::Table>(text).unwrap().into() };
+        twin.set(
+            "ideal_turning",
+            &table("turn_scale = 0.0588\nproportional_to_speed = true"),
+        )
+        .unwrap();
+        let err = twin.set("turn_scale", &Value::Float(0.25)).unwrap_err();
+        assert!(err.contains("ideal_turning = { turn_scale = K }"), "{err}");
+        for (text, needle) in [
+            ("turn_scale = 0", "ideal_turning.turn_scale"),
+            ("turn_scale = -2", "ideal_turning.turn_scale"),
+            ("turn_rate = 1", "unknown field `turn_rate`"),
+        ] {
+            let err = twin.set("ideal_turning", &table(text)).unwrap_err();
+            assert!(
+                err.starts_with("parameter `ideal_turning`") && err.contains(needle),
+                "{text}: {err}"
+            );
+        }
+        let RunSetup::Twin(twin) = twin else {
+            unreachable!()
+        };
+        let ideal = twin.sim.ideal_turning.unwrap();
+        assert_eq!(
+            (ideal.turn_scale, ideal.proportional_to_speed),
+            (0.0588, true)
+        );
     }
 }
