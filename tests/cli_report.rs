@@ -110,13 +110,36 @@ fn the_report_tests_for_an_effect_before_it_locates_and_differences_the_contrast
     let dir = tempfile::tempdir().unwrap();
     studies(dir.path());
     let ladder = format!(
-        "{CONTRAST}{}{}{}{}",
+        "{CONTRAST}{}{}{}{}{}{}",
         rung("ideal", "ideal", None),
         rung("flat twin", "flat", None),
         rung("peaked twin", "peaked", Some("flat twin")),
         rung("rising twin", "rising", Some("flat twin")),
+        rung("peaked again", "peaked", Some("flat twin")),
+        "[[dose_response]]\nname = \"turns\"\n\
+         rungs = [\"peaked twin\", \"peaked again\", \"flat twin\", \"rising twin\"]\n\
+         turn_scale = [1, 1, 0.5, 0.25]\n",
     );
     let json = report(dir.path(), &ladder, &["lossy=lossy"], "r");
+    // The dose-response series: the same study at the same k is consistent with 1/k, a flat one
+    // is not tested, and the rising one has its ratio against the prediction of 4.
+    let points = json["dose_response"][0]["points"].as_array().unwrap();
+    assert_eq!(points[0]["verdict"], "the reference");
+    assert_eq!(points[1]["verdict"], "consistent with 1/k");
+    assert_eq!(points[1]["ratio"], 1.0);
+    assert_eq!(points[1]["paired"], true);
+    assert_eq!(points[2]["verdict"], "not tested: no detectable effect of the gain here");
+    assert_eq!(points[3]["predicted"], 4.0);
+    let ratio = points[3]["ratio"].as_f64().unwrap();
+    assert!(ratio > 1.0, "{}", points[3]);
+    let expected = if points[3]["ratio_ci"][1].as_f64().unwrap() < 4.0 {
+        "moves less than 1/k"
+    } else if points[3]["ratio_ci"][0].as_f64().unwrap() > 4.0 {
+        "moves more than 1/k"
+    } else {
+        "consistent with 1/k"
+    };
+    assert_eq!(points[3]["verdict"], expected);
     let studies = by_label(&json, "studies", "label");
     let effect = |label: &str| studies[label]["effect_test"].clone();
     for label in [
@@ -190,6 +213,7 @@ fn the_report_tests_for_an_effect_before_it_locates_and_differences_the_contrast
     assert!(md.contains("no effect detectable"), "{md}");
     assert!(md.contains("## The pre-registered contrast"), "{md}");
     assert!(md.contains("## P with and without the wall filter"), "{md}");
+    assert!(md.contains("## Dose and response: the turn rate times k"), "{md}");
     assert!(
         md.lines()
             .any(|l| l.starts_with("| twin | twin | 12 |") && l.contains("none detectable")),

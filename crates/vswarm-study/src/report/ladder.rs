@@ -39,6 +39,27 @@ struct RungEntry {
 struct LadderFile {
     contrast: Option<ContrastSets>,
     rung: Vec<RungEntry>,
+    #[serde(default)]
+    dose_response: Vec<DoseEntry>,
+}
+
+/// A dose-response series as written: rungs by name, each with its turn-rate multiplier.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct DoseEntry {
+    name: String,
+    rungs: Vec<String>,
+    turn_scale: Vec<f64>,
+}
+
+/// A dose-response series: the rungs (indices into the ladder) whose only difference is the
+/// turn-rate multiplier `k`, the first the reference. If the optimum were set by the turning
+/// gain alone, it would scale as `k_ref / k`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct DoseResponse {
+    pub name: String,
+    pub rungs: Vec<usize>,
+    pub turn_scale: Vec<f64>,
 }
 
 /// The pre-registered contrast: P at the `high` gains minus P at the `low` gains.
@@ -54,6 +75,7 @@ pub struct ContrastSets {
 pub struct Ladder {
     pub rungs: Vec<Rung>,
     pub contrast: Option<ContrastSets>,
+    pub dose_response: Vec<DoseResponse>,
 }
 
 /// One rung, resolved.
@@ -120,9 +142,51 @@ pub fn read_ladder(path: &Path) -> Result<Ladder, String> {
             )));
         }
     }
+    let mut dose_response = Vec::new();
+    for (k, entry) in file.dose_response.into_iter().enumerate() {
+        let key = |field: &str| format!("dose_response[{k}] (\"{}\").{field}", entry.name);
+        if entry.rungs.len() < 2 || entry.rungs.len() != entry.turn_scale.len() {
+            return Err(at(format!(
+                "{} and turn_scale: expected two or more rungs, each with its multiplier; got {} \
+                 rungs and {} multipliers",
+                key("rungs"),
+                entry.rungs.len(),
+                entry.turn_scale.len()
+            )));
+        }
+        if let Some(bad) = entry
+            .turn_scale
+            .iter()
+            .find(|k| !(k.is_finite() && **k > 0.0))
+        {
+            return Err(at(format!(
+                "{} = {bad}: expected finite numbers > 0",
+                key("turn_scale")
+            )));
+        }
+        let ids = entry
+            .rungs
+            .iter()
+            .map(|name| {
+                rungs.iter().position(|r| &r.name == name).ok_or_else(|| {
+                    at(format!(
+                        "{}: \"{name}\" names no rung; rungs: {:?}",
+                        key("rungs"),
+                        rungs.iter().map(|r| r.name.as_str()).collect::<Vec<_>>()
+                    ))
+                })
+            })
+            .collect::<Result<_, _>>()?;
+        dose_response.push(DoseResponse {
+            name: entry.name,
+            rungs: ids,
+            turn_scale: entry.turn_scale,
+        });
+    }
     Ok(Ladder {
         rungs,
         contrast: file.contrast,
+        dose_response,
     })
 }
 
@@ -198,5 +262,37 @@ mod tests {
         ))
         .unwrap_err();
         assert!(err.contains("unknown field `mid`"), "{err}");
+    }
+
+    #[test]
+    fn dose_response_series_name_their_rungs_and_positive_multipliers() {
+        let rungs = "[[rung]]\nname = \"a\"\nstudy = \"x\"\nchange = \"s\"\n\
+                     [[rung]]\nname = \"b\"\nstudy = \"y\"\nchange = \"k\"\n";
+        let series = |names: &str, ks: &str| {
+            parse_ladder(&format!(
+                "{rungs}[[dose_response]]\nname = \"d\"\nrungs = {names}\nturn_scale = {ks}\n"
+            ))
+        };
+        let ladder = series("[\"a\", \"b\"]", "[1, 0.25]").unwrap();
+        assert_eq!(ladder.dose_response[0].rungs, [0, 1]);
+        assert_eq!(ladder.dose_response[0].turn_scale, [1.0, 0.25]);
+        for (names, ks, needle) in [
+            (
+                "[\"a\", \"b\"]",
+                "[1, 0]",
+                "dose_response[0] (\"d\").turn_scale = 0: expected",
+            ),
+            (
+                "[\"a\", \"b\"]",
+                "[1, -0.5]",
+                "turn_scale = -0.5: expected finite numbers > 0",
+            ),
+            ("[\"a\", \"c\"]", "[1, 0.5]", "\"c\" names no rung"),
+            ("[\"a\"]", "[1]", "expected two or more rungs"),
+            ("[\"a\", \"b\"]", "[1]", "got 2 rungs and 1 multipliers"),
+        ] {
+            let err = series(names, ks).unwrap_err();
+            assert!(err.starts_with("FILE: ") && err.contains(needle), "{err}");
+        }
     }
 }

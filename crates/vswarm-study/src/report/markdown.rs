@@ -347,6 +347,7 @@ pub(super) fn markdown(report: &Report, ablated: &[Variant], perceived: &[Varian
         }
         let _ = writeln!(md);
     }
+    dose_table(&mut md, report);
     let _ = writeln!(md, "## The robots' findings, checked\n");
     let _ = writeln!(
         md,
@@ -486,4 +487,44 @@ fn study_row(md: &mut String, s: &StudySummary) {
         other(2),
         s.stand_off_at_optimum
     );
+}
+
+/// The dose-response series: each point's optimum over the reference's against `k_ref / k`.
+fn dose_table(md: &mut String, report: &Report) {
+    if report.dose_response.is_empty() {
+        return;
+    }
+    let _ = writeln!(md, "## Dose and response: the turn rate times k\n");
+    let _ = writeln!(
+        md,
+        "Studies that differ only in the turn-rate multiplier k. If the optimal gain were set by \
+         the turning rate alone, the optimum at k would be the reference's times k_ref / k. The \
+         ratio of fitted optima has a 95 % bootstrap interval (paired over the repetitions the \
+         two share); the verdict says where the predicted ratio lies. A study without a \
+         detectable effect of the gain has no optimum and is not tested.\n"
+    );
+    let _ = writeln!(
+        md,
+        "| series | rung | k | permutation p | fitted optimum | its interval | ratio to the reference | its interval | predicted (k_ref / k) | verdict |"
+    );
+    let _ = writeln!(md, "|---|---|---|---|---|---|---|---|---|---|");
+    for series in &report.dose_response {
+        for p in &series.points {
+            let _ = writeln!(
+                md,
+                "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
+                series.name,
+                p.rung,
+                num(p.turn_scale),
+                p.effect_p.map_or("-".into(), p_value),
+                num(p.fitted_optimum),
+                bracket(p.ci),
+                num(p.ratio),
+                bracket(p.ratio_ci),
+                num(p.predicted),
+                p.verdict
+            );
+        }
+    }
+    let _ = writeln!(md);
 }

@@ -11,6 +11,7 @@
 //! depends on the order the studies are given in.
 
 mod chart;
+pub mod dose;
 pub mod effects;
 mod format;
 pub mod ladder;
@@ -23,6 +24,7 @@ use std::path::Path;
 
 use serde::Serialize;
 
+use crate::report::dose::{DoseSeries, dose_series};
 use crate::report::effects::{Contrasted, RungContrast, contrast_indices, rung_contrast};
 use crate::report::ladder::{ContrastSets, Ladder, read_ladder};
 use crate::report::summary::{
@@ -61,6 +63,8 @@ pub struct Report {
     pub shifts: Vec<Shift>,
     pub ladder: Vec<LadderRow>,
     pub checks: Vec<Check>,
+    /// The ladder's dose-response series: the optimum's ratio against the turn-rate multiplier.
+    pub dose_response: Vec<DoseSeries>,
     /// The alpha0 sweeps' rows, when given.
     pub alpha0_studies: Vec<StudySummary>,
 }
@@ -142,15 +146,15 @@ fn same_dir(a: &Path, b: &Path) -> bool {
 /// Markdown and the figures. Every input is read and checked before anything is written.
 pub fn write_report(inputs: &ReportInputs) -> Result<(String, Report), String> {
     let parameter = inputs.parameter;
-    let ladder: Option<Ladder> = inputs.ladder.map(read_ladder).transpose()?;
-    let contrast = ladder.as_ref().and_then(|l| {
+    let ladder_file: Option<Ladder> = inputs.ladder.map(read_ladder).transpose()?;
+    let contrast = ladder_file.as_ref().and_then(|l| {
         let file = inputs.ladder.expect("read from it").display().to_string();
         l.contrast.as_ref().map(|c| (c, file))
     });
     let mut studies = Studies::new(contrast);
     let ideal = studies.add("idealised model", inputs.idealised, parameter)?;
     let twin = studies.add("twin", inputs.twin, parameter)?;
-    let rungs = ladder.as_ref().map_or(&[][..], |l| l.rungs.as_slice());
+    let rungs = ladder_file.as_ref().map_or(&[][..], |l| l.rungs.as_slice());
     let rung_ids: Vec<usize> = rungs
         .iter()
         .map(|r| studies.add(&r.name, &r.dir, parameter))
@@ -253,7 +257,23 @@ pub fn write_report(inputs: &ReportInputs) -> Result<(String, Report), String> {
         alpha0_studies = alpha.summaries;
     }
 
+    let rung_names: Vec<String> = rungs.iter().map(|r| r.name.clone()).collect();
+    let dose_response = ladder_file
+        .as_ref()
+        .map_or(&[][..], |l| l.dose_response.as_slice())
+        .iter()
+        .map(|d| {
+            dose_series(
+                d,
+                &rung_names,
+                &rung_ids,
+                &studies.sweeps,
+                &studies.summaries,
+            )
+        })
+        .collect();
     let report = Report {
+        dose_response,
         parameter: parameter.to_string(),
         contrast: studies.contrast.as_ref().map(|(c, _)| (*c).clone()),
         studies: studies.summaries.clone(),
