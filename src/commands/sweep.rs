@@ -587,6 +587,9 @@ fn record_one(
 fn write_outputs(study: &Study, rows: &[RunRow], dir: &Path) -> Result<(), CliError> {
     write_tables(study, rows, dir).map_err(CliError::failed)?;
     plot::plot_study(study, dir).map_err(CliError::failed)?;
+    if let Some(screen) = &study.screen {
+        vswarm_study::screen::write_screen(study, screen, rows, dir).map_err(CliError::failed)?;
+    }
     Ok(())
 }
 

@@ -18,6 +18,7 @@ mod hash;
 pub mod params;
 pub mod plot;
 pub mod report;
+pub mod screen;
 pub mod shards;
 pub mod stats;
 pub mod store;

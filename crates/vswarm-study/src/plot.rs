@@ -29,6 +29,10 @@ pub fn plot_study(study: &Study, dir: &Path) -> Result<Vec<PathBuf>, String> {
     let table = read_csv(&dir.join("aggregate.csv"))?;
     let out = dir.join("plots");
     std::fs::create_dir_all(&out).map_err(|e| format!("{}: {e}", out.display()))?;
+    if study.screen.is_some() {
+        // A screen's cells are the grid again per factor end: its table is screen.md.
+        return Ok(Vec::new());
+    }
     let swept: Vec<&str> = study.swept.iter().map(|(n, _)| n.as_str()).collect();
     let title = format!("{} ({} model)", study.name, model_name(study));
     match swept.as_slice() {

@@ -10,6 +10,7 @@ use vswarm_spec::{Perception, Range};
 
 use crate::error::StudyError;
 use crate::hash::stable_hash;
+use crate::screen::Screen;
 
 /// Which model a study runs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -87,6 +88,8 @@ pub struct Study {
     pub fixed: Vec<Assignment>,
     /// Swept parameters with their values, in file order; the cells are their full grid.
     pub swept: Vec<(String, Vec<Value>)>,
+    /// The screen: the grid again at each end of each factor (see [`crate::screen`]).
+    pub screen: Option<Screen>,
     /// See [`Study::fingerprint`]; worked out once, as it reads the twin's files.
     fingerprint: String,
 }
@@ -137,6 +140,7 @@ struct StudyFile {
     fixed: toml::Table,
     #[serde(default)]
     sweep: toml::Table,
+    screen: Option<toml::Table>,
 }
 
 fn one() -> u32 {
@@ -256,7 +260,13 @@ impl Study {
             let values = sweep_values(&name, values).map_err(at)?;
             swept.push((name, values));
         }
+        let screen = file
+            .screen
+            .map(|table| Screen::parse(table, &swept, &fixed))
+            .transpose()
+            .map_err(at)?;
         let mut study = Self {
+            screen,
             path: path.to_path_buf(),
             name: file.name.unwrap_or_else(|| {
                 path.file_stem()
@@ -278,13 +288,27 @@ impl Study {
         Ok(study)
     }
 
-    /// Number of cells in the grid.
+    /// Number of cells: the grid's, times the screen's blocks.
     pub fn cell_count(&self) -> usize {
+        self.grid_count() * self.screen.as_ref().map_or(1, Screen::blocks)
+    }
+
+    fn grid_count(&self) -> usize {
         self.swept.iter().map(|(_, v)| v.len()).product()
     }
 
-    /// The swept values of cell `index` (the last swept parameter varies fastest).
+    /// The swept values of cell `index` (the last swept parameter varies fastest), with the
+    /// screen's factor setting of its block.
     pub fn cell(&self, index: usize) -> Vec<Assignment> {
+        let grid = self.grid_count();
+        let mut values = self.grid_cell(index % grid);
+        if let Some(setting) = self.screen.as_ref().and_then(|s| s.setting(index / grid)) {
+            values.push(setting);
+        }
+        values
+    }
+
+    fn grid_cell(&self, index: usize) -> Vec<Assignment> {
         let mut rest = index;
         let mut values: Vec<Assignment> = self
             .swept

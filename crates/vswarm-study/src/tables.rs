@@ -148,15 +148,22 @@ pub(crate) fn write_atomically(path: &Path, text: &str) -> Result<(), String> {
     vswarm_output::write_atomically(path, text.as_bytes())
 }
 
-/// Swept parameters (from each row) then fixed ones (the same in every row).
+/// Swept parameters and screened factors (from each row) then fixed ones (the same in every row).
 fn parameter_columns<'a>(
     study: &Study,
     rows: impl Iterator<Item = &'a std::collections::BTreeMap<String, String>> + Clone,
 ) -> Vec<(String, Column)> {
+    // A screen's factors follow the swept parameters, empty where a run has them at their default.
+    let factors = study
+        .screen
+        .iter()
+        .flat_map(|s| s.factors.iter().map(|(n, _)| n));
     let mut columns: Vec<(String, Column)> = study
         .swept
         .iter()
-        .map(|(name, _)| {
+        .map(|(name, _)| name)
+        .chain(factors)
+        .map(|name| {
             let texts = rows
                 .clone()
                 .map(|values| values.get(name).cloned().unwrap_or_default())
