@@ -128,7 +128,10 @@ fn the_report_tests_for_an_effect_before_it_locates_and_differences_the_contrast
     assert_eq!(points[1]["verdict"], "consistent with 1/k");
     assert_eq!(points[1]["ratio"], 1.0);
     assert_eq!(points[1]["paired"], true);
-    assert_eq!(points[2]["verdict"], "not tested: no detectable effect of the gain here");
+    assert_eq!(
+        points[2]["verdict"],
+        "not tested: no detectable effect of the gain here"
+    );
     assert_eq!(points[3]["predicted"], 4.0);
     let ratio = points[3]["ratio"].as_f64().unwrap();
     assert!(ratio > 1.0, "{}", points[3]);
@@ -213,7 +216,10 @@ fn the_report_tests_for_an_effect_before_it_locates_and_differences_the_contrast
     assert!(md.contains("no effect detectable"), "{md}");
     assert!(md.contains("## The pre-registered contrast"), "{md}");
     assert!(md.contains("## P with and without the wall filter"), "{md}");
-    assert!(md.contains("## Dose and response: the turn rate times k"), "{md}");
+    assert!(
+        md.contains("## Dose and response: the turn rate times k"),
+        "{md}"
+    );
     assert!(
         md.lines()
             .any(|l| l.starts_with("| twin | twin | 12 |") && l.contains("none detectable")),
