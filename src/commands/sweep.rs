@@ -588,7 +588,8 @@ fn write_outputs(study: &Study, rows: &[RunRow], dir: &Path) -> Result<(), CliEr
     write_tables(study, rows, dir).map_err(CliError::failed)?;
     plot::plot_study(study, dir).map_err(CliError::failed)?;
     if let Some(screen) = &study.screen {
-        vswarm_study::screen::write_screen(study, screen, rows, dir).map_err(CliError::failed)?;
+        vswarm_study::screen_report::write_screen(study, screen, rows, dir)
+            .map_err(CliError::failed)?;
     }
     Ok(())
 }

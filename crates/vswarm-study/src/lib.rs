@@ -19,6 +19,7 @@ pub mod params;
 pub mod plot;
 pub mod report;
 pub mod screen;
+pub mod screen_report;
 pub mod shards;
 pub mod stats;
 pub mod store;
@@ -26,6 +27,7 @@ pub mod study;
 pub mod sweep;
 pub mod tables;
 pub mod validation;
+mod value;
 
 pub use error::StudyError;
 pub use execute::{RunOutcome, TwinBuilder};

@@ -11,6 +11,7 @@ use vswarm_spec::{Perception, Range};
 use crate::error::StudyError;
 use crate::hash::stable_hash;
 use crate::screen::Screen;
+pub use crate::value::{Assignment, value_text};
 
 /// Which model a study runs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -37,9 +38,6 @@ pub enum RunLength {
         window_s: Option<f64>,
     },
 }
-
-/// One parameter setting, as written in the study file.
-pub type Assignment = (String, Value);
 
 /// How a study's runs get their seeds (`seeds = "hashed" | "paired"` in the study file).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -145,19 +143,6 @@ struct StudyFile {
 
 fn one() -> u32 {
     1
-}
-
-/// Text of a value as it appears in tables, seeds and messages: numbers in their shortest form
-/// (an integer-valued float as an integer), text without quotes.
-pub fn value_text(value: &Value) -> String {
-    match value {
-        Value::Float(x) if x.fract() == 0.0 && x.abs() < 1e15 => format!("{}", *x as i64),
-        Value::Float(x) => format!("{x}"),
-        Value::Integer(i) => i.to_string(),
-        Value::String(s) => s.clone(),
-        Value::Boolean(b) => b.to_string(),
-        other => other.to_string(),
-    }
 }
 
 impl Study {
