@@ -48,7 +48,8 @@ fn a_screen_gives_each_factors_paired_effect_on_the_response() {
         .find(|f| f["factor"] == "turn_scale")
         .unwrap();
     assert_eq!(turn["ends"], serde_json::json!(["1", "0.0588"]));
-    assert_eq!(turn["effect"]["repetitions"], 16);
+    // Pairs of repetitions the effect rests on (both sides of a paired difference).
+    assert_eq!(turn["effect"]["repetitions"], serde_json::json!([16, 16]));
     let ci = turn["effect"]["ci"].as_array().unwrap();
     assert!(ci[0].as_f64().unwrap() > 0.0, "{turn}");
     assert_eq!(turn["effect"]["verdict"], "above");

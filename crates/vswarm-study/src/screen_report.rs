@@ -6,9 +6,10 @@ use std::path::Path;
 
 use serde::Serialize;
 
+use crate::report::effects::ContrastFigure;
 use crate::screen::Screen;
 use crate::stats::Verdict;
-use crate::stats::contrast::{self, Estimate};
+use crate::stats::contrast;
 use crate::store::RunRow;
 use crate::study::Study;
 use crate::value::{Assignment, value_text};
@@ -18,32 +19,12 @@ use crate::value::{Assignment, value_text};
 pub struct FactorRow {
     pub factor: String,
     pub ends: [String; 2],
-    pub response: [Figure; 2],
+    pub response: [ContrastFigure; 2],
     /// Response at the second end minus at the first, paired by repetition.
-    pub effect: Figure,
+    pub effect: ContrastFigure,
     /// The same effect on P before the wall-avoidance filter (the filter's definition as a
     /// factor); `None` where the runs did not keep it (the idealised model).
-    pub effect_unfiltered: Option<Figure>,
-}
-
-/// An estimate with its 95 % interval and verdict.
-#[derive(Clone, Debug, Serialize)]
-pub struct Figure {
-    pub estimate: f64,
-    pub ci: Option<(f64, f64)>,
-    pub repetitions: usize,
-    pub verdict: Verdict,
-}
-
-impl From<Estimate> for Figure {
-    fn from(e: Estimate) -> Self {
-        Self {
-            estimate: e.estimate,
-            ci: e.ci,
-            repetitions: e.repetitions.0,
-            verdict: Verdict::of_interval(e.ci),
-        }
-    }
+    pub effect_unfiltered: Option<ContrastFigure>,
 }
 
 /// The screen's figures as `screen.json` holds them.
@@ -54,7 +35,7 @@ pub struct ScreenReport {
     pub low: Vec<f64>,
     pub high: Vec<f64>,
     /// The response at the defaults.
-    pub defaults: Figure,
+    pub defaults: ContrastFigure,
     /// The factors, largest |effect| first.
     pub factors: Vec<FactorRow>,
 }
@@ -156,7 +137,7 @@ pub fn screen_report(study: &Study, screen: &Screen, rows: &[RunRow]) -> ScreenR
     }
 }
 
-fn cell(f: &Figure) -> String {
+fn cell(f: &ContrastFigure) -> String {
     let ci =
         f.ci.map_or("-".into(), |(lo, hi)| format!("[{lo:+.3}, {hi:+.3}]"));
     format!("{:+.3} {ci}", f.estimate)
@@ -188,7 +169,7 @@ pub fn markdown(report: &ScreenReport) -> String {
         report.gain,
         gains(&report.low),
         cell(&report.defaults),
-        report.defaults.repetitions
+        report.defaults.repetitions.0
     );
     let _ = writeln!(
         md,

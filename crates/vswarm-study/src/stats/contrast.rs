@@ -11,7 +11,7 @@
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-use crate::stats::bootstrap::{LEVEL, RESAMPLES, interval};
+use crate::stats::bootstrap::{RESAMPLES, interval};
 use crate::stats::mean_and_sd;
 
 /// The fewest values (or pairs) an interval is given for: below it a resample repeats the data
@@ -111,7 +111,6 @@ fn studentized(estimate: f64, se: f64, t: &[f64]) -> Option<(f64, f64)> {
         return Some((estimate, estimate));
     }
     let (lo, hi) = interval(t)?;
-    debug_assert!((LEVEL - 0.95).abs() < 1e-12);
     Some((estimate - hi * se, estimate - lo * se))
 }
 
