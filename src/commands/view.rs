@@ -1,5 +1,7 @@
 //! `vswarm-twin view`: one robot's view of a random scene as PNGs, raw and unwarped, with the true
-//! boxes (green) and the detector's boxes (red: robots, orange: feet) drawn on the unwarped frame.
+//! boxes (green) and the detector's boxes (red: robots, orange: feet) drawn on the unwarped frame;
+//! with `--i420`, the raw frame also as the Pi camera's raw I420 bytes (a camera stand-in for the
+//! onboard binary, `--camera-command "cat raw.i420"`).
 
 use std::path::PathBuf;
 
@@ -37,6 +39,10 @@ pub struct ViewArgs {
     /// Directory receiving raw.png and unwarped.png.
     #[arg(long, value_name = "DIR", default_value = ".")]
     pub out_dir: PathBuf,
+
+    /// Also write the raw frame as raw.i420: the bytes `rpicam-vid --codec yuv420` writes.
+    #[arg(long)]
+    pub i420: bool,
 
     /// Draw only the true boxes (no detector model needed).
     #[arg(long)]
@@ -115,6 +121,12 @@ pub fn run(args: &ViewArgs) -> Result<(), CliError> {
         vswarm_output::write_atomically(path, png.get_ref()).map_err(CliError::failed)?;
     }
     println!("{} and {}", raw_path.display(), unwarped_path.display());
+    if args.i420 {
+        let path = args.out_dir.join("raw.i420");
+        vswarm_output::write_atomically(&path, &vswarm_robot::rgb_to_i420(&view.raw))
+            .map_err(CliError::failed)?;
+        println!("{}", path.display());
+    }
     for b in &view.boxes {
         if let Instance::Robot(r) = b.instance {
             let p = layout.robots[r];

@@ -1,5 +1,6 @@
-//! Camera frames from a byte stream: the Pi camera's raw YUV 4:2:0 (I420) output, as
-//! `rpicam-vid --codec yuv420 -o -` writes it, turned into RGB frames.
+//! Camera frames as bytes: the Pi camera's raw YUV 4:2:0 (I420) output, as
+//! `rpicam-vid --codec yuv420 -o -` writes it, turned into RGB frames, and RGB frames (the twin's
+//! renders) turned into it, so that a rendered frame can stand in for the camera.
 
 use std::io::{self, Read};
 
@@ -29,6 +30,38 @@ pub fn i420_to_rgb(frame: &[u8], width: u32, height: u32) -> RgbImage {
             channel(y + 2.017 * u),
         ];
     }
+    out
+}
+
+/// The I420 bytes of an RGB frame (even sizes; BT.601, limited range, chroma averaged over each
+/// 2 x 2 block), the inverse of [`i420_to_rgb`] up to rounding and chroma subsampling.
+pub fn rgb_to_i420(image: &RgbImage) -> Vec<u8> {
+    let (w, h) = (image.width() as usize, image.height() as usize);
+    let mut out = Vec::with_capacity(i420_frame_bytes(image.width(), image.height()));
+    let rgb = |x: usize, y: usize| image.get_pixel(x as u32, y as u32).0.map(f64::from);
+    let byte = |v: f64| v.round().clamp(0.0, 255.0) as u8;
+    for y in 0..h {
+        for x in 0..w {
+            let [r, g, b] = rgb(x, y);
+            out.push(byte(16.0 + 0.257 * r + 0.504 * g + 0.098 * b));
+        }
+    }
+    let mut v_plane = Vec::with_capacity((w / 2) * (h / 2));
+    for cy in 0..h / 2 {
+        for cx in 0..w / 2 {
+            let mut sum = [0.0; 3];
+            for (dx, dy) in [(0, 0), (1, 0), (0, 1), (1, 1)] {
+                let p = rgb(2 * cx + dx, 2 * cy + dy);
+                for c in 0..3 {
+                    sum[c] += p[c] / 4.0;
+                }
+            }
+            let [r, g, b] = sum;
+            out.push(byte(128.0 - 0.148 * r - 0.291 * g + 0.439 * b));
+            v_plane.push(byte(128.0 + 0.439 * r - 0.368 * g - 0.071 * b));
+        }
+    }
+    out.extend(v_plane);
     out
 }
 
@@ -90,6 +123,23 @@ mod tests {
                     "{yuv:?}: {:?} vs {rgb:?}",
                     image.get_pixel(3, 1)
                 );
+            }
+        }
+    }
+
+    #[test]
+    fn a_frame_survives_the_round_trip_through_i420() {
+        let mut image = RgbImage::new(8, 4);
+        for (x, y, p) in image.enumerate_pixels_mut() {
+            // Colours constant over each 2 x 2 block, so that chroma subsampling loses nothing.
+            p.0 = [(x / 2 * 60) as u8, (y / 2 * 200) as u8, 90];
+        }
+        let bytes = rgb_to_i420(&image);
+        assert_eq!(bytes.len(), i420_frame_bytes(8, 4));
+        let back = i420_to_rgb(&bytes, 8, 4);
+        for (a, b) in image.pixels().zip(back.pixels()) {
+            for c in 0..3 {
+                assert!((a.0[c] as i32 - b.0[c] as i32).abs() <= 3, "{a:?} -> {b:?}");
             }
         }
     }

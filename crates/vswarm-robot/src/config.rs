@@ -112,6 +112,10 @@ pub struct RobotArgs {
     #[arg(long)]
     pub no_camera: bool,
 
+    /// The thymio backend without the mode LEDs (no script is loaded into the Thymio).
+    #[arg(long)]
+    pub no_leds: bool,
+
     /// Control instants per second of the thymio backend.
     #[arg(long, default_value = "50", value_parser = parse_hz, allow_hyphen_values = true)]
     pub control_hz: f64,
@@ -201,7 +205,9 @@ pub fn run_robot(args: &RobotArgs) -> Result<(), String> {
 
 #[cfg(feature = "thymio")]
 fn run_thymio(args: &RobotArgs, onboard: Onboard) -> Result<(), String> {
-    use crate::thymio::{AsebaLink, PiCamera, ThymioHardware};
+    use crate::aseba::AsebaLink;
+    use crate::pi_camera::PiCamera;
+    use crate::thymio::ThymioHardware;
     if !(args.control_hz > 0.0 && args.control_hz <= 1000.0) {
         return Err(format!(
             "--control-hz {}: expected 0 < rate <= 1000",
@@ -216,7 +222,7 @@ fn run_thymio(args: &RobotArgs, onboard: Onboard) -> Result<(), String> {
         Some(PiCamera::start(&args.camera_command, 320, 200).map_err(|e| e.to_string())?)
     };
     run_loop(
-        ThymioHardware::new(aseba, camera, args.control_hz),
+        ThymioHardware::new(aseba, camera, args.control_hz, !args.no_leds),
         onboard,
         args.robot_id,
     )

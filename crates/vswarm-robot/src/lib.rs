@@ -6,20 +6,34 @@
 //! twin's lockstep protocol (all timing from the simulated clock); with the `thymio` feature,
 //! `ThymioHardware` drives the real robot (Aseba over D-Bus, the Pi camera through `rpicam-vid`).
 
+#[cfg(feature = "thymio")]
+mod aseba;
 mod camera_stream;
 mod config;
 mod error;
 mod hardware;
+#[cfg(feature = "thymio")]
+mod mode_leds;
 mod onboard;
+#[cfg(feature = "thymio")]
+mod pi_camera;
 mod sim_link;
 #[cfg(feature = "thymio")]
 mod thymio;
+#[cfg(feature = "thymio")]
+mod ticker;
 
-pub use camera_stream::{i420_frame_bytes, i420_to_rgb, read_i420_frame};
+#[cfg(feature = "thymio")]
+pub use aseba::AsebaLink;
+pub use camera_stream::{i420_frame_bytes, i420_to_rgb, read_i420_frame, rgb_to_i420};
 pub use config::{Backend, RobotArgs, run_robot};
 pub use error::HardwareError;
 pub use hardware::{Actuation, CameraFrame, Hardware, Sensed};
+#[cfg(feature = "thymio")]
+pub use mode_leds::{LED_EVENT, LED_SHOWN_VARIABLE, led_script};
 pub use onboard::Onboard;
+#[cfg(feature = "thymio")]
+pub use pi_camera::PiCamera;
 pub use sim_link::{Fault, SimLink};
 #[cfg(feature = "thymio")]
-pub use thymio::{AsebaLink, PiCamera, ThymioHardware};
+pub use thymio::ThymioHardware;

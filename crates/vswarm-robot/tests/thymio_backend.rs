@@ -36,7 +36,7 @@ fn the_backend_reads_prox_and_sets_motors_over_dbus_and_reads_camera_frames() {
     let command = format!("cat {}; exec sleep 60", frames.display());
     let camera = PiCamera::start(&command, 320, 200).unwrap();
     let aseba = AsebaLink::connect(Some(&address), "thymio-II").unwrap();
-    let mut robot = ThymioHardware::new(aseba, Some(camera), 100.0);
+    let mut robot = ThymioHardware::new(aseba, Some(camera), 100.0, true);
 
     let mut controller = vswarm_controller::Controller::new(ControllerConfig::default());
     let mut frames_seen = Vec::new();
@@ -63,9 +63,15 @@ fn the_backend_reads_prox_and_sets_motors_over_dbus_and_reads_camera_frames() {
             .unwrap();
         assert!(matches!(step.mode, Mode::Vision | Mode::Avoiding(_)));
     }
-    // Instants 10 ms apart on the wall clock; the camera's two frames arrived (the newest wins
-    // when both are waiting).
-    assert!(times.windows(2).all(|w| w[1] - w[0] > 0.005), "{times:?}");
+    // Instants on a 10 ms grid of the wall clock: instant k comes no earlier than its slot, so
+    // the run spans at least the grid whatever the machine's load (a late instant skips the slots
+    // it overran, tested in the ticker); the camera's two frames arrived (the newest wins when
+    // both are waiting).
+    assert!(times.windows(2).all(|w| w[1] > w[0]), "{times:?}");
+    assert!(
+        times[INSTANTS - 1] >= 0.010 * (INSTANTS - 1) as f64 * 0.999,
+        "{times:?}"
+    );
     assert!(
         frames_seen.last() == Some(&[255, 255, 255]),
         "{frames_seen:?}"
@@ -75,7 +81,7 @@ fn the_backend_reads_prox_and_sets_motors_over_dbus_and_reads_camera_frames() {
     assert_eq!(motors[0].0, "motor.left.target");
     assert_eq!(motors[1].0, "motor.right.target");
     // Prox 2 at 2500 for three samples (0.2 s) triggers, and the next vision command starts the
-    // avoidance: the LEDs went from green to red, each set once.
+    // avoidance: the LEDs (through the loaded script's event) went from green to red, each once.
     assert_eq!(thymio.lock().unwrap().leds, vec![[0, 32, 0], [32, 0, 0]]);
     drop(robot);
     let motors = thymio.lock().unwrap().motors.clone();
@@ -90,11 +96,65 @@ fn the_backend_reads_prox_and_sets_motors_over_dbus_and_reads_camera_frames() {
 }
 
 #[test]
-fn a_node_that_does_not_answer_is_named() {
+fn the_fake_refuses_what_asebamedulla_refuses() {
     let Some((_bus, address)) = private_bus() else {
         return;
     };
+    let _service = serve(&address, Arc::new(Mutex::new(Thymio::default())));
     let aseba = AsebaLink::connect(Some(&address), "thymio-II").unwrap();
-    let e = aseba.prox().unwrap_err().to_string();
-    assert!(e.contains("prox.horizontal of thymio-II"), "{e}");
+    // The Thymio's LEDs are native functions: writing them as a variable is refused.
+    let e = aseba.set("leds.top", &[0, 32, 0]).unwrap_err().to_string();
+    assert!(
+        e.contains("variable leds.top does not exists in node thymio-II"),
+        "{e}"
+    );
+    let e = aseba.send_event("vswarm_leds", &[0, 32, 0]).unwrap_err();
+    assert!(e.to_string().contains("no event named vswarm_leds"), "{e}");
+    let e = aseba.load_scripts("/nonexistent.aesl").unwrap_err();
+    assert!(
+        e.to_string()
+            .contains("file /nonexistent.aesl does not exists"),
+        "{e}"
+    );
+}
+
+#[test]
+fn a_node_not_on_the_network_is_named_with_those_that_are() {
+    let Some((_bus, address)) = private_bus() else {
+        return;
+    };
+    let _service = serve(&address, Arc::new(Mutex::new(Thymio::default())));
+    let e = AsebaLink::connect(Some(&address), "thymio-X")
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(
+        e.contains("node thymio-X is not on the Aseba network"),
+        "{e}"
+    );
+    assert!(e.contains("lists thymio-II"), "{e}");
+}
+
+#[test]
+fn a_bus_without_asebamedulla_is_named() {
+    let Some((_bus, address)) = private_bus() else {
+        return;
+    };
+    let e = AsebaLink::connect(Some(&address), "thymio-II")
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(e.contains("asebamedulla is not on the bus at"), "{e}");
+}
+
+#[test]
+fn no_bus_is_named() {
+    let e = AsebaLink::connect(Some("unix:path=/nonexistent/bus"), "thymio-II")
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(
+        e.contains("D-Bus: cannot connect to the bus at unix:path=/nonexistent/bus"),
+        "{e}"
+    );
 }
