@@ -272,7 +272,13 @@ fn a_killed_sweeps_lock_is_taken_over_with_a_note() {
     let d = dir.path();
     std::fs::write(d.join("other.toml"), OTHER_STUDY).unwrap();
     let mut child = spawn(&["sweep", "other.toml", "--out", "out", "--no-progress"], d);
-    assert!(wait_until(|| d.join("out/vswarm-twin.lock").exists()));
+    // The lock file is created, then locked, then given its holder line: a kill in between
+    // leaves an empty file naming no one, which is taken over without a note (there is no one to
+    // name). So the kill waits for the holder line.
+    let lock = d.join("out/vswarm-twin.lock");
+    assert!(wait_until(
+        || std::fs::read_to_string(&lock).is_ok_and(|t| t.ends_with('\n'))
+    ));
     child.kill().unwrap();
     child.wait().unwrap();
     assert!(d.join("out/vswarm-twin.lock").exists());

@@ -135,4 +135,16 @@ mod tests {
             "pid 2: second\n"
         );
     }
+
+    #[test]
+    fn an_empty_lock_left_by_a_holder_killed_while_taking_it_is_taken_without_a_note() {
+        let dir = tempfile::tempdir().unwrap();
+        std::fs::write(dir.path().join(LOCK_FILE), "").unwrap();
+        let (lock, note) = OutputLock::acquire(dir.path(), "pid 3: third").unwrap();
+        assert_eq!(note, None);
+        assert_eq!(
+            std::fs::read_to_string(lock.path()).unwrap(),
+            "pid 3: third\n"
+        );
+    }
 }
