@@ -507,6 +507,10 @@ fn collect_merges_shards_and_refuses_partial_or_duplicate_ones() {
             "slurm",
             "--shards",
             "3",
+            "--calibrations",
+            "cameras",
+            "--detector-threads",
+            "2",
         ],
         dir.path(),
     );
@@ -514,6 +518,24 @@ fn collect_merges_shards_and_refuses_partial_or_duplicate_ones() {
     let slurm = dir.path().join("slurm");
     let script = String::from_utf8(read(&slurm.join("sweep.sbatch"))).unwrap();
     assert!(script.contains("#SBATCH --array=0-2"), "{script}");
+    // Every option the runs use reaches the tasks, paths absolute; logs are appended to.
+    let cameras = dir.path().canonicalize().unwrap().join("cameras");
+    assert!(script.contains(&format!("'--calibrations={}'", cameras.display())), "{script}");
+    assert!(script.contains("'--detector-threads=2'"), "{script}");
+    assert!(script.contains("#SBATCH --open-mode=append"), "{script}");
+    let manifest: serde_json::Value =
+        serde_json::from_slice(&read(&slurm.join("manifest.json"))).unwrap();
+    let roles: Vec<&str> = manifest["inputs"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|f| f["role"].as_str().unwrap())
+        .collect();
+    assert_eq!(roles, ["study", "arena", "robot_model"]);
+    for f in manifest["inputs"].as_array().unwrap() {
+        assert!(Path::new(f["path"].as_str().unwrap()).is_absolute());
+        assert_eq!(f["sha256"].as_str().unwrap().len(), 64);
+    }
     let shards = String::from_utf8(read(&slurm.join("shards.tsv"))).unwrap();
     assert_eq!(shards.lines().count(), 5);
 
@@ -611,6 +633,160 @@ fn a_real_slurm_job_array_gives_the_local_tables() {
             "{table}"
         );
     }
+}
+
+/// Skips (or, under CI, fails) when no Slurm cluster answers.
+fn slurm_or_skip() -> bool {
+    if slurm_is_up() {
+        return true;
+    }
+    assert!(
+        std::env::var("CI").as_deref() != Ok("true"),
+        "CI=true but no Slurm cluster answers (.ci/start-slurm starts one)"
+    );
+    eprintln!("skipped: no Slurm cluster answers sinfo (run .ci/start-slurm as root)");
+    false
+}
+
+/// Runs a Slurm command in `dir`; its standard output.
+fn slurm(command: &str, args: &[&str], dir: &Path) -> String {
+    let o = Command::new(command)
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .unwrap();
+    assert!(
+        o.status.success(),
+        "{command} {args:?}: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    String::from_utf8_lossy(&o.stdout).trim().to_string()
+}
+
+/// Waits until job `id` has left the queue.
+fn wait_for_job(id: &str, dir: &Path) {
+    let start = std::time::Instant::now();
+    while !slurm("squeue", &["-h", "-j", id], dir).is_empty() {
+        assert!(
+            start.elapsed().as_secs() < 300,
+            "job {id} still queued after 300 s"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(200));
+    }
+}
+
+#[test]
+fn a_cancelled_slurm_task_resubmitted_alone_fills_its_gap_from_any_submit_directory() {
+    if !slurm_or_skip() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    write_study(d, "twin.toml", TWIN_STUDY);
+    assert_ok(&vswarm(
+        &["sweep", "twin.toml", "--out", "local", "--no-progress"],
+        d,
+    ));
+    assert_ok(&vswarm(
+        &[
+            "sweep",
+            "twin.toml",
+            "--emit-slurm",
+            "slurm",
+            "--shards",
+            "2",
+        ],
+        d,
+    ));
+    // Submitted from a directory whose arenas/vswarm_9x6.toml was edited after emission: the
+    // tasks read the arena pinned in the manifest, not this one.
+    let submit = d.join("elsewhere");
+    std::fs::create_dir_all(submit.join("arenas")).unwrap();
+    let arena = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("arenas/vswarm_9x6.toml"),
+    )
+    .unwrap();
+    std::fs::write(
+        submit.join("arenas/vswarm_9x6.toml"),
+        arena.replace("[inner_wall]", "[inner_wall]\n# edited"),
+    )
+    .unwrap();
+    let script = d.join("slurm/sweep.sbatch");
+    let script = script.to_str().unwrap();
+    // Task 1 is cancelled before it starts; task 0 runs.
+    let job = slurm("sbatch", &["--parsable", "--hold", script], &submit);
+    slurm("scancel", &[&format!("{job}_1")], &submit);
+    slurm("scontrol", &["release", &job], &submit);
+    wait_for_job(&job, &submit);
+    let o = vswarm(&["sweep", "collect", "slurm"], d);
+    assert_eq!(o.status.code(), Some(2), "a partial array is refused");
+    assert!(String::from_utf8_lossy(&o.stderr).contains("shard 1 is partial"));
+    // Resubmitted alone, it fills the gap; task 0 again only finds its runs done, and its log
+    // keeps both attempts.
+    slurm("sbatch", &["--wait", "--array=1", script], &submit);
+    slurm("sbatch", &["--wait", "--array=0", script], &submit);
+    assert_ok(&vswarm(&["sweep", "collect", "slurm"], d));
+    for table in ["results.csv", "aggregate.csv", "results.parquet"] {
+        assert_eq!(
+            read(&d.join("local").join(table)),
+            read(&d.join("slurm").join(table)),
+            "{table}"
+        );
+    }
+    let log = std::fs::read_to_string(d.join("slurm/logs/shard-0.log")).unwrap();
+    assert_eq!(log.matches("shard done").count(), 2, "{log}");
+}
+
+#[test]
+fn every_task_of_a_study_edited_after_emission_refuses_to_start() {
+    if !slurm_or_skip() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    write_study(d, "twin.toml", TWIN_STUDY);
+    assert_ok(&vswarm(
+        &[
+            "sweep",
+            "twin.toml",
+            "--emit-slurm",
+            "slurm",
+            "--shards",
+            "2",
+        ],
+        d,
+    ));
+    write_study(
+        d,
+        "twin.toml",
+        &TWIN_STUDY.replace("duration_s = 40", "duration_s = 50"),
+    );
+    let job = slurm("sbatch", &["--parsable", "slurm/sweep.sbatch"], d);
+    wait_for_job(&job, d);
+    for shard in 0..2 {
+        let log = std::fs::read_to_string(d.join(format!("slurm/logs/shard-{shard}.log"))).unwrap();
+        assert!(
+            log.contains("the study") && log.contains("changed since the study was emitted"),
+            "shard {shard}: {log}"
+        );
+        let runs = d.join(format!("slurm/shards/{shard}/runs"));
+        assert!(
+            std::fs::read_dir(&runs).map_or(true, |mut e| e.next().is_none()),
+            "shard {shard} ran"
+        );
+    }
+    // The same refusal outside Slurm, as the issue saw it: exit 2, nothing run.
+    let o = Command::new("bash")
+        .arg("slurm/sweep.sbatch")
+        .env("SLURM_ARRAY_TASK_ID", "0")
+        .current_dir(d)
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(!String::from_utf8_lossy(&o.stdout).contains("shard done"));
+    let o = vswarm(&["sweep", "collect", "slurm"], d);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("emit the study again"));
 }
 
 #[test]

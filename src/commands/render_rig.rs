@@ -77,6 +77,54 @@ pub fn detector_model_path(args: &RenderArgs, model: &RobotModel) -> PathBuf {
     }
 }
 
+/// The render options as flags for another invocation of this binary (a Slurm array task), with
+/// their paths absolute so that they mean the same from any working directory.
+pub fn render_flags(args: &RenderArgs) -> Result<Vec<String>, CliError> {
+    let absolute = |p: &Path| {
+        std::path::absolute(resolve(p))
+            .map_err(|e| CliError::bad_input(format!("{}: {e}", p.display())))
+    };
+    let mut flags = DetectorArgs::to_flags(&detector_options(args)?);
+    if let Some(model) = &args.model {
+        flags.push(format!("--model={}", absolute(model)?.display()));
+    }
+    if let Some(models) = &args.models {
+        flags.push(format!("--models={}", absolute(models)?.display()));
+    }
+    flags.push(format!(
+        "--calibrations={}",
+        absolute(&args.calibrations)?.display()
+    ));
+    if let Some(workers) = args.detector_workers {
+        flags.push(format!("--detector-workers={workers}"));
+    }
+    Ok(flags)
+}
+
+/// The files rendered runs read besides the arena and robot model: the detector model (with
+/// `detector`), each robot's fitted camera and its onboard unwarp maps, by role and path.
+pub fn render_inputs(
+    args: &RenderArgs,
+    model: &RobotModel,
+    detector: bool,
+) -> Result<Vec<(String, PathBuf)>, CliError> {
+    let mut files = Vec::new();
+    if detector {
+        files.push((
+            "detector model".to_string(),
+            detector_model_path(args, model),
+        ));
+    }
+    for camera in robot_camera_files(args)? {
+        let robot = camera.calibration.robot;
+        files.push((format!("robot {robot}'s fitted camera"), camera.file));
+        if let Some(maps) = camera.maps {
+            files.push((format!("robot {robot}'s unwarp maps"), maps));
+        }
+    }
+    Ok(files)
+}
+
 /// The detector settings of the command line, checked.
 pub fn detector_options(args: &RenderArgs) -> Result<DetectorOptions, CliError> {
     args.detector.options().map_err(CliError::bad_input)

@@ -11,7 +11,9 @@ use vswarm_record::{McapRecorder, RecordingOptions};
 use vswarm_sim::{SimConfig, Simulation, VisionSource};
 use vswarm_spec::{Arena, RobotModel, load_arena, load_robot_model};
 use vswarm_study::adaptive;
-use vswarm_study::shards::{collect, emit_slurm, read_manifest, shard_runs, shard_store};
+use vswarm_study::shards::{
+    JobInputs, Manifest, collect, emit_slurm, read_manifest, shard_runs, shard_store,
+};
 use vswarm_study::tables::write_tables;
 use vswarm_study::{
     ModelKind, RunLength, RunRow, RunSetup, RunStore, Study, SweepEnd, SweepOptions, SweepProgress,
@@ -21,7 +23,7 @@ use vswarm_study::{
 use super::outputs::lock_output;
 use super::progress::{progress_bar, stop_on_signals};
 use super::project_files::resolve;
-use super::render_rig::{RenderArgs, render_rig};
+use super::render_rig::{RenderArgs, render_flags, render_inputs, render_rig};
 use super::run_metadata::RunDescription;
 use crate::error::CliError;
 use crate::values::{parse_count, parse_positive, parse_whole};
@@ -207,11 +209,36 @@ fn parse_labelled_dir(text: &str) -> Result<(String, PathBuf), String> {
     Ok((label.to_string(), PathBuf::from(dir)))
 }
 
-/// The study file (found in the project when the path is not there), read and checked.
-fn load_study(path: &Path) -> Result<Study, CliError> {
-    let arena = resolve(Path::new("arenas/vswarm_9x6.toml"));
-    let robot = resolve(Path::new("robot_models/thymio2.toml"));
+/// The study file (found in the project when the path is not there), read and checked; an
+/// emitted study's arena and robot model are the ones its manifest pinned.
+fn load_study(path: &Path, emitted: Option<&Manifest>) -> Result<Study, CliError> {
+    let (arena, robot) = emitted.and_then(Manifest::twin_files).unwrap_or_else(|| {
+        (
+            resolve(Path::new("arenas/vswarm_9x6.toml")),
+            resolve(Path::new("robot_models/thymio2.toml")),
+        )
+    });
     Study::load(&resolve(path), (&arena, &robot)).map_err(|e| CliError::bad_input(e.to_string()))
+}
+
+/// The manifest of an emitted study, refused when any input it pinned has changed since, or
+/// when `study` is not what was emitted.
+fn emitted_manifest(dir: &Path) -> Result<Manifest, CliError> {
+    let manifest = read_manifest(dir).map_err(CliError::bad_input)?;
+    manifest.check_inputs(dir).map_err(CliError::bad_input)?;
+    Ok(manifest)
+}
+
+fn check_emitted(study: &Study, manifest: &Manifest, dir: &Path) -> Result<(), CliError> {
+    if study.fingerprint() != manifest.fingerprint {
+        return Err(CliError::bad_input(format!(
+            "{}: {} is not the study that was emitted there (its settings or files differ); \
+             emit it again into a new directory",
+            dir.display(),
+            study.path.display()
+        )));
+    }
+    Ok(())
 }
 
 /// The default output directory: beside the study file, named after it.
@@ -285,7 +312,15 @@ pub fn run(args: &SweepArgs) -> Result<(), CliError> {
         return run_collect(collect_args);
     }
     let study_path = args.study.as_deref().expect("clap requires the study");
-    let mut study = load_study(study_path)?;
+    // An array task checks what it was emitted with before anything else.
+    let emitted = match (args.shard, &args.shard_dir) {
+        (Some(_), Some(dir)) => Some(emitted_manifest(dir)?),
+        _ => None,
+    };
+    let mut study = load_study(study_path, emitted.as_ref())?;
+    if let (Some(manifest), Some(dir)) = (&emitted, &args.shard_dir) {
+        check_emitted(&study, manifest, dir)?;
+    }
     if let Some(target) = args.target_ci {
         if args.max_repetitions.is_none() {
             return Err(CliError::bad_input(format!(
@@ -317,7 +352,19 @@ pub fn run(args: &SweepArgs) -> Result<(), CliError> {
     if let Some(dir) = &args.emit_slurm {
         let binary = std::env::current_exe()
             .map_err(|e| CliError::failed(format!("cannot find this binary: {e}")))?;
-        let script = emit_slurm(&study, &runs, dir, args.shards as usize, &binary)
+        let files = match (&study.model, robot.as_ref()) {
+            (ModelKind::Twin(vision), Some(robot)) if *vision != VisionSource::Oracle => {
+                render_inputs(&args.render, robot, *vision == VisionSource::RenderDetector)?
+            }
+            _ => Vec::new(),
+        };
+        let options = render_flags(&args.render)?;
+        let job = JobInputs {
+            binary: &binary,
+            files: &files,
+            options: &options,
+        };
+        let script = emit_slurm(&study, &runs, dir, args.shards as usize, &job)
             .map_err(CliError::bad_input)?;
         println!(
             "{} runs of {} in a job array: sbatch {}\nthen: vswarm-twin sweep collect {}",
@@ -331,7 +378,7 @@ pub fn run(args: &SweepArgs) -> Result<(), CliError> {
 
     let (runs, store, _lock) = match (args.shard, &args.shard_dir) {
         (Some(shard), Some(dir)) => {
-            let manifest = read_manifest(dir).map_err(CliError::bad_input)?;
+            let manifest = emitted.expect("read above for a shard");
             let shard = shard as usize;
             if shard >= manifest.shards {
                 return Err(CliError::bad_input(format!(
@@ -355,6 +402,12 @@ pub fn run(args: &SweepArgs) -> Result<(), CliError> {
             let lock = lock_output(&out)?;
             if args.force {
                 store.clear().map_err(CliError::failed)?;
+            }
+            // Runs of a changed study in the output are refused before anything runs.
+            for run in &runs {
+                store.get(&study, run).map_err(|e| {
+                    CliError::bad_input(format!("{e}; use another --out or --force to start over"))
+                })?;
             }
             (runs, store, lock)
         }
@@ -595,11 +648,11 @@ fn write_outputs(study: &Study, rows: &[RunRow], dir: &Path) -> Result<(), CliEr
 }
 
 fn run_collect(args: &CollectArgs) -> Result<(), CliError> {
-    let manifest = read_manifest(&args.dir).map_err(CliError::bad_input)?;
-    let mut study = load_study(&manifest.study)?;
+    let manifest = emitted_manifest(&args.dir)?;
+    let mut study = load_study(&manifest.study, Some(&manifest))?;
     manifest.apply(&mut study);
     let runs = study.runs();
-    let rows = collect(&study, &runs, &args.dir).map_err(CliError::failed)?;
+    let rows = collect(&study, &runs, &args.dir).map_err(CliError::bad_input)?;
     let out = args.out.clone().unwrap_or_else(|| args.dir.clone());
     std::fs::create_dir_all(&out)
         .map_err(|e| CliError::bad_input(format!("output directory {}: {e}", out.display())))?;
@@ -616,7 +669,7 @@ fn run_collect(args: &CollectArgs) -> Result<(), CliError> {
 }
 
 pub fn plot(args: &PlotArgs) -> Result<(), CliError> {
-    let study = load_study(&args.study)?;
+    let study = load_study(&args.study, None)?;
     let dir = args.out.clone().unwrap_or_else(|| default_out(&study));
     let written = plot::plot_study(&study, &dir).map_err(CliError::failed)?;
     for path in written {

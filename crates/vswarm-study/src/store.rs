@@ -166,7 +166,7 @@ impl RunStore {
         if row.fingerprint != study.fingerprint() || !row.is_of(run) {
             return Err(format!(
                 "{}: a run of another study or of a changed one (its fixed parameters, length, \
-                 model or files differ); use another --out or --force to start over",
+                 model or files differ)",
                 path.display()
             ));
         }
