@@ -3,7 +3,9 @@
 //! model's input without keeping the aspect ratio, BGR order) and output decoding (tensors found
 //! by shape and content, dequantised by their own parameters). The onboard post-processing
 //! (top-9, threshold, scaling, clipping) is the controller's own,
-//! `vswarm_controller::DetectionConfig::postprocess`.
+//! `vswarm_controller::DetectionConfig::postprocess`. A detector trained with Ultralytics YOLO
+//! (on the twin's frames, datasets/train.md) and exported to TFLite runs in its place, with
+//! Ultralytics' own preparation and decoding.
 
 #[cfg(feature = "clap")]
 mod cli;
@@ -15,6 +17,7 @@ mod pool;
 mod preprocess;
 mod quiet;
 mod tflite;
+mod yolo;
 
 #[cfg(feature = "clap")]
 pub use cli::DetectorArgs;

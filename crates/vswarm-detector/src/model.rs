@@ -1,5 +1,7 @@
-//! The detector: a model in one runtime, fed the onboard frame preparation, its four outputs
-//! found by shape and content and decoded into boxes.
+//! The detector: a model in one runtime. The robots' SSD model (uint8 input, four outputs) gets the
+//! onboard frame preparation, its outputs found by shape and content and decoded into boxes; a
+//! YOLO model exported by Ultralytics (float32 input, one output) gets Ultralytics' preparation and
+//! decoding (`yolo.rs`).
 
 use std::path::{Path, PathBuf};
 
@@ -11,6 +13,7 @@ use crate::litert::LitertEngine;
 use crate::options::{DetectorOptions, Runtime};
 use crate::preprocess::model_input;
 use crate::tflite::TfliteEngine;
+use crate::yolo::{Channels, Letterbox, YoloHead, decode};
 
 /// A model that cannot be loaded or run.
 #[derive(Debug)]
@@ -42,19 +45,31 @@ struct Output {
     values: Vec<f32>,
 }
 
+/// Which kind of detector a model is, from its input and outputs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Family {
+    /// The robots' SSD MobileNet: uint8 BGR input, boxes, scores, classes and count out.
+    Ssd,
+    /// An Ultralytics YOLO export: float32 RGB input in 0-1, one output.
+    Yolo(YoloHead, Channels),
+}
+
 /// The detector model in one interpreter of one runtime.
 pub struct Detector {
     path: PathBuf,
     options: DetectorOptions,
     engine: Box<dyn Engine>,
     input_size: u32,
+    family: Family,
     layout: Option<OutputLayout>,
 }
 
 impl Detector {
-    /// Loads the model at `path` in the runtime `options` name and checks it is the detector:
-    /// one uint8 image [1, S, S, 3] in, four outputs (boxes, scores, classes, count) out, each in a
-    /// buffer exactly as large as its compiled layout.
+    /// Loads the model at `path` in the runtime `options` name and checks it is a detector, each
+    /// tensor in a buffer exactly as large as its compiled layout: the robots' SSD (one uint8
+    /// image [1, S, S, 3] in, four outputs (boxes, scores, classes, count) out) or an Ultralytics
+    /// YOLO export (one float32 image [1, S, S, 3] or [1, 3, S, S] in, one output
+    /// [1, 4 + classes, anchors] or [1, slots, 6]).
     pub fn load(path: &Path, options: &DetectorOptions) -> Result<Self, DetectorError> {
         let fail = |message: String| DetectorError {
             model: path.to_path_buf(),
@@ -70,26 +85,38 @@ impl Detector {
         };
         let input = engine.input();
         let dims = &input.dims;
-        if input.element != Element::Uint8
-            || dims.len() != 4
-            || dims[0] != 1
-            || dims[1] != dims[2]
-            || dims[3] != 3
-        {
-            return Err(fail(format!(
-                "input is {:?} {dims:?}; expected a uint8 image [1, S, S, 3]",
-                input.element
-            )));
-        }
-        let input_size = dims[1] as u32;
+        let channels = Channels::of(dims);
         let shapes: Vec<Vec<usize>> = engine.outputs().iter().map(|o| o.dims.clone()).collect();
-        if shapes.len() != 4 || roles_by_shape(&shapes).is_none() {
-            return Err(fail(format!(
-                "{} outputs of shapes {shapes:?}; expected 4: boxes [1, N, 4], scores and \
-                 classes [1, N], count [1]",
-                shapes.len()
-            )));
-        }
+        let (family, input_size) = match (input.element, channels, shapes.as_slice()) {
+            (Element::Uint8, Some((Channels::Last, size)), _) => {
+                if shapes.len() != 4 || roles_by_shape(&shapes).is_none() {
+                    return Err(fail(format!(
+                        "{} outputs of shapes {shapes:?}; expected 4: boxes [1, N, 4], scores and \
+                         classes [1, N], count [1]",
+                        shapes.len()
+                    )));
+                }
+                (Family::Ssd, size)
+            }
+            (Element::Float32, Some((layout, size)), [one]) => match YoloHead::of(one) {
+                Some(head) => (Family::Yolo(head, layout), size),
+                None => {
+                    return Err(fail(format!(
+                        "a float32 input and one output of shape {one:?}; a YOLO export has \
+                         [1, 4 + classes, anchors] or [1, slots, 6]"
+                    )));
+                }
+            },
+            _ => {
+                return Err(fail(format!(
+                    "input is {:?} {dims:?} with {} outputs; expected a uint8 image [1, S, S, 3] \
+                     with 4 outputs (the robots' SSD) or a float32 one, [1, S, S, 3] or \
+                     [1, 3, S, S], with 1 (a YOLO export)",
+                    input.element,
+                    shapes.len()
+                )));
+            }
+        };
         for tensor in engine.outputs().iter().chain([engine.input()]) {
             if tensor.layout_bytes() != Some(tensor.buffer_bytes) {
                 return Err(fail(format!(
@@ -107,6 +134,7 @@ impl Detector {
             options: *options,
             engine,
             input_size,
+            family,
             layout: None,
         })
     }
@@ -138,6 +166,12 @@ impl Detector {
             model: self.path.clone(),
             message,
         };
+        if let Family::Yolo(head, channels) = self.family {
+            let letterbox = Letterbox::new(self.input_size, unwarped.width(), unwarped.height());
+            let input = letterbox.input(unwarped, channels);
+            let mut values = self.engine.run(&input).map_err(fail)?;
+            return Ok(decode(head, channels, &values.swap_remove(0), &letterbox));
+        }
         let input = model_input(unwarped, self.input_size);
         let values = self.engine.run(&input).map_err(fail)?;
         let outputs: Vec<Output> = self
