@@ -166,3 +166,66 @@ fn imports_are_read_from_groups_and_super_but_not_from_inline_modules() {
         .collect();
     assert_eq!(found, ["alpha", "beta", "outer::gamma"]);
 }
+
+/// Every `.rs` file under `dir`, recursively.
+fn rust_files(dir: &Path, found: &mut Vec<PathBuf>) {
+    for entry in std::fs::read_dir(dir).unwrap().flatten() {
+        let path = entry.path();
+        if path.is_dir() {
+            rust_files(&path, found);
+        } else if path.extension().is_some_and(|e| e == "rs") {
+            found.push(path);
+        }
+    }
+}
+
+/// Whether four or more different `keys` occur within 600 bytes of one another in `text`.
+fn lists_keys(text: &str, keys: &[&str]) -> bool {
+    let mut at: Vec<(usize, usize)> = keys
+        .iter()
+        .enumerate()
+        .flat_map(|(k, key)| text.match_indices(key).map(move |(i, _)| (i, k)))
+        .collect();
+    at.sort_unstable();
+    at.iter().any(|&(start, _)| {
+        let near: BTreeSet<usize> = at
+            .iter()
+            .filter(|&&(i, _)| i >= start && i < start + 600)
+            .map(|&(_, k)| k)
+            .collect();
+        near.len() >= 4
+    })
+}
+
+#[test]
+fn the_metric_list_is_written_once() {
+    // Four or more of the summary metrics' keys spelt out together is a copy of the list that
+    // `vswarm_metrics::Metric` declares; checks that name a key or two here and there are not.
+    let keys = [
+        "\"polarization\"",
+        "\"mean_distance\"",
+        "\"overlap_percent\"",
+        "\"circularity\"",
+        "\"largest_cluster\"",
+        "\"stand_off_percent\"",
+    ];
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    let mut files = Vec::new();
+    for dir in ["crates", "src", "tests", "benches"] {
+        rust_files(&root.join(dir), &mut files);
+    }
+    let declared = root.join("crates/vswarm-metrics/src/metric.rs");
+    let this = root.join("tests/architecture.rs");
+    assert!(files.contains(&declared), "{}", declared.display());
+    let copies: Vec<String> = files
+        .iter()
+        .filter(|f| **f != declared && **f != this)
+        .filter(|f| lists_keys(&std::fs::read_to_string(f).unwrap(), &keys))
+        .map(|f| f.strip_prefix(&root).unwrap().display().to_string())
+        .collect();
+    assert!(copies.is_empty(), "the metric list is copied in {copies:?}");
+    assert!(lists_keys(
+        &std::fs::read_to_string(&declared).unwrap(),
+        &keys
+    ));
+}

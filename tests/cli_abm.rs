@@ -4,6 +4,7 @@ mod common;
 
 use common::{assert_refused, json, vswarm};
 use std::path::Path;
+use vswarm_metrics::Metric;
 
 #[test]
 fn json_summary_has_the_documented_keys() {
@@ -12,13 +13,7 @@ fn json_summary_has_the_documented_keys() {
         &["abm", "--steps", "400", "--seed", "3", "--json"],
         dir.path(),
     ));
-    for key in [
-        "polarization",
-        "mean_distance",
-        "overlap_percent",
-        "circularity",
-        "largest_cluster",
-    ] {
+    for key in Metric::ALL.iter().map(|m| m.name()) {
         let stat = &v[key];
         assert!(
             stat["mean"].is_f64() && stat["std"].is_f64(),

@@ -73,6 +73,8 @@ fn runs_that_could_only_give_nonsense_are_refused() {
             &["--vision", "render+detector", "--models", "no/such/dir"],
             "--models no/such/dir: no such directory",
         ),
+        // A pace only a live run keeps: without --live it would be ignored.
+        (&["--speed", "4"], "--live"),
     ] {
         assert_refused(&run, args, needle, d, ".mcap");
     }

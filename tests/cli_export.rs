@@ -101,6 +101,17 @@ fn pandas_and_polars_read_one_row_per_robot_per_sample() {
     };
     let (cut, full) = (rows("cut/poses.csv"), rows("csv/poses.csv"));
     assert!(cut >= 10 && cut < full, "{cut} of {full}");
+    // The run's boxes came from the camera oracle (its default `--vision`), and say so, beside
+    // the true boxes.
+    let detections = std::fs::read_to_string(d.join("csv/detections.csv")).unwrap();
+    let header: Vec<&str> = detections.lines().next().unwrap().split(',').collect();
+    let k = header.iter().position(|h| *h == "source").unwrap();
+    let sources: std::collections::BTreeSet<&str> = detections
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').nth(k).unwrap())
+        .collect();
+    assert_eq!(sources.into_iter().collect::<Vec<_>>(), ["oracle", "truth"]);
     if python_with("pandas, polars, pyarrow").is_none() {
         return;
     }

@@ -6,16 +6,7 @@ mod common;
 use common::{assert_refused, json, vswarm};
 use std::path::Path;
 use std::process::Command;
-
-/// The summary's metrics, as `run`, `analyze` and `abm` print them in JSON.
-const METRICS: [&str; 6] = [
-    "polarization",
-    "mean_distance",
-    "overlap_percent",
-    "circularity",
-    "largest_cluster",
-    "stand_off_percent",
-];
+use vswarm_metrics::Metric;
 
 #[test]
 fn run_without_options_records_ten_minutes_of_ten_robots() {
@@ -39,7 +30,7 @@ fn run_without_options_records_ten_minutes_of_ten_robots() {
         dir.path(),
     ));
     assert_eq!(all["steps"], 18000);
-    for key in METRICS {
+    for key in Metric::ALL.iter().map(|m| m.name()) {
         assert!(v[key]["mean"].is_f64(), "{key}: {v}");
     }
 }
@@ -81,13 +72,7 @@ fn analyze_matches_the_run_summary_and_filters_wall_avoidance() {
         dir.path(),
     ));
     let all = json(&vswarm(&["analyze", "run.mcap", "--json"], dir.path()));
-    for key in [
-        "polarization",
-        "mean_distance",
-        "overlap_percent",
-        "largest_cluster",
-        "stand_off_percent",
-    ] {
+    for key in Metric::ALL.iter().map(|m| m.name()) {
         let (r, a) = (
             run[key]["mean"].as_f64().unwrap(),
             all[key]["mean"].as_f64().unwrap(),
@@ -132,7 +117,7 @@ fn analyze_prints_what_the_run_printed() {
         let analyzed = json(&vswarm(&["analyze", "run.mcap", "--json"], dir.path()));
         assert_eq!(analyzed["steps"], run["steps"], "{transient:?}");
         assert_eq!(analyzed["transient_s"], run["transient_s"], "{transient:?}");
-        for key in METRICS {
+        for key in Metric::ALL.iter().map(|m| m.name()) {
             assert_eq!(analyzed[key], run[key], "{key}, transient {transient:?}");
         }
     }

@@ -469,6 +469,19 @@ fn a_sweep_killed_midway_resumes_to_the_same_tables_as_an_uninterrupted_one() {
             "{table}"
         );
     }
+    // It says which runs it ran and which it found; run again, that all were found.
+    let said = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        said.contains("of them run now in") && said.contains(&format!("{stored} stored already")),
+        "{said}"
+    );
+    let again = vswarm(
+        &["sweep", "abm.toml", "--out", "resumed", "--no-progress"],
+        dir.path(),
+    );
+    assert_ok(&again);
+    let said = String::from_utf8_lossy(&again.stdout);
+    assert!(said.contains("runs were stored already"), "{said}");
 }
 
 /// Runs every shard of an emitted study the way its array tasks would.
@@ -520,7 +533,10 @@ fn collect_merges_shards_and_refuses_partial_or_duplicate_ones() {
     assert!(script.contains("#SBATCH --array=0-2"), "{script}");
     // Every option the runs use reaches the tasks, paths absolute; logs are appended to.
     let cameras = dir.path().canonicalize().unwrap().join("cameras");
-    assert!(script.contains(&format!("'--calibrations={}'", cameras.display())), "{script}");
+    assert!(
+        script.contains(&format!("'--calibrations={}'", cameras.display())),
+        "{script}"
+    );
     assert!(script.contains("'--detector-threads=2'"), "{script}");
     assert!(script.contains("#SBATCH --open-mode=append"), "{script}");
     let manifest: serde_json::Value =
@@ -825,6 +841,11 @@ fn bad_studies_and_outputs_are_refused_before_any_run() {
         (
             "model = \"abm\"\nseeds = \"random\"\n[sweep]\nbeta0 = [1]\n",
             "key `seeds` = \"random\": expected \"paired\" or \"hashed\"",
+        ),
+        // A syntax error says where on one line, instead of TOML's snippet and caret folded.
+        (
+            "model = \"abm\"\nseed = [\n",
+            "line 2, column 9 (`seed = [`): unclosed array, expected `]`",
         ),
     ];
     for (k, (text, needle)) in cases.iter().enumerate() {

@@ -275,7 +275,7 @@ fn print_report(report: &AbmReport, json: bool) -> Result<(), CliError> {
             report.transient,
             report.steps
         )
-        .and_then(|()| write_table(&mut out, &report.summary, "overlap (%)"))
+        .and_then(|()| write_table(&mut out, &report.summary))
     };
     result.map_err(|e| CliError::failed(format!("writing the summary: {e}")))
 }

@@ -311,7 +311,7 @@ pub fn run(args: &AnalyzeArgs) -> Result<(), CliError> {
                 ""
             }
         )
-        .and_then(|()| write_table(&mut out, &report.summary, "robot avoidance R_o^exp (%)"))
+        .and_then(|()| write_table(&mut out, &report.summary))
         .and_then(|()| write_faults(&mut out, &report.faults))
     };
     result.map_err(|e| CliError::failed(format!("writing the summary: {e}")))

@@ -108,7 +108,7 @@ pub struct RunArgs {
 
     /// With --live, run at this many times real time, or `max` for as fast as it goes.
     #[arg(long, value_name = "X|max", default_value = "1", value_parser = parse_speed,
-          allow_hyphen_values = true)]
+          allow_hyphen_values = true, requires = "live")]
     pub speed: Speed,
 
     /// Chunk compression of the recording.
@@ -471,7 +471,8 @@ pub fn run_with(
             f.robot, f.time_s, f.reason
         );
     }
-    print_report(&report, args.json)?;
+    let command = if detector_in_twin { "run" } else { "sil" };
+    print_report(command, &report, args.json)?;
     match (sim.first_dead(), on_failure) {
         (Some((id, reason)), OnRobotFailure::Stop) => Err(CliError::failed(format!(
             "robot {id} failed at {:.2} s simulated (--fail-fast): {reason}",
@@ -542,7 +543,8 @@ fn sim_config(args: &RunArgs) -> Result<SimConfig, CliError> {
     Ok(config)
 }
 
-fn print_report(report: &RunReport, json: bool) -> Result<(), CliError> {
+/// Prints the run's report, as JSON or as text headed by the `command` that ran it.
+fn print_report(command: &str, report: &RunReport, json: bool) -> Result<(), CliError> {
     let mut out = std::io::stdout().lock();
     let result = if json {
         write_json(&mut out, report)
@@ -550,7 +552,7 @@ fn print_report(report: &RunReport, json: bool) -> Result<(), CliError> {
         (|| {
             writeln!(
                 out,
-                "run: {} robots, alpha0 {}, beta0 {}{}, {:.0} of {:.0} simulated s (seed {}){}, metrics over the {} time points after {:.0} s, mean +- standard deviation over time (distances in m)",
+                "{command}: {} robots, alpha0 {}, beta0 {}{}, {:.0} of {:.0} simulated s (seed {}){}, metrics over the {} time points after {} s, mean +- standard deviation over time (distances in m)",
                 report.robots,
                 report.alpha0,
                 report.beta0,
@@ -570,7 +572,7 @@ fn print_report(report: &RunReport, json: bool) -> Result<(), CliError> {
                 report.steps,
                 report.transient_s
             )?;
-            write_table(&mut out, &report.summary, "robot avoidance R_o^exp (%)")?;
+            write_table(&mut out, &report.summary)?;
             match &report.without_wall_avoidance {
                 Some(s) => {
                     writeln!(
@@ -578,7 +580,7 @@ fn print_report(report: &RunReport, json: bool) -> Result<(), CliError> {
                         " without wall avoidance ({} of {} time points kept):",
                         report.steps_without_wall_avoidance, report.steps
                     )?;
-                    write_table(&mut out, s, "robot avoidance R_o^exp (%)")?;
+                    write_table(&mut out, s)?;
                 }
                 None => writeln!(
                     out,

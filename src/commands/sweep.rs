@@ -413,6 +413,10 @@ pub fn run(args: &SweepArgs) -> Result<(), CliError> {
         }
     };
 
+    let stored_before = runs
+        .iter()
+        .filter(|run| matches!(store.get(&study, run), Ok(Some(_))))
+        .count();
     let stop = stop_on_signals();
     let bar = runs_bar(args.no_progress);
     let options = SweepOptions {
@@ -482,11 +486,25 @@ pub fn run(args: &SweepArgs) -> Result<(), CliError> {
                 return Ok(());
             }
             write_outputs(&study, &rows, store.dir())?;
+            let ran = rows.len().saturating_sub(stored_before);
+            let how = if ran == 0 {
+                format!("all {} runs were stored already", rows.len())
+            } else if stored_before == 0 {
+                format!(
+                    "{} runs in {:.1} s",
+                    rows.len(),
+                    started.elapsed().as_secs_f64()
+                )
+            } else {
+                format!(
+                    "{} runs, {ran} of them run now in {:.1} s, {stored_before} stored already",
+                    rows.len(),
+                    started.elapsed().as_secs_f64()
+                )
+            };
             println!(
-                "{}: {} runs in {:.1} s; {}/results.csv, results.parquet, aggregate.csv, plots/",
+                "{}: {how}; {}/results.csv, results.parquet, aggregate.csv, plots/",
                 study.name,
-                rows.len(),
-                started.elapsed().as_secs_f64(),
                 store.dir().display()
             );
             Ok(())

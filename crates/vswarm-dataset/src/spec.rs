@@ -153,7 +153,8 @@ impl DatasetSpec {
     /// Parses and checks spec text; `path` names it in messages.
     pub fn parse(text: &str, path: &Path) -> Result<Self, DatasetError> {
         let at = |m: String| DatasetError(format!("dataset spec {}: {m}", path.display()));
-        let spec: DatasetSpec = toml::from_str(text).map_err(|e| at(e.to_string()))?;
+        let spec: DatasetSpec =
+            toml::from_str(text).map_err(|e| at(vswarm_spec::toml_error(text, &e)))?;
         spec.check().map_err(at)?;
         Ok(spec)
     }

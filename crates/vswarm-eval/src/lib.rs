@@ -3,7 +3,8 @@
 //! recall and mean IoU, by distance band and truncation, and false positives from what stands
 //! beyond the walls). The detector was trained on real frames only, so these figures say how far
 //! rendered frames are from real ones. Beside it, how far two detector runtimes agree on the same
-//! frames.
+//! frames, and the perception model fitted to the detector on rendered scenes ([`fit_detector`]),
+//! with its check against the detector on fresh ones ([`check_fit`]).
 
 mod agreement;
 mod fit;

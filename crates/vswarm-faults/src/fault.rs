@@ -124,7 +124,7 @@ impl Fault {
             format!(", touching {}", self.touching.join(" and "))
         };
         format!(
-            "robot {} {} from {:.1} s {end} ({:.1} s) at ({:.2}, {:.2}) m; modes {}{touching}; \
+            "robot {} {} from {:.1} s {end} (lasting {:.1} s) at ({:.2}, {:.2}) m; modes {}{touching}; \
              IR {:?} at the start, {:?} at the end; targets {:?}, v {:.1} at the end",
             self.robot,
             self.kind,

@@ -49,10 +49,11 @@ vswarm_spec::named_enum! {
     /// What Ward's method is given.
     pub enum WardInput {
         /// The N x N dissimilarity matrix's rows as N observation vectors, clustered by the
-        /// Euclidean distance between rows: what the paper's reference analysis does (the
-        /// default, so that results compare).
+        /// Euclidean distance between rows: what the paper's reference analysis does for its
+        /// simulations (the idealised model's default).
         RowsAsObservations = "rows",
-        /// The dissimilarities themselves, as a precomputed condensed matrix.
+        /// The dissimilarities themselves, as a precomputed condensed matrix (the robots'
+        /// default).
         Precomputed = "precomputed",
     }
     old names { "RowsAsObservations" => "rows", "Precomputed" => "precomputed" }

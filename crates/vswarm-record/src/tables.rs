@@ -220,13 +220,25 @@ fn vision(recording: &Recording) -> Table {
     t
 }
 
+/// What made a recording's detections, from its `vision` metadata: the camera oracle, the
+/// renderer's exact boxes, or the detector on rendered frames (also for recordings that predate
+/// the key).
+fn detection_source(recording: &Recording) -> &'static str {
+    match recording.metadata.get("vision").map(String::as_str) {
+        Some("oracle") => "oracle",
+        Some("render+gt" | "render-gt") => "render+gt",
+        _ => "detector",
+    }
+}
+
 fn detections(recording: &Recording) -> Table {
+    let source = detection_source(recording);
     let mut boxes: Vec<(f64, f64, usize, &'static str, &PixelBox)> = Vec::new();
     for (id, m) in by_time(&recording.vision, |m| m.time) {
         boxes.extend(
             m.detections
                 .iter()
-                .map(|b| (m.capture_time, m.time, id, "detector", b)),
+                .map(|b| (m.capture_time, m.time, id, source, b)),
         );
         boxes.extend(
             m.truth

@@ -28,7 +28,7 @@ pub use fitted::{
 };
 pub use load::{
     load_arena, load_calibration, load_robot_model, load_scenario, parse_arena, parse_calibration,
-    parse_robot_model, parse_scenario,
+    parse_robot_model, parse_scenario, toml_error,
 };
 pub use names::Named;
 pub use perception::Perception;

@@ -11,25 +11,33 @@ use crate::robot::RobotModel;
 use crate::scenario::Scenario;
 
 pub(crate) fn parse<T: DeserializeOwned>(text: &str) -> Result<T, SpecError> {
-    toml::from_str(text).map_err(|e| {
-        let message = e.message().to_string();
-        SpecError {
-            file: None,
-            key: None,
-            message: match e.span() {
-                Some(span) => {
-                    let before = &text[..span.start];
-                    let line = before.matches('\n').count() + 1;
-                    let start = before.rfind('\n').map_or(0, |i| i + 1);
-                    let end = text[span.start..]
-                        .find('\n')
-                        .map_or(text.len(), |i| span.start + i);
-                    format!("line {line} (`{}`): {message}", text[start..end].trim())
-                }
-                None => message,
-            },
-        }
+    toml::from_str(text).map_err(|e| SpecError {
+        file: None,
+        key: None,
+        message: toml_error(text, &e),
     })
+}
+
+/// A TOML error in `text` on one line: where (line, column and the line's text) and what, for
+/// messages that stay one line however the terminal shows them.
+pub fn toml_error(text: &str, e: &toml::de::Error) -> String {
+    let message = e.message().trim();
+    match e.span() {
+        Some(span) if span.start <= text.len() => {
+            let before = &text[..span.start];
+            let line = before.matches('\n').count() + 1;
+            let start = before.rfind('\n').map_or(0, |i| i + 1);
+            let column = text[start..span.start].chars().count() + 1;
+            let end = text[span.start..]
+                .find('\n')
+                .map_or(text.len(), |i| span.start + i);
+            format!(
+                "line {line}, column {column} (`{}`): {message}",
+                text[start..end].trim()
+            )
+        }
+        _ => message.to_string(),
+    }
 }
 
 fn read(path: &Path) -> Result<String, SpecError> {

@@ -8,17 +8,18 @@ use std::path::{Path, PathBuf};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
+use vswarm_metrics::Metric;
 
 use crate::study::Study;
 use crate::tables::{Table, read_csv};
 
-/// The metrics drawn, in panel order: column stem and axis label.
-pub const PLOTTED: [(&str, &str); 5] = [
-    ("polarization", "polarization P"),
-    ("mean_distance", "mean distance"),
-    ("largest_cluster", "largest polarised cluster"),
-    ("overlap_percent", "R_o (%)"),
-    ("stand_off_percent", "stand-off (%)"),
+/// The metrics drawn, in panel order.
+pub const PLOTTED: [Metric; 5] = [
+    Metric::Polarization,
+    Metric::MeanDistance,
+    Metric::LargestCluster,
+    Metric::Overlap,
+    Metric::StandOff,
 ];
 
 const PANEL_W: u32 = 360;
@@ -47,7 +48,7 @@ pub fn plot_study(study: &Study, dir: &Path) -> Result<Vec<PathBuf>, String> {
             };
             let panels = PLOTTED
                 .iter()
-                .map(|(stem, label)| Ok((*label, series(stem)?)))
+                .map(|metric| Ok((metric.label(), series(metric.name())?)))
                 .collect::<Result<Vec<_>, String>>()?;
             let size = (PANEL_W * PLOTTED.len() as u32, PANEL_H + 40);
             let png = out.join("lines.png");
@@ -234,7 +235,7 @@ impl HeatGrid {
         }
         let metrics = PLOTTED
             .iter()
-            .map(|(stem, _)| numbers(table, &format!("{stem}_mean")))
+            .map(|metric| numbers(table, &format!("{}_mean", metric.name())))
             .collect::<Result<Vec<_>, _>>()?;
         let rows = unique
             .into_iter()
@@ -316,7 +317,8 @@ where
     let areas = root.split_evenly((grid.rows.len(), PLOTTED.len()));
     let (nx, ny) = (grid.x_values.len() as i32, grid.y_values.len() as i32);
     for (r, (row_label, metrics)) in grid.rows.iter().enumerate() {
-        for (m, (_, label)) in PLOTTED.iter().enumerate() {
+        for (m, metric) in PLOTTED.iter().enumerate() {
+            let label = metric.label();
             let area = &areas[r * PLOTTED.len() + m];
             let values = &metrics[m];
             let (lo, hi) = values

@@ -161,7 +161,8 @@ impl Study {
         default_files: (&Path, &Path),
     ) -> Result<Self, StudyError> {
         let at = |message: String| StudyError(format!("study file {}: {message}", path.display()));
-        let file: StudyFile = toml::from_str(text).map_err(|e| at(e.to_string()))?;
+        let file: StudyFile =
+            toml::from_str(text).map_err(|e| at(vswarm_spec::toml_error(text, &e)))?;
         let model = match (file.model.as_str(), file.vision.as_deref()) {
             ("abm", None) => ModelKind::Abm,
             ("abm", Some(v)) => {

@@ -4,33 +4,12 @@
 use std::path::Path;
 
 use vswarm_faults::FaultKind;
-use vswarm_metrics::{Stat, SwarmSummary};
+use vswarm_metrics::{Metric, Stat, SwarmSummary};
 pub use vswarm_output::{Column, Table, read_csv};
 
 use crate::stats::mean_and_sd;
 use crate::store::{RunFaults, RunRow, Unfiltered};
 use crate::study::{Study, value_text};
-
-/// The metrics in table order, with their column stem.
-pub const METRICS: [&str; 6] = [
-    "polarization",
-    "mean_distance",
-    "overlap_percent",
-    "circularity",
-    "largest_cluster",
-    "stand_off_percent",
-];
-
-fn stats(summary: &SwarmSummary) -> [Stat; 6] {
-    [
-        summary.polarization,
-        summary.mean_distance,
-        summary.overlap_percent,
-        summary.circularity,
-        summary.largest_cluster,
-        summary.stand_off_percent,
-    ]
-}
 
 /// The fault columns of a run (NaN without faults recorded): how many, in how many robots, the
 /// share of robot-time in any fault, and the share in each kind (`<kind>_share`).
@@ -64,10 +43,10 @@ pub fn results(study: &Study, rows: &[RunRow]) -> Table {
         "seed".into(),
         Column::Counts(rows.iter().map(|r| r.seed).collect()),
     ));
-    for (k, metric) in METRICS.iter().enumerate() {
+    for &metric in Metric::ALL {
         let of = |f: fn(&Stat) -> f64| {
             rows.iter()
-                .map(|r| r.summary.as_ref().map_or(f64::NAN, |s| f(&stats(s)[k])))
+                .map(|r| r.summary.as_ref().map_or(f64::NAN, |s| f(&metric.of(s))))
                 .collect()
         };
         columns.push((metric.to_string(), Column::Numbers(of(|s| s.mean))));
@@ -122,10 +101,10 @@ pub fn aggregate(study: &Study, rows: &[RunRow]) -> Table {
         "runs".into(),
         Column::Counts(summaries.iter().map(|s| s.len() as u64).collect()),
     ));
-    for (k, metric) in METRICS.iter().enumerate() {
+    for &metric in Metric::ALL {
         let (means, stds): (Vec<f64>, Vec<f64>) = summaries
             .iter()
-            .map(|runs| mean_and_sd(runs.iter().map(|s| stats(s)[k].mean)))
+            .map(|runs| mean_and_sd(runs.iter().map(|s| metric.of(s).mean)))
             .unzip();
         columns.push((format!("{metric}_mean"), Column::Numbers(means)));
         columns.push((format!("{metric}_std"), Column::Numbers(stds)));

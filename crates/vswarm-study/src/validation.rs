@@ -10,18 +10,18 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
-use vswarm_metrics::SwarmSummary;
+use vswarm_metrics::{Metric, SwarmSummary};
 
 use crate::stats::bootstrap::{Resampler, interval, mean_intervals};
 use crate::stats::{mean, sd};
 
-/// The compared metrics: (field of the run's summary, name in the report).
-pub const VALIDATED: [(&str, &str); 5] = [
-    ("polarization", "P"),
-    ("mean_distance", "mean distance (m)"),
-    ("largest_cluster", "largest cluster"),
-    ("overlap_percent", "R_o (%)"),
-    ("stand_off_percent", "stand-off (%)"),
+/// The compared metrics, in the report's column order.
+pub const VALIDATED: [Metric; 5] = [
+    Metric::Polarization,
+    Metric::MeanDistance,
+    Metric::LargestCluster,
+    Metric::Overlap,
+    Metric::StandOff,
 ];
 
 /// Stream of the report's resamples.
@@ -48,13 +48,7 @@ struct Source {
 }
 
 fn metrics(s: &SwarmSummary) -> [f64; 5] {
-    [
-        s.polarization.mean,
-        s.mean_distance.mean,
-        s.largest_cluster.mean,
-        s.overlap_percent.mean,
-        s.stand_off_percent.mean,
-    ]
+    VALIDATED.map(|metric| metric.of(s).mean)
 }
 
 fn read_source(label: &str, file: &Path) -> Result<Source, String> {
@@ -164,8 +158,8 @@ pub fn write_validation(
     let _ = writeln!(md, "## Swarm metrics\n");
     let mut header = String::from("| source | runs |");
     let mut rule = String::from("|---|---|");
-    for (_, name) in VALIDATED {
-        let _ = write!(header, " {name} |");
+    for metric in VALIDATED {
+        let _ = write!(header, " {} |", metric.label());
         rule.push_str("---|");
     }
     let _ = writeln!(md, "{header} cost (wall s per simulated s) |\n{rule}---|");
@@ -189,8 +183,8 @@ pub fn write_validation(
     );
     let mut header = String::from("| source | seeds |");
     let mut rule = String::from("|---|---|");
-    for (_, name) in VALIDATED {
-        let _ = write!(header, " {name} |");
+    for metric in VALIDATED {
+        let _ = write!(header, " {} |", metric.label());
         rule.push_str("---|");
     }
     let _ = writeln!(md, "{header} distance |\n{rule}---|");

@@ -93,7 +93,8 @@ pub struct Rung {
 pub fn read_ladder(path: &Path) -> Result<Ladder, String> {
     let at = |e: String| format!("{}: {e}", path.display());
     let text = std::fs::read_to_string(path).map_err(|e| at(e.to_string()))?;
-    let file: LadderFile = toml::from_str(&text).map_err(|e| at(e.message().trim().to_string()))?;
+    let file: LadderFile =
+        toml::from_str(&text).map_err(|e| at(vswarm_spec::toml_error(&text, &e)))?;
     let base = path.parent().unwrap_or(Path::new("."));
     let mut rungs: Vec<Rung> = Vec::new();
     for (k, entry) in file.rung.into_iter().enumerate() {

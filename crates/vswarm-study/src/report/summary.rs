@@ -3,6 +3,7 @@
 //! both written from these.
 
 use serde::Serialize;
+use vswarm_metrics::{Better, Metric};
 
 use crate::report::effects::{
     CompleteCase, ContrastFigure, EffectTests, RungContrast, WallFilter, study_effects,
@@ -149,7 +150,7 @@ pub fn summarise(sweep: &Sweep1d, contrast: Option<(&[usize], &[usize])>) -> Stu
         .values
         .iter()
         .position(|&v| v == grid)
-        .map_or(f64::NAN, |i| sweep.mean_sd("stand_off_percent").0[i]);
+        .map_or(f64::NAN, |i| sweep.mean_sd(Metric::StandOff.name()).0[i]);
     let by_repetition = sweep.optima_by_repetition();
     let effects = study_effects(sweep, contrast);
     let fitted = sweep.fitted_optimum().unwrap_or(f64::NAN);
@@ -190,10 +191,13 @@ pub fn summarise(sweep: &Sweep1d, contrast: Option<(&[usize], &[usize])>) -> Stu
         p_at_optimum: (p_mean, p_sd),
         other_optima: BEST[1..]
             .iter()
-            .map(|&(stem, name, max)| {
+            .map(|&metric| {
+                let largest = metric.better() == Some(Better::Larger);
                 (
-                    name.to_string(),
-                    sweep.grid_optimum(stem, max).map_or(f64::NAN, |o| o.0),
+                    metric.symbol().to_string(),
+                    sweep
+                        .grid_optimum(metric.name(), largest)
+                        .map_or(f64::NAN, |o| o.0),
                 )
             })
             .collect(),

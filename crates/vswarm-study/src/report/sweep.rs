@@ -5,12 +5,14 @@ use std::cell::RefCell;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
+use vswarm_metrics::Metric;
+
 use crate::hash::stable_hash;
 use crate::stats::bootstrap::{
     RESAMPLES, best, fitted_optimum, resampled_fitted_optima, resampled_optima,
 };
 use crate::stats::{self, mean_and_sd};
-use crate::tables::{METRICS, Table, read_csv};
+use crate::tables::{Table, read_csv};
 
 /// A 1-D sweep's outcome.
 #[derive(Clone, Debug)]
@@ -48,12 +50,13 @@ pub struct UnfilteredP {
     pub kept: f64,
 }
 
-/// How each metric's optimum is chosen: stem, name, whether the largest is best.
-pub const BEST: [(&str, &str, bool); 4] = [
-    ("polarization", "P", true),
-    ("largest_cluster", "largest cluster", true),
-    ("mean_distance", "mean distance", false),
-    ("overlap_percent", "R_o", false),
+/// The metrics an optimum is located by, in the report's order (P first, then the others'
+/// columns); each is best where [`Metric::better`] says.
+pub const BEST: [Metric; 4] = [
+    Metric::Polarization,
+    Metric::LargestCluster,
+    Metric::MeanDistance,
+    Metric::Overlap,
 ];
 
 /// Reads `dir/results.csv`, a sweep of `parameter` alone.
@@ -78,9 +81,9 @@ pub fn read_sweep(label: &str, dir: &Path, parameter: &str) -> Result<Sweep1d, S
     let empty = || vec![vec![f64::NAN; values.len()]; rep_count];
     let mut seeds = empty();
     let mut metrics: BTreeMap<&'static str, Vec<Vec<f64>>> = BTreeMap::new();
-    let per_metric: Vec<(&'static str, Vec<f64>)> = METRICS
+    let per_metric: Vec<(&'static str, Vec<f64>)> = Metric::ALL
         .iter()
-        .map(|&stem| column(&results, stem).map(|c| (stem, c)))
+        .map(|m| column(&results, m.name()).map(|c| (m.name(), c)))
         .collect::<Result<_, _>>()?;
     for (stem, _) in &per_metric {
         metrics.insert(stem, empty());

@@ -7,7 +7,7 @@ use rand_chacha::ChaCha8Rng;
 use super::summary::{end_below_optimum, summarise};
 use super::sweep::{Sweep1d, shared_repetitions, shift_draws};
 use crate::stats::bootstrap::interval;
-use crate::tables::METRICS;
+use vswarm_metrics::Metric;
 
 /// A sweep over `values` whose repetition r has polarization `curve(r, i)` at value index i and
 /// seed `seed(r, i)`.
@@ -23,8 +23,8 @@ fn sweep(
             .collect()
     };
     let mut metrics = BTreeMap::new();
-    for stem in METRICS {
-        metrics.insert(stem, grid(&|_, _| 1.0));
+    for metric in Metric::ALL {
+        metrics.insert(metric.name(), grid(&|_, _| 1.0));
     }
     metrics.insert("polarization", grid(&curve));
     let identity = format!("{:?}", metrics["polarization"]);
