@@ -215,11 +215,10 @@ fn the_metric_list_is_written_once() {
         rust_files(&root.join(dir), &mut files);
     }
     let declared = root.join("crates/vswarm-metrics/src/metric.rs");
-    let this = root.join("tests/architecture.rs");
     assert!(files.contains(&declared), "{}", declared.display());
     let copies: Vec<String> = files
         .iter()
-        .filter(|f| **f != declared && **f != this)
+        .filter(|f| **f != declared)
         .filter(|f| lists_keys(&std::fs::read_to_string(f).unwrap(), &keys))
         .map(|f| f.strip_prefix(&root).unwrap().display().to_string())
         .collect();

@@ -9,7 +9,7 @@ mod common;
 use std::path::Path;
 use std::process::Command;
 
-use common::{assert_ok, json, python_with, vswarm};
+use common::{assert_ok, json, python_with, root, vswarm};
 
 /// The toy dataset: unwarped frames only, as the robots' detector sees them.
 const SPEC: &str = "name = \"toy\"\nseed = 11\nframes = 24\nvariants = [\"unwarped\"]\n\
@@ -113,8 +113,4 @@ fn a_yolo_model_trained_on_the_twins_frames_detects_in_the_twin_as_ultralytics_d
     );
     assert!(run["steps"].as_u64().unwrap() > 0, "{run}");
     assert!(dir.join("toy.mcap").exists());
-}
-
-fn root() -> &'static Path {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
 }

@@ -403,20 +403,20 @@ pub fn run(args: &SweepArgs) -> Result<(), CliError> {
             if args.force {
                 store.clear().map_err(CliError::failed)?;
             }
-            // Runs of a changed study in the output are refused before anything runs.
-            for run in &runs {
-                store.get(&study, run).map_err(|e| {
-                    CliError::bad_input(format!("{e}; use another --out or --force to start over"))
-                })?;
-            }
             (runs, store, lock)
         }
     };
 
-    let stored_before = runs
-        .iter()
-        .filter(|run| matches!(store.get(&study, run), Ok(Some(_))))
-        .count();
+    // Runs of a changed study in the output are refused before anything runs; the others found
+    // are counted for the closing line.
+    let mut stored_before = 0;
+    for run in &runs {
+        let stored = store.get(&study, run).map_err(|e| match args.shard {
+            Some(_) => CliError::bad_input(e),
+            None => CliError::bad_input(format!("{e}; use another --out or --force to start over")),
+        })?;
+        stored_before += usize::from(stored.is_some());
+    }
     let stop = stop_on_signals();
     let bar = runs_bar(args.no_progress);
     let options = SweepOptions {

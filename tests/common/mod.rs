@@ -7,6 +7,11 @@ use std::path::Path;
 use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
+/// The project's root, where its shipped files (studies, datasets, arenas) are.
+pub fn root() -> &'static Path {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+}
+
 /// Runs the `vswarm-twin` binary with `args` in `dir`.
 pub fn vswarm(args: &[&str], dir: &Path) -> Output {
     Command::new(env!("CARGO_BIN_EXE_vswarm-twin"))
